@@ -1,0 +1,1 @@
+install_headers('npgpe.h', 'npgpe_models.h')

@@ -1,0 +1,232 @@
+/*
+ * libnpgpe — Newton policy gradients with parameter exploration.
+ *
+ * A Gaussian search distribution N(theta | mu, Sigma), Sigma = diag(sigma^2),
+ * over the d parameters of a (possibly deterministic) controller. The host
+ * drives an ask/tell loop with its own environment:
+ *
+ *     npgpe_create(&h, NPGPE_NEWTON, d, mu0, sigma, batch, seed);
+ *     for (;;) {
+ *         for (size_t k = 0; k < batch; ++k) {
+ *             npgpe_sample(h, theta, &id);            (ask)
+ *             npgpe_report_return(h, id, R(theta));   (tell, any order)
+ *         }
+ *         npgpe_step(h);                              (update mu)
+ *     }
+ *
+ * Conventions for every function below:
+ *  - A function returning npgpe_status returns NPGPE_OK (0) on success and a
+ *    negative code on failure. A failed call changes nothing: the handle, its
+ *    pending samples and every output argument keep their previous contents.
+ *  - Each handle keeps the message of its last failure, readable with
+ *    npgpe_last_error(); a successful call clears it.
+ *  - The library never prints, aborts, exits or lets an exception escape.
+ *  - Distinct handles may be used from distinct threads at once; one handle
+ *    must not be used from two threads without a lock.
+ *
+ * The header is C99 and C++; no Eigen, GSL or C++ type appears in it.
+ */
+#ifndef NPGPE_H
+#define NPGPE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#if defined(_WIN32) && defined(NPGPE_BUILDING)
+#define NPGPE_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define NPGPE_API __attribute__((visibility("default")))
+#else
+#define NPGPE_API
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Version of this header. The library's own is npgpe_version(). */
+#define NPGPE_VERSION_MAJOR 1
+#define NPGPE_VERSION_MINOR 0
+#define NPGPE_VERSION_PATCH 0
+
+typedef struct npgpe npgpe; /* opaque */
+
+/* Enum values are part of the ABI: they are never renumbered. */
+typedef enum { NPGPE_PGPE = 0, NPGPE_NATURAL = 1, NPGPE_NEWTON = 2 } npgpe_method;
+typedef enum { NPGPE_BASELINE_NONE = 0, NPGPE_BASELINE_OPTIMAL = 1 } npgpe_baseline;
+typedef enum {
+    NPGPE_OK = 0,
+    NPGPE_EINVAL = -1,      /* an argument is out of its domain */
+    NPGPE_ESTATE = -2,      /* the call is not valid in the handle's current state */
+    NPGPE_ENOMEM = -3,      /* memory could not be allocated */
+    NPGPE_ENUMERIC = -4,    /* a non-finite value, or a degenerate estimate */
+    NPGPE_EUNKNOWN_ID = -5, /* a sample id that is not pending */
+    NPGPE_ECORRUPT = -6,    /* a checkpoint blob that is damaged or foreign */
+    NPGPE_EINTERNAL = -99   /* a defect in libnpgpe: please report it */
+} npgpe_status;
+
+/* ---- lifetime ----------------------------------------------------------- */
+
+/*
+ * Creates an optimizer over `dim` parameters.
+ *  mean0:      dim finite doubles, the initial mean mu0.
+ *  sigma:      dim finite doubles > 0, the standard deviations (Sigma = diag(sigma^2)).
+ *  batch_size: returns consumed by one npgpe_step, >= 2. For NPGPE_NEWTON with
+ *              double sampling (the default) half estimate the gradient and
+ *              half the Hessian, so N samples per estimate means batch_size = 2N.
+ *  seed:       seeds the handle's own generator (GSL mt19937, seeded with the
+ *              32-bit fold (seed ^ (seed >> 32))); the same seed gives the same
+ *              samples and trajectory on every platform.
+ * Defaults: gradient and Hessian baselines optimal, double sampling on
+ * (Newton), antithetic sampling off, step size 1e-3 (PGPE) or 1 (natural),
+ * eigenvalue floor 1e-6, max pending = min(batch_size, 65536).
+ * On success *out is a new handle to release with npgpe_destroy; on failure
+ * *out is set to NULL (if out is not NULL). Returns NPGPE_EINVAL (bad
+ * argument), NPGPE_ENOMEM.
+ */
+NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim,
+                                    const double *mean0, const double *sigma,
+                                    size_t batch_size, uint64_t seed);
+
+/* Releases a handle and everything it owns. NULL is a no-op. */
+NPGPE_API void npgpe_destroy(npgpe *h);
+
+/* ---- options: valid before the first sample of a batch, else NPGPE_ESTATE -- */
+
+/* Step size alpha > 0, finite. PGPE and natural PGPE only (NPGPE_ESTATE for
+ * Newton, whose step is 1). */
+NPGPE_API npgpe_status npgpe_set_step_size(npgpe *h, double alpha);
+
+/* Baseline of the gradient estimate. Default NPGPE_BASELINE_OPTIMAL:
+ * b = sum R |g|^2 / sum |g|^2 with g = Sigma^-1 (theta - mu). Under antithetic
+ * sampling the pair difference cancels any constant baseline, so it reads 0. */
+NPGPE_API npgpe_status npgpe_set_gradient_baseline(npgpe *h, npgpe_baseline b);
+
+/* Baseline of the Hessian estimate (Theorem IV.1 of the paper). Newton only.
+ * Default NPGPE_BASELINE_OPTIMAL: b_H = sum R |vec G|^2 / sum |vec G|^2. */
+NPGPE_API npgpe_status npgpe_set_hessian_baseline(npgpe *h, npgpe_baseline b);
+
+/* Double sampling (Newton only, default on): the first half of a batch
+ * estimates the gradient, the second half the Hessian, so the Newton direction
+ * is built from independent estimates. Off: both from all samples. With
+ * antithetic sampling on, each half needs at least one pair (batch_size >= 4). */
+NPGPE_API npgpe_status npgpe_set_double_sampling(npgpe *h, int on);
+
+/* Antithetic (mirrored) sampling, default off: samples come in pairs
+ * mu + sigma.z, mu - sigma.z (consecutive asks). The gradient uses the pair
+ * difference (R+ - R-)/2, the Hessian the pair mean (R+ + R-)/2, which removes
+ * the odd terms that dominate their variance. Needs an even batch_size. */
+NPGPE_API npgpe_status npgpe_set_antithetic(npgpe *h, int on);
+
+/* Upper bound on samples asked and not yet fully told (a sample told under
+ * antithetic sampling stays pending until its partner is told). Storage is
+ * allocated here: max_pending * (dim + 3) doubles. 1 <= max_pending <= 2^24;
+ * with antithetic sampling it must be even. Asking past it gives NPGPE_ESTATE. */
+NPGPE_API npgpe_status npgpe_set_max_pending(npgpe *h, size_t max_pending);
+
+/* Modified Newton step (Newton only): the symmetric Hessian estimate
+ * H = V diag(lambda) V^T is replaced by V diag(-max(|lambda_i|, delta)) V^T with
+ * delta = delta_rel * max_i |lambda_i|, so that the step is always an ascent
+ * direction. 0 < delta_rel <= 1, default 1e-6. */
+NPGPE_API npgpe_status npgpe_set_eigen_floor(npgpe *h, double delta_rel);
+
+/* ---- the ask/tell loop ------------------------------------------------- */
+
+/*
+ * Ask: draws theta ~ N(mu, Sigma), writes its dim doubles to theta and a
+ * fresh id (never 0, never reused) to *id. NPGPE_ESTATE when the batch has
+ * already been fully asked or max_pending samples are pending.
+ */
+NPGPE_API npgpe_status npgpe_sample(npgpe *h, double *theta, uint64_t *id);
+
+/*
+ * Tell: reports the return of sample `id`, in any order. NPGPE_EUNKNOWN_ID for
+ * an id never issued, already told, or from an earlier batch; NPGPE_ENUMERIC
+ * for a NaN or infinite return, after which the sample stays pending and may
+ * still be told a finite value. Finite returns of any magnitude are accepted:
+ * the running sums are rescaled by powers of two so that they cannot overflow.
+ */
+NPGPE_API npgpe_status npgpe_report_return(npgpe *h, uint64_t id, double ret);
+
+/*
+ * Step: consumes the batch and moves mu. Needs all batch_size returns told
+ * (NPGPE_ESTATE otherwise).
+ *  PGPE:    mu += alpha * grad
+ *  natural: mu += alpha * F^-1 grad, F = Sigma^-1 the Fisher information in mu
+ *  Newton:  mu -= H'^-1 grad, H' the modified (negative definite) Hessian.
+ * NPGPE_ENUMERIC when the estimate is degenerate (a Hessian estimate that is
+ * exactly zero, as when every return is identical) or the new mean would not
+ * be finite; the batch is then kept (nothing changes) and may be dropped with
+ * npgpe_discard_batch. A zero gradient with a zero Hessian is a valid step of
+ * length zero.
+ */
+NPGPE_API npgpe_status npgpe_step(npgpe *h);
+
+/* Drops the current batch: pending samples, told returns and running sums.
+ * mu and the iteration count are unchanged; the generator is not rewound.
+ * Always succeeds on a valid handle. */
+NPGPE_API npgpe_status npgpe_discard_batch(npgpe *h);
+
+/* ---- getters ------------------------------------------------------------ */
+
+NPGPE_API npgpe_status npgpe_get_mean(const npgpe *h, double *mean);   /* dim doubles */
+NPGPE_API npgpe_status npgpe_get_sigma(const npgpe *h, double *sigma); /* dim doubles */
+/* Last step's gradient estimate (dim doubles); zeros before the first step. */
+NPGPE_API npgpe_status npgpe_get_gradient(const npgpe *h, double *g);
+/* Last step's raw Hessian estimate, before modification, dim*dim row-major;
+ * zeros before the first step. Newton only (NPGPE_ESTATE otherwise). */
+NPGPE_API npgpe_status npgpe_get_hessian(const npgpe *h, double *H);
+/* Baselines used by the last step (0 before the first step, and for a
+ * baseline set to NONE). b_hess is 0 for methods without a Hessian. Either
+ * pointer may be NULL. */
+NPGPE_API npgpe_status npgpe_get_baselines(const npgpe *h, double *b_grad, double *b_hess);
+/* Whether the last Newton step had to modify the Hessian estimate (1) or used
+ * it as estimated (0). 0 for other methods and before the first step. */
+NPGPE_API npgpe_status npgpe_get_hessian_modified(const npgpe *h, int *modified);
+
+/* Steps taken; 0 for NULL. */
+NPGPE_API size_t npgpe_iteration(const npgpe *h);
+/* Parameter dimension; 0 for NULL. */
+NPGPE_API size_t npgpe_dim(const npgpe *h);
+/* Returns per step; 0 for NULL. */
+NPGPE_API size_t npgpe_batch_size(const npgpe *h);
+/* Samples asked and not yet fully told; 0 for NULL. */
+NPGPE_API size_t npgpe_pending(const npgpe *h);
+
+/* ---- errors and version -------------------------------------------------- */
+
+/* A static English description of a status; never NULL ("unknown status" for
+ * values outside the enum). */
+NPGPE_API const char *npgpe_status_string(npgpe_status s);
+/* The message of the handle's last failure, "" after a success, a fixed text
+ * for NULL; never NULL. Valid until the next call on the handle. */
+NPGPE_API const char *npgpe_last_error(const npgpe *h);
+/* "MAJOR.MINOR.PATCH" of the linked library. */
+NPGPE_API const char *npgpe_version_string(void);
+/* Version of the linked library; any pointer may be NULL. Compare with the
+ * NPGPE_VERSION_* macros to detect a header/library mismatch. */
+NPGPE_API void npgpe_version(int *major, int *minor, int *patch);
+
+/* ---- theory -------------------------------------------------------------- */
+
+/*
+ * Theorem IV.4 of the paper: the number of samples for which the Hessian
+ * estimate with the optimal baseline is eps-accurate with probability 1-delta,
+ *   N = (1-gamma^T)^2 / (eps^2 delta (1-gamma)^2) (r_max^2 - r_min^2)
+ *       * sum_{i<=j} 1 / (sigma_i^2 sigma_j^2),
+ * with r_min, r_max bounds of the immediate reward (0 < r_min < r_max,
+ * Assumption IV.1). gamma in [0, 1] (gamma = 1 uses (1-gamma^T)/(1-gamma) = T),
+ * horizon >= 1, eps > 0, delta in (0, 1), sigma dim positive doubles.
+ * Returns the (real-valued) N, or NaN when an argument is outside its domain.
+ */
+NPGPE_API double npgpe_hessian_sample_bound(size_t dim, const double *sigma, double gamma,
+                                            size_t horizon, double r_min, double r_max,
+                                            double eps, double delta);
+
+#ifdef __cplusplus
+}
+#endif
+
+#include "npgpe_models.h"
+
+#endif /* NPGPE_H */

@@ -1,0 +1,5 @@
+capi_sources = files(
+  'npgpe.cpp',
+  'lqr.cpp',
+  'quadrotor.cpp',
+)

@@ -1,0 +1,332 @@
+#include "core/engine.hpp"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+
+namespace libnpgpe {
+
+namespace {
+
+const char *method_name(npgpe_method m) noexcept
+{
+    switch (m) {
+    case NPGPE_PGPE: return "PGPE";
+    case NPGPE_NATURAL: return "natural PGPE";
+    case NPGPE_NEWTON: return "Newton PGPE";
+    }
+    return "?";
+}
+
+bool valid_baseline(npgpe_baseline b) noexcept
+{
+    return b == NPGPE_BASELINE_NONE || b == NPGPE_BASELINE_OPTIMAL;
+}
+
+template <class Dense>
+void scale_by_power_of_two(const Dense &in, int e, Dense &out) noexcept
+{
+    out = in.unaryExpr([e](double x) { return std::ldexp(x, e); });
+}
+
+} // namespace
+
+npgpe_status Engine::validate(npgpe_method method, std::size_t dim, const double *mean0,
+                              const double *sigma, std::size_t batch_size, Error &err) noexcept
+{
+    if (method != NPGPE_PGPE && method != NPGPE_NATURAL && method != NPGPE_NEWTON)
+        return err.fail(NPGPE_EINVAL, "unknown method %d", static_cast<int>(method));
+    if (dim == 0)
+        return err.fail(NPGPE_EINVAL, "dim must be at least 1");
+    if (method == NPGPE_NEWTON && dim > max_newton_dim)
+        return err.fail(NPGPE_EINVAL, "dim %zu exceeds %zu, the largest Newton PGPE supports "
+                        "(its Hessian has dim^2 entries)", dim, max_newton_dim);
+    if (dim > static_cast<std::size_t>(PTRDIFF_MAX / sizeof(double)))
+        return err.fail(NPGPE_EINVAL, "dim %zu is too large", dim);
+    if (batch_size < 2)
+        return err.fail(NPGPE_EINVAL, "batch_size must be at least 2, got %zu", batch_size);
+    for (std::size_t i = 0; i < dim; ++i) {
+        if (!std::isfinite(mean0[i]) || std::fabs(mean0[i]) > max_abs_mean)
+            return err.fail(NPGPE_EINVAL, "mean0[%zu] = %g is not finite or exceeds %g in magnitude",
+                            i, mean0[i], max_abs_mean);
+        if (!(sigma[i] >= min_sigma && sigma[i] <= max_sigma))
+            return err.fail(NPGPE_EINVAL, "sigma[%zu] = %g is outside [%g, %g]", i, sigma[i],
+                            min_sigma, max_sigma);
+    }
+    return NPGPE_OK;
+}
+
+Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const double *sigma,
+               std::size_t batch_size, uint64_t seed)
+    : dist_(mean0, sigma, static_cast<Eigen::Index>(dim)), rng_(seed),
+      pending_(static_cast<Eigen::Index>(dim), std::min(batch_size, Options::default_max_pending)),
+      grad_(static_cast<Eigen::Index>(dim)),
+      hess_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0, method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
+      newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0), batch_(batch_size)
+{
+    const Eigen::Index d = static_cast<Eigen::Index>(dim), dh = newton() ? d : 0;
+    opt_.method = method;
+    opt_.step_size = method == NPGPE_PGPE ? 1e-3 : 1.0;
+    g_.setZero(d);
+    grad_est_.setZero(d);
+    delta_.setZero(d);
+    mu_next_.setZero(d);
+    last_gradient_.setZero(d);
+    G_.setZero(dh, dh);
+    hess_est_.setZero(dh, dh);
+    last_hessian_.setZero(dh, dh);
+}
+
+// ---- options ---------------------------------------------------------------
+
+npgpe_status Engine::refuse_if_started(const char *what, Error &err) const noexcept
+{
+    if (started())
+        return err.fail(NPGPE_ESTATE, "%s can only change before the first sample of a batch "
+                        "(%zu of this batch asked)", what, asked_);
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::check_sampling_layout(bool double_sampling, bool antithetic,
+                                           std::size_t max_pending, Error &err) const noexcept
+{
+    if (antithetic && batch_ % 2 != 0)
+        return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even batch_size, got %zu", batch_);
+    if (antithetic && max_pending % 2 != 0)
+        return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even max_pending, got %zu", max_pending);
+    const std::size_t u = antithetic ? batch_ / 2 : batch_;
+    if (newton() && double_sampling && u < 2)
+        return err.fail(NPGPE_EINVAL, "double sampling needs at least one %s in each half of the "
+                        "batch; batch_size %zu is too small", antithetic ? "pair" : "sample", batch_);
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_step_size(double alpha, Error &err) noexcept
+{
+    if (newton())
+        return err.fail(NPGPE_ESTATE, "Newton PGPE takes no step size (its step is 1)");
+    if (!(std::isfinite(alpha) && alpha > 0.0))
+        return err.fail(NPGPE_EINVAL, "step size must be finite and positive, got %g", alpha);
+    if (npgpe_status s = refuse_if_started("the step size", err))
+        return s;
+    opt_.step_size = alpha;
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_gradient_baseline(npgpe_baseline b, Error &err) noexcept
+{
+    if (!valid_baseline(b))
+        return err.fail(NPGPE_EINVAL, "unknown baseline %d", static_cast<int>(b));
+    if (npgpe_status s = refuse_if_started("the gradient baseline", err))
+        return s;
+    opt_.gradient_baseline = b;
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_hessian_baseline(npgpe_baseline b, Error &err) noexcept
+{
+    if (!newton())
+        return err.fail(NPGPE_ESTATE, "%s has no Hessian baseline", method_name(opt_.method));
+    if (!valid_baseline(b))
+        return err.fail(NPGPE_EINVAL, "unknown baseline %d", static_cast<int>(b));
+    if (npgpe_status s = refuse_if_started("the Hessian baseline", err))
+        return s;
+    opt_.hessian_baseline = b;
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_double_sampling(bool on, Error &err) noexcept
+{
+    if (!newton())
+        return err.fail(NPGPE_ESTATE, "double sampling applies to Newton PGPE only");
+    if (npgpe_status s = refuse_if_started("double sampling", err))
+        return s;
+    if (npgpe_status s = check_sampling_layout(on, opt_.antithetic, pending_.capacity(), err))
+        return s;
+    opt_.double_sampling = on;
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_antithetic(bool on, Error &err) noexcept
+{
+    if (npgpe_status s = refuse_if_started("antithetic sampling", err))
+        return s;
+    if (npgpe_status s = check_sampling_layout(opt_.double_sampling, on, pending_.capacity(), err))
+        return s;
+    opt_.antithetic = on;
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_max_pending(std::size_t max_pending, Error &err)
+{
+    if (max_pending < 1 || max_pending > PendingSamples::max_capacity)
+        return err.fail(NPGPE_EINVAL, "max_pending must be in [1, %zu], got %zu",
+                        PendingSamples::max_capacity, max_pending);
+    if (npgpe_status s = refuse_if_started("max_pending", err))
+        return s;
+    if (npgpe_status s = check_sampling_layout(opt_.double_sampling, opt_.antithetic, max_pending, err))
+        return s;
+    PendingSamples fresh(dist_.dim(), max_pending); // may throw: nothing has changed yet
+    pending_ = std::move(fresh);
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_eigen_floor(double delta_rel, Error &err) noexcept
+{
+    if (!newton())
+        return err.fail(NPGPE_ESTATE, "the eigenvalue floor applies to Newton PGPE only");
+    if (!(delta_rel > 0.0 && delta_rel <= 1.0))
+        return err.fail(NPGPE_EINVAL, "eigenvalue floor must be in (0, 1], got %g", delta_rel);
+    if (npgpe_status s = refuse_if_started("the eigenvalue floor", err))
+        return s;
+    opt_.eigen_floor = delta_rel;
+    return NPGPE_OK;
+}
+
+// ---- ask / tell ------------------------------------------------------------
+
+npgpe_status Engine::sample(double *theta, uint64_t *id, Error &err) noexcept
+{
+    if (asked_ == batch_)
+        return err.fail(NPGPE_ESTATE, "all %zu samples of the batch have been asked; tell their "
+                        "returns and call npgpe_step", batch_);
+    if (pending_.full())
+        return err.fail(NPGPE_ESTATE, "%zu samples are pending, the maximum (npgpe_set_max_pending); "
+                        "tell some returns first", pending_.capacity());
+    const std::int32_t s = pending_.acquire(seq_, asked_);
+    auto z = pending_.z(s);
+    if (opt_.antithetic && asked_ % 2 == 1) {
+        // The mirror of the previous sample, which is still pending: a pair
+        // completes only when both are told.
+        z = -pending_.z(open_pair_);
+        pending_.link(s, open_pair_);
+    } else {
+        for (Eigen::Index i = 0; i < z.size(); ++i)
+            z[i] = rng_.standard_normal();
+        open_pair_ = s;
+    }
+    dist_.theta(z, 1.0, theta);
+    *id = pending_.id(s);
+    ++seq_;
+    ++asked_;
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::tell(uint64_t id, double ret, Error &err) noexcept
+{
+    const std::int32_t s = pending_.find_untold(id);
+    if (s == PendingSamples::none)
+        return err.fail(NPGPE_EUNKNOWN_ID, "id %" PRIu64 " is not pending: never issued, already "
+                        "told, or from an earlier batch", id);
+    if (!std::isfinite(ret))
+        return err.fail(NPGPE_ENUMERIC, "return %g of sample %" PRIu64 " is not finite; the sample "
+                        "stays pending", ret, id);
+    if (!opt_.antithetic) {
+        accumulate(pending_.index(s), pending_.z(s), ret, ret);
+        pending_.release(s);
+    } else {
+        const std::int32_t mate = pending_.partner(s);
+        if (mate == PendingSamples::none || !pending_.told(mate)) {
+            pending_.mark_told(s, ret); // waits for its mirror
+        } else {
+            const bool s_plus = pending_.index(s) % 2 == 0;
+            const std::int32_t plus = s_plus ? s : mate;
+            const double r_plus = s_plus ? ret : pending_.told_return(mate);
+            const double r_minus = s_plus ? pending_.told_return(mate) : ret;
+            // Halves first, so that two finite returns never overflow.
+            accumulate(pending_.index(plus) / 2, pending_.z(plus), 0.5 * r_plus - 0.5 * r_minus,
+                       0.5 * r_plus + 0.5 * r_minus);
+            pending_.release(s);
+            pending_.release(mate);
+        }
+    }
+    ++told_;
+    return NPGPE_OK;
+}
+
+// A unit is a sample, or an antithetic pair whose gradient return is the pair
+// difference and whose Hessian return is the pair mean (G is even in z).
+void Engine::accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd> &z, double r_grad,
+                        double r_hess) noexcept
+{
+    const bool to_gradient = !newton() || !opt_.double_sampling || unit < units() / 2;
+    const bool to_hessian = newton() && (!opt_.double_sampling || unit >= units() / 2);
+    if (to_gradient) {
+        dist_.grad_log_density(z, g_);
+        grad_.add(g_, r_grad);
+    }
+    if (to_hessian) {
+        dist_.hessian_log_term(z, G_);
+        hess_.add(G_, r_hess);
+    }
+}
+
+// ---- step ------------------------------------------------------------------
+
+npgpe_status Engine::step(Error &err) noexcept
+{
+    if (told_ < batch_)
+        return err.fail(NPGPE_ESTATE, "a step needs all %zu returns of the batch; %zu told",
+                        batch_, told_);
+    // Under antithetic sampling the pair difference already cancels any
+    // constant baseline.
+    const npgpe_baseline gb = opt_.antithetic ? NPGPE_BASELINE_NONE : opt_.gradient_baseline;
+    const double b_grad = grad_.estimate(gb, grad_est_); // in units of 2^grad_.exponent()
+    double b_hess = 0.0;
+    bool modified = false;
+    switch (opt_.method) {
+    case NPGPE_PGPE: // mu += alpha grad
+        scale_by_power_of_two(grad_est_, grad_.exponent(), delta_);
+        delta_ *= opt_.step_size;
+        break;
+    case NPGPE_NATURAL: // mu += alpha F^-1 grad, F = Sigma^-1
+        scale_by_power_of_two(grad_est_, grad_.exponent(), delta_);
+        delta_ = opt_.step_size * delta_.cwiseProduct(dist_.sigma.cwiseAbs2());
+        break;
+    case NPGPE_NEWTON: { // mu -= H'^-1 grad (the scale 2^e of each estimate cancels but for its ratio)
+        b_hess = hess_.estimate(opt_.hessian_baseline, hess_est_);
+        switch (newton_.compute(hess_est_, grad_est_, opt_.eigen_floor, delta_, modified)) {
+        case NewtonDirection::Outcome::ok:
+            scale_by_power_of_two(delta_, grad_.exponent() - hess_.exponent(), delta_);
+            break;
+        case NewtonDirection::Outcome::zero_hessian:
+            if (!grad_est_.isZero(0.0))
+                return err.fail(NPGPE_ENUMERIC, "the Hessian estimate is zero (are all returns "
+                                "identical?); the batch is kept: npgpe_discard_batch drops it");
+            delta_.setZero(); // flat: no direction and no curvature
+            break;
+        case NewtonDirection::Outcome::not_finite:
+            return err.fail(NPGPE_ENUMERIC, "the Newton direction is not finite; the batch is "
+                            "kept: npgpe_discard_batch drops it");
+        }
+        break;
+    }
+    }
+    mu_next_ = dist_.mu + delta_;
+    if (!mu_next_.allFinite() || mu_next_.cwiseAbs().maxCoeff() > max_abs_mean)
+        return err.fail(NPGPE_ENUMERIC, "the step would move the mean beyond %g; the batch is kept: "
+                        "npgpe_discard_batch drops it", max_abs_mean);
+
+    dist_.mu.swap(mu_next_);
+    scale_by_power_of_two(grad_est_, grad_.exponent(), last_gradient_);
+    last_b_grad_ = std::ldexp(b_grad, grad_.exponent());
+    if (newton()) {
+        scale_by_power_of_two(hess_est_, hess_.exponent(), last_hessian_);
+        last_b_hess_ = std::ldexp(b_hess, hess_.exponent());
+    }
+    last_modified_ = modified;
+    ++iteration_;
+    discard_batch();
+    return NPGPE_OK;
+}
+
+void Engine::discard_batch() noexcept
+{
+    pending_.release_all();
+    grad_.reset();
+    hess_.reset();
+    asked_ = told_ = 0;
+    open_pair_ = PendingSamples::none;
+}
+
+} // namespace libnpgpe

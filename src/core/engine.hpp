@@ -1,0 +1,95 @@
+// The ask/tell engine: draws samples from the search distribution, routes each
+// told return into the running estimators (one half of the batch to the
+// gradient and one to the Hessian under double sampling), and turns them into
+// a PGPE, natural PGPE or Newton step.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "core/error.hpp"
+#include "core/gaussian.hpp"
+#include "core/generator.hpp"
+#include "core/newton_direction.hpp"
+#include "core/options.hpp"
+#include "core/pending_samples.hpp"
+#include "core/score_estimator.hpp"
+
+namespace libnpgpe {
+
+class Engine {
+public:
+    // Checks the arguments of create; NPGPE_OK or a status with its message.
+    static npgpe_status validate(npgpe_method method, std::size_t dim, const double *mean0,
+                                 const double *sigma, std::size_t batch_size, Error &err) noexcept;
+
+    // Needs validate() == NPGPE_OK; throws std::bad_alloc.
+    Engine(npgpe_method method, std::size_t dim, const double *mean0, const double *sigma,
+           std::size_t batch_size, uint64_t seed);
+
+    npgpe_status set_step_size(double alpha, Error &err) noexcept;
+    npgpe_status set_gradient_baseline(npgpe_baseline b, Error &err) noexcept;
+    npgpe_status set_hessian_baseline(npgpe_baseline b, Error &err) noexcept;
+    npgpe_status set_double_sampling(bool on, Error &err) noexcept;
+    npgpe_status set_antithetic(bool on, Error &err) noexcept;
+    npgpe_status set_max_pending(std::size_t max_pending, Error &err); // allocates
+    npgpe_status set_eigen_floor(double delta_rel, Error &err) noexcept;
+
+    npgpe_status sample(double *theta, uint64_t *id, Error &err) noexcept;
+    npgpe_status tell(uint64_t id, double ret, Error &err) noexcept;
+    npgpe_status step(Error &err) noexcept;
+    void discard_batch() noexcept;
+
+    const Options &options() const noexcept { return opt_; }
+    const Gaussian &distribution() const noexcept { return dist_; }
+    std::size_t dim() const noexcept { return static_cast<std::size_t>(dist_.dim()); }
+    std::size_t batch_size() const noexcept { return batch_; }
+    std::size_t iteration() const noexcept { return iteration_; }
+    std::size_t pending() const noexcept { return pending_.in_use(); }
+    const Eigen::VectorXd &last_gradient() const noexcept { return last_gradient_; }
+    const Eigen::MatrixXd &last_hessian() const noexcept { return last_hessian_; }
+    double last_gradient_baseline() const noexcept { return last_b_grad_; }
+    double last_hessian_baseline() const noexcept { return last_b_hess_; }
+    bool last_hessian_modified() const noexcept { return last_modified_; }
+
+    static constexpr std::size_t max_newton_dim = 4096;
+    static constexpr double max_abs_mean = 1e300;
+    static constexpr double min_sigma = 1e-50, max_sigma = 1e50;
+
+private:
+    bool newton() const noexcept { return opt_.method == NPGPE_NEWTON; }
+    bool started() const noexcept { return asked_ > 0; }
+    npgpe_status refuse_if_started(const char *what, Error &err) const noexcept;
+    npgpe_status check_sampling_layout(bool double_sampling, bool antithetic, std::size_t max_pending,
+                                       Error &err) const noexcept;
+    std::size_t units() const noexcept { return opt_.antithetic ? batch_ / 2 : batch_; }
+    void accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd> &z, double r_grad,
+                    double r_hess) noexcept;
+
+    Options opt_;
+    Gaussian dist_;
+    Generator rng_;
+    PendingSamples pending_;
+    GradientEstimator grad_;
+    HessianEstimator hess_;
+    NewtonDirection newton_;
+    std::size_t batch_;
+    std::size_t asked_ = 0, told_ = 0; // samples of the current batch
+    std::uint64_t seq_ = 1;            // sequence number of the next id
+    std::int32_t open_pair_ = PendingSamples::none; // antithetic: slot of the last even sample
+    std::size_t iteration_ = 0;
+
+    // Workspace, allocated once.
+    Eigen::VectorXd g_, grad_est_, delta_, mu_next_;
+    Eigen::MatrixXd G_, hess_est_;
+
+    // What the last step used.
+    Eigen::VectorXd last_gradient_;
+    Eigen::MatrixXd last_hessian_;
+    double last_b_grad_ = 0.0, last_b_hess_ = 0.0;
+    bool last_modified_ = false;
+};
+
+} // namespace libnpgpe

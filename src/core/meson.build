@@ -1,0 +1,9 @@
+core_sources = files(
+  'engine.cpp',
+  'generator.cpp',
+  'gaussian.cpp',
+  'newton_direction.cpp',
+  'symmetric_eigen.cpp',
+  'pending_samples.cpp',
+  'sample_bound.cpp',
+)

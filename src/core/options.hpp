@@ -1,0 +1,22 @@
+// The settings of an optimizer handle, with the defaults documented in npgpe.h.
+#pragma once
+
+#include <cstddef>
+
+#include "npgpe.h"
+
+namespace libnpgpe {
+
+struct Options {
+    npgpe_method method = NPGPE_NEWTON;
+    double step_size = 1.0;                          // PGPE and natural only
+    npgpe_baseline gradient_baseline = NPGPE_BASELINE_OPTIMAL;
+    npgpe_baseline hessian_baseline = NPGPE_BASELINE_OPTIMAL;
+    bool double_sampling = true;                     // Newton only
+    bool antithetic = false;
+    double eigen_floor = 1e-6;                       // delta_rel of the modified Newton step
+
+    static constexpr std::size_t default_max_pending = 65536;
+};
+
+} // namespace libnpgpe

@@ -1,0 +1,88 @@
+// Streaming score-function estimate of Eq. (2) of the paper,
+//   E = (1/N) sum_n w_n (R_n - b),   optimal b* = sum R |w|^2 / sum |w|^2,
+// for w = g (the gradient, with b = b_grad*) or w = G (the Hessian, with
+// b = b_H*, Theorem IV.1). Only running sums are kept: O(size of w) memory
+// whatever N.
+//
+// Sums weighted by R are stored multiplied by 2^-exponent; the exponent grows
+// (and those sums are rescaled exactly, by a power of two) whenever a return
+// could otherwise overflow them, so any finite return is accepted.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+
+#include <Eigen/Core>
+
+#include "npgpe.h"
+
+namespace libnpgpe {
+
+template <class Block> // Eigen::VectorXd or Eigen::MatrixXd
+class ScoreEstimator {
+public:
+    template <class... Size>
+    explicit ScoreEstimator(Size... size) : sum_wR_(size...), sum_w_(size...) { reset(); }
+
+    void reset() noexcept
+    {
+        sum_wR_.setZero();
+        sum_w_.setZero();
+        sum_Rww_ = sum_ww_ = 0.0;
+        n_ = 0;
+        exponent_ = 0;
+    }
+
+    void add(const Block &w, double ret) noexcept
+    {
+        const double ww = w.squaredNorm();
+        const int k = shift_needed(ret, ww > 1.0 ? ww : 1.0);
+        if (k > 0) {
+            exponent_ += k;
+            sum_wR_ *= std::ldexp(1.0, -k);
+            sum_Rww_ = std::ldexp(sum_Rww_, -k);
+        }
+        const double r = std::ldexp(ret, -exponent_);
+        sum_wR_.noalias() += r * w;
+        sum_w_ += w;
+        sum_Rww_ += r * ww;
+        sum_ww_ += ww;
+        ++n_;
+    }
+
+    std::size_t count() const noexcept { return n_; }
+    // The estimate and baseline are in units of 2^exponent().
+    int exponent() const noexcept { return exponent_; }
+
+    // Writes (1/N) sum w (R - b) to out and returns b, both scaled by 2^-exponent.
+    double estimate(npgpe_baseline baseline, Block &out) const noexcept
+    {
+        const double b = (baseline == NPGPE_BASELINE_OPTIMAL && sum_ww_ > 0.0) ? sum_Rww_ / sum_ww_ : 0.0;
+        const double inv_n = n_ ? 1.0 / static_cast<double>(n_) : 0.0;
+        out = (sum_wR_ - b * sum_w_) * inv_n;
+        return b;
+    }
+
+private:
+    // The power of two by which the R-weighted sums must shrink so that adding
+    // |ret| * weight (weight >= 1) as one more sample stays below 2^1000.
+    int shift_needed(double ret, double weight) const noexcept
+    {
+        if (ret == 0.0)
+            return 0;
+        const int bound = std::ilogb(ret) + std::ilogb(weight) +
+                          std::ilogb(static_cast<double>(n_ + 1)) + 3;
+        const int excess = bound - exponent_ - 1000;
+        return excess > 0 ? excess : 0;
+    }
+
+    Block sum_wR_, sum_w_;
+    double sum_Rww_, sum_ww_;
+    std::size_t n_;
+    int exponent_;
+};
+
+using GradientEstimator = ScoreEstimator<Eigen::VectorXd>;
+using HessianEstimator = ScoreEstimator<Eigen::MatrixXd>;
+
+} // namespace libnpgpe

@@ -1,0 +1,3 @@
+cmocka = dependency('cmocka')
+subdir('core')
+subdir('models')
