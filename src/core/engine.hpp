@@ -20,6 +20,8 @@
 namespace libnpgpe {
 
 class Engine {
+    friend class Checkpoint; // serializes the whole state (core/checkpoint.hpp)
+
 public:
     // Checks the arguments of create; NPGPE_OK or a status with its message.
     static npgpe_status validate(npgpe_method method, std::size_t dim, const double *mean0,

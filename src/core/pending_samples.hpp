@@ -13,6 +13,8 @@
 namespace libnpgpe {
 
 class PendingSamples {
+    friend class Checkpoint; // serializes the table (core/checkpoint.hpp)
+
 public:
     static constexpr int slot_bits = 24;
     static constexpr std::size_t max_capacity = std::size_t(1) << slot_bits;

@@ -20,6 +20,8 @@ namespace libnpgpe {
 
 template <class Block> // Eigen::VectorXd or Eigen::MatrixXd
 class ScoreEstimator {
+    friend class Checkpoint; // serializes the running sums (core/checkpoint.hpp)
+
 public:
     template <class... Size>
     explicit ScoreEstimator(Size... size) : sum_wR_(size...), sum_w_(size...) { reset(); }
