@@ -6,16 +6,9 @@
 #include <memory>
 
 #include "capi/guard.hpp"
+#include "capi/handle.hpp"
 #include "core/engine.hpp"
 #include "core/sample_bound.hpp"
-
-struct npgpe {
-    libnpgpe::Engine engine;
-    mutable libnpgpe::Error err;
-
-    template <class... Args>
-    explicit npgpe(Args &&...args) : engine(std::forward<Args>(args)...) {}
-};
 
 namespace {
 
