@@ -1,0 +1,138 @@
+#include "models/lqr_problem.hpp"
+
+#include <cfloat>
+#include <cmath>
+
+namespace libnpgpe::models {
+
+namespace {
+
+bool finite(const double *v, std::size_t n)
+{
+    for (std::size_t i = 0; i < n; ++i)
+        if (!std::isfinite(v[i]))
+            return false;
+    return true;
+}
+
+bool symmetric(const Matrix &S)
+{
+    const double tol = 1e-12 * S.cwiseAbs().maxCoeff();
+    return (S - S.transpose()).cwiseAbs().maxCoeff() <= tol;
+}
+
+double min_eigenvalue(const Matrix &S)
+{
+    return Eigen::SelfAdjointEigenSolver<Matrix>(S, Eigen::EigenvaluesOnly).eigenvalues()(0);
+}
+
+} // namespace
+
+double saturate_return(double J) { return std::isfinite(J) ? J : -DBL_MAX; }
+
+const char *LqrProblem::check(std::size_t n, std::size_t m, const double *A, const double *B,
+                              const double *Q, const double *R, const double *x0, double gamma,
+                              std::size_t horizon)
+{
+    if (n < 1 || m < 1 || n > max_dim || m > max_dim)
+        return "n and m must lie in [1, 1000]";
+    if (!A || !B || !Q || !R || !x0)
+        return "a matrix or x0 is NULL";
+    if (!finite(A, n * n) || !finite(B, n * m) || !finite(Q, n * n) || !finite(R, m * m) ||
+        !finite(x0, n))
+        return "a matrix or x0 has a non-finite entry";
+    if (!(gamma >= 0.0 && gamma <= 1.0))
+        return "gamma must lie in [0, 1]";
+    if (horizon < 1)
+        return "the horizon must be >= 1";
+    const Matrix q = RowMajorMap(Q, Eigen::Index(n), Eigen::Index(n));
+    const Matrix r = RowMajorMap(R, Eigen::Index(m), Eigen::Index(m));
+    if (!symmetric(q))
+        return "Q is not symmetric";
+    if (!symmetric(r))
+        return "R is not symmetric";
+    if (min_eigenvalue(q) < -1e-12 * q.cwiseAbs().maxCoeff())
+        return "Q is not positive semi-definite";
+    if (!(min_eigenvalue(r) > 1e-14 * r.cwiseAbs().maxCoeff()))
+        return "R is not positive definite";
+    return nullptr;
+}
+
+LqrProblem::LqrProblem(std::size_t n, std::size_t m, const double *a, const double *b,
+                       const double *q, const double *r, const double *x, double g,
+                       std::size_t T)
+    : A(RowMajorMap(a, Eigen::Index(n), Eigen::Index(n))),
+      B(RowMajorMap(b, Eigen::Index(n), Eigen::Index(m))),
+      Q(RowMajorMap(q, Eigen::Index(n), Eigen::Index(n))),
+      R(RowMajorMap(r, Eigen::Index(m), Eigen::Index(m))),
+      x0(Eigen::Map<const Vector>(x, Eigen::Index(n))), gamma(g), horizon(T)
+{
+    // Only the symmetric parts enter the quadratic forms; make them exact.
+    Q = (0.5 * (Q + Q.transpose())).eval();
+    R = (0.5 * (R + R.transpose())).eval();
+}
+
+double LqrProblem::rollout_return(const Matrix &K) const
+{
+    const double root = std::sqrt(gamma);
+    Vector z = x0, u(m()), next(n());
+    double J = 0.0;
+    for (std::size_t t = 0; t < horizon; ++t) {
+        u.noalias() = K * z;
+        J -= z.dot(Q * z) + u.dot(R * u);
+        if (!std::isfinite(J))
+            return -DBL_MAX;
+        next.noalias() = A * z;
+        next.noalias() += B * u;
+        z = root * next;
+    }
+    return saturate_return(J);
+}
+
+double LqrProblem::closed_form_return(const Matrix &K) const
+{
+    const Matrix F = std::sqrt(gamma) * (A + B * K);
+    const Matrix M = Q + K.transpose() * R * K;
+    const Eigen::Index nn = A.rows();
+    Matrix S = Matrix::Zero(nn, nn);    // S_k = sum_{t<k} F^t^T M F^t
+    Matrix Fk = Matrix::Identity(nn, nn); // F^k
+    int top = 63;
+    while (top > 0 && !((horizon >> top) & 1u))
+        --top;
+    for (int bit = top; bit >= 0; --bit) {
+        S += Fk.transpose() * S * Fk; // k -> 2k
+        Fk = (Fk * Fk).eval();
+        if ((horizon >> bit) & 1u) {  // k -> k + 1
+            S = (M + F.transpose() * S * F).eval();
+            Fk = (F * Fk).eval();
+        }
+        if (!S.allFinite())
+            return -DBL_MAX;
+    }
+    return saturate_return(-x0.dot(S * x0));
+}
+
+double LqrProblem::return_and_gradient(const Matrix &K, Matrix &grad) const
+{
+    const double root = std::sqrt(gamma);
+    const Matrix F = root * (A + B * K);
+    const Matrix M = Q + K.transpose() * R * K;
+    const Matrix RK = R * K;
+    const Matrix rootBt = root * B.transpose();
+    Matrix Z(A.rows(), Eigen::Index(horizon)); // z_t = F^t x0, one per column
+    Z.col(0) = x0;
+    for (Eigen::Index t = 1; t < Eigen::Index(horizon); ++t)
+        Z.col(t).noalias() = F * Z.col(t - 1);
+    Matrix V = Matrix::Zero(A.rows(), A.rows()); // V_T = 0
+    grad = Matrix::Zero(K.rows(), K.cols());
+    Matrix G(K.rows(), K.cols());
+    for (Eigen::Index t = Eigen::Index(horizon) - 1; t >= 0; --t) {
+        G.noalias() = RK;
+        G.noalias() += rootBt * V * F;
+        grad.noalias() -= 2.0 * (G * Z.col(t)) * Z.col(t).transpose();
+        V = (M + F.transpose() * V * F).eval();
+    }
+    return saturate_return(-x0.dot(V * x0));
+}
+
+} // namespace libnpgpe::models

@@ -1,0 +1,48 @@
+// The discrete-time LQR of Section V-A with a linear gain u = K x, and its
+// return J(K) = -sum_{t<T} gamma^t (x_t^T Q x_t + u_t^T R u_t), by rollout and
+// in closed form. Returns beyond the double range saturate at -DBL_MAX.
+#pragma once
+
+#include <cstddef>
+
+#include <Eigen/Dense>
+
+namespace libnpgpe::models {
+
+using Matrix = Eigen::MatrixXd;
+using Vector = Eigen::VectorXd;
+using RowMajorMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+
+struct LqrProblem {
+    static constexpr std::size_t max_dim = 1000;
+
+    Matrix A, B, Q, R;
+    Vector x0;
+    double gamma = 1.0;
+    std::size_t horizon = 1;
+
+    // nullptr if the arguments of npgpe_lqr_create make a problem, else why not.
+    static const char *check(std::size_t n, std::size_t m, const double *A, const double *B,
+                             const double *Q, const double *R, const double *x0, double gamma,
+                             std::size_t horizon);
+    LqrProblem(std::size_t n, std::size_t m, const double *A, const double *B, const double *Q,
+               const double *R, const double *x0, double gamma, std::size_t horizon);
+
+    std::size_t n() const { return std::size_t(A.rows()); }
+    std::size_t m() const { return std::size_t(B.cols()); }
+
+    // The rollout, on the discounted state z_t = gamma^(t/2) x_t, so that the
+    // weights cannot underflow against a state that grows.
+    double rollout_return(const Matrix &K) const;
+    // -x0^T P_T x0, P_T by doubling over the binary digits of T.
+    double closed_form_return(const Matrix &K) const;
+    // The closed form and its gradient dJ/dK (m x n) by the adjoint recursion
+    // V_t = M + F^T V_{t+1} F: dJ/dK = -2 sum_t (R K + sqrt(gamma) B^T V_{t+1} F) z_t z_t^T.
+    double return_and_gradient(const Matrix &K, Matrix &grad) const;
+};
+
+// -DBL_MAX for a return that left the double range (every intermediate is then
+// non-finite: the inputs are finite and the rewards have one sign).
+double saturate_return(double J);
+
+} // namespace libnpgpe::models

@@ -1,0 +1,169 @@
+#include "models/quadrotor.hpp"
+
+#include <cmath>
+#include <cstring>
+
+namespace libnpgpe::models {
+
+Quadrotor::Quadrotor(npgpe_distance d)
+{
+    setup_.settings.distance = d;
+    integrator_.set_tolerances(ZohIntegrator::default_abs_tol, ZohIntegrator::default_rel_tol);
+    place_default_start();
+}
+
+bool Quadrotor::known_parameter(npgpe_quadrotor_parameter which)
+{
+    return which >= NPGPE_QUADROTOR_MASS && which <= NPGPE_QUADROTOR_MAX_POSITION_ERROR;
+}
+
+const char *Quadrotor::check_parameter(npgpe_quadrotor_parameter which, double v) const
+{
+    if (!known_parameter(which))
+        return "unknown parameter";
+    if (!std::isfinite(v))
+        return "the value is not finite";
+    switch (which) {
+    case NPGPE_QUADROTOR_ROTOR_INERTIA:
+    case NPGPE_QUADROTOR_GRAVITY:
+        return v >= 0.0 ? nullptr : "the value must be >= 0";
+    case NPGPE_QUADROTOR_CONTROL_PERIOD:
+        if (!(v >= 1e-4 && v <= 1.0))
+            return "the control period must lie in [1e-4, 1] s";
+        if (!(setup_.reference.duration() >= v))
+            return "the control period is longer than the reference";
+        if (setup_.reference.duration() / v > double(max_steps))
+            return "the flight would exceed 1e7 control steps";
+        return nullptr;
+    case NPGPE_QUADROTOR_DISCOUNT:
+        return v > 0.0 && v <= 1.0 ? nullptr : "the discount must lie in (0, 1]";
+    case NPGPE_QUADROTOR_ABS_TOLERANCE:
+        return v >= 1e-14 && v <= 1e-2 ? nullptr
+                                       : "the absolute tolerance must lie in [1e-14, 1e-2]";
+    case NPGPE_QUADROTOR_REL_TOLERANCE:
+        return v >= 0.0 && v <= 1e-2 ? nullptr : "the relative tolerance must lie in [0, 1e-2]";
+    default:
+        return v > 0.0 ? nullptr : "the value must be > 0";
+    }
+}
+
+void Quadrotor::set_parameter(npgpe_quadrotor_parameter which, double v)
+{
+    QuadrotorParameters &p = setup_.params;
+    FlightSettings &s = setup_.settings;
+    switch (which) {
+    case NPGPE_QUADROTOR_MASS: p.mass = v; break;
+    case NPGPE_QUADROTOR_INERTIA_X: p.inertia_x = v; break;
+    case NPGPE_QUADROTOR_INERTIA_Y: p.inertia_y = v; break;
+    case NPGPE_QUADROTOR_INERTIA_Z: p.inertia_z = v; break;
+    case NPGPE_QUADROTOR_ARM_LENGTH: p.arm_length = v; break;
+    case NPGPE_QUADROTOR_THRUST_COEFF: p.thrust_coeff = v; break;
+    case NPGPE_QUADROTOR_DRAG_COEFF: p.drag_coeff = v; break;
+    case NPGPE_QUADROTOR_ROTOR_INERTIA: p.rotor_inertia = v; break;
+    case NPGPE_QUADROTOR_GRAVITY: p.gravity = v; break;
+    case NPGPE_QUADROTOR_OMEGA_MAX: p.omega_max = v; break;
+    case NPGPE_QUADROTOR_CONTROL_PERIOD: s.control_period = v; break;
+    case NPGPE_QUADROTOR_DISCOUNT: s.discount = v; break;
+    case NPGPE_QUADROTOR_ABS_TOLERANCE: integrator_.set_tolerances(v, integrator_.rel_tol()); break;
+    case NPGPE_QUADROTOR_REL_TOLERANCE: integrator_.set_tolerances(integrator_.abs_tol(), v); break;
+    case NPGPE_QUADROTOR_MAX_POSITION_ERROR: s.max_position_error = v; break;
+    }
+    forget_last_flight();
+}
+
+double Quadrotor::parameter(npgpe_quadrotor_parameter which) const
+{
+    const QuadrotorParameters &p = setup_.params;
+    const FlightSettings &s = setup_.settings;
+    switch (which) {
+    case NPGPE_QUADROTOR_MASS: return p.mass;
+    case NPGPE_QUADROTOR_INERTIA_X: return p.inertia_x;
+    case NPGPE_QUADROTOR_INERTIA_Y: return p.inertia_y;
+    case NPGPE_QUADROTOR_INERTIA_Z: return p.inertia_z;
+    case NPGPE_QUADROTOR_ARM_LENGTH: return p.arm_length;
+    case NPGPE_QUADROTOR_THRUST_COEFF: return p.thrust_coeff;
+    case NPGPE_QUADROTOR_DRAG_COEFF: return p.drag_coeff;
+    case NPGPE_QUADROTOR_ROTOR_INERTIA: return p.rotor_inertia;
+    case NPGPE_QUADROTOR_GRAVITY: return p.gravity;
+    case NPGPE_QUADROTOR_OMEGA_MAX: return p.omega_max;
+    case NPGPE_QUADROTOR_CONTROL_PERIOD: return s.control_period;
+    case NPGPE_QUADROTOR_DISCOUNT: return s.discount;
+    case NPGPE_QUADROTOR_ABS_TOLERANCE: return integrator_.abs_tol();
+    case NPGPE_QUADROTOR_REL_TOLERANCE: return integrator_.rel_tol();
+    case NPGPE_QUADROTOR_MAX_POSITION_ERROR: return s.max_position_error;
+    }
+    return 0.0;
+}
+
+void Quadrotor::set_distance(npgpe_distance d)
+{
+    setup_.settings.distance = d;
+    forget_last_flight();
+}
+
+const char *Quadrotor::check_reference(std::size_t n, const double *t, const double *xyz) const
+{
+    if (n < 2)
+        return "a reference needs at least 2 points";
+    if (t[0] != 0.0)
+        return "the reference must start at t[0] = 0";
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!std::isfinite(t[i]) || !std::isfinite(xyz[3 * i]) || !std::isfinite(xyz[3 * i + 1]) ||
+            !std::isfinite(xyz[3 * i + 2]))
+            return "a reference value is not finite";
+        if (i > 0 && !(t[i] > t[i - 1]))
+            return "the reference times must increase strictly";
+    }
+    if (t[n - 1] > max_duration)
+        return "the reference lasts longer than 3600 s";
+    if (t[n - 1] < setup_.settings.control_period)
+        return "the reference is shorter than one control period";
+    if (t[n - 1] / setup_.settings.control_period > double(max_steps))
+        return "the flight would exceed 1e7 control steps";
+    return nullptr;
+}
+
+void Quadrotor::set_reference(std::size_t n, const double *t, const double *xyz)
+{
+    setup_.reference = ReferenceTrajectory(n, t, xyz);
+    if (default_start_)
+        place_default_start();
+    forget_last_flight();
+}
+
+void Quadrotor::place_default_start()
+{
+    std::memset(setup_.initial_state, 0, sizeof setup_.initial_state);
+    const std::vector<double> &xyz = setup_.reference.points();
+    for (int c = 0; c < 3; ++c)
+        setup_.initial_state[c] = xyz[c];
+}
+
+void Quadrotor::set_initial_state(const double *state)
+{
+    default_start_ = state == nullptr;
+    if (state)
+        std::memcpy(setup_.initial_state, state, sizeof setup_.initial_state);
+    else
+        place_default_start();
+    forget_last_flight();
+}
+
+FlightResult Quadrotor::fly(const double *gains, double *rows)
+{
+    last_ = models::fly(setup_, integrator_, gains, rows);
+    return last_;
+}
+
+bool Quadrotor::integrate(double *state, const double *omega, double duration)
+{
+    double work[STATE_DIM];
+    std::memcpy(work, state, sizeof work);
+    integrator_.restart(std::fmin(duration, setup_.settings.control_period));
+    if (!integrator_.advance(setup_.params, work, omega, duration))
+        return false;
+    std::memcpy(state, work, sizeof work);
+    return true;
+}
+
+} // namespace libnpgpe::models

@@ -1,0 +1,44 @@
+// The reference position xi_ref(t): sampled points joined by a natural cubic
+// spline per coordinate, and the default take-off / figure-eight / hold path.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "models/cascaded_pd_controller.hpp"
+
+namespace libnpgpe::models {
+
+class ReferenceTrajectory {
+public:
+    // The default: 801 samples at 0.05 s of default_reference_position().
+    ReferenceTrajectory();
+    // Points t (n, t[0] = 0, increasing) and xyz (3n, row-major), already validated.
+    ReferenceTrajectory(std::size_t n, const double *t, const double *xyz);
+
+    std::size_t size() const { return t_.size(); }
+    double duration() const { return t_.back(); }
+    const std::vector<double> &times() const { return t_; }
+    const std::vector<double> &points() const { return xyz_; }
+
+    // Position and velocity at time t, clamped to [0, duration]. `cursor`
+    // remembers the last interval so a flight's increasing times cost O(1).
+    ReferencePoint at(double t, std::size_t &cursor) const noexcept;
+
+private:
+    void fit();
+
+    std::vector<double> t_;
+    std::vector<double> xyz_;  // n x 3
+    std::vector<double> m2_;   // n x 3 second derivatives of the spline
+};
+
+// The analytic default path (m) at time t (s):
+//  0-5 s   take-off from the origin to (0, 0, 1), quintic smoothstep;
+//  5-35 s  two figure-eights x = 2 sin a, y = sin 2a, a = 4 pi s(t), climbing
+//          z = 1 + s(t) with s the quintic smoothstep of (t - 5)/30;
+//  35-40 s hold at (0, 0, 2).
+// Every joint has zero velocity and acceleration.
+void default_reference_position(double t, double *xyz) noexcept;
+
+} // namespace libnpgpe::models
