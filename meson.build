@@ -11,7 +11,7 @@ abi_version = '1'
 
 cc = meson.get_compiler('c')
 cxx = meson.get_compiler('cpp')
-eigen = dependency('eigen3', version : '>=3.3')
+eigen = dependency('eigen3', version : '>=3.3', include_type : 'system')
 gsl = dependency('gsl')
 m_dep = cc.find_library('m', required : false)
 thread_dep = dependency('threads')

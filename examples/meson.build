@@ -1,0 +1,2 @@
+lqr_ask_tell = executable('lqr_ask_tell', 'lqr_ask_tell.c',
+  dependencies : [npgpe_dep, m_dep])

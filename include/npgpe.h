@@ -79,7 +79,7 @@ typedef enum {
  *              samples and trajectory on every platform.
  * Defaults: gradient and Hessian baselines optimal, double sampling on
  * (Newton), antithetic sampling off, step size 1e-3 (PGPE) or 1 (natural),
- * eigenvalue floor 1e-6, max pending = min(batch_size, 65536).
+ * eigenvalue floor 1e-6, max pending = min(batch_size, 4096).
  * On success *out is a new handle to release with npgpe_destroy; on failure
  * *out is set to NULL (if out is not NULL). Returns NPGPE_EINVAL (bad
  * argument), NPGPE_ENOMEM.

@@ -271,7 +271,7 @@ npgpe_status Engine::step(Error &err) noexcept
     // Under antithetic sampling the pair difference already cancels any
     // constant baseline.
     const npgpe_baseline gb = opt_.antithetic ? NPGPE_BASELINE_NONE : opt_.gradient_baseline;
-    const double b_grad = grad_.estimate(gb, grad_est_); // in units of 2^grad_.exponent()
+    const double b_grad = grad_.estimate(gb, grad_est_); // grad_est_ in units of 2^grad_.exponent()
     double b_hess = 0.0;
     bool modified = false;
     switch (opt_.method) {
@@ -309,10 +309,10 @@ npgpe_status Engine::step(Error &err) noexcept
 
     dist_.mu.swap(mu_next_);
     scale_by_power_of_two(grad_est_, grad_.exponent(), last_gradient_);
-    last_b_grad_ = std::ldexp(b_grad, grad_.exponent());
+    last_b_grad_ = b_grad;
     if (newton()) {
         scale_by_power_of_two(hess_est_, hess_.exponent(), last_hessian_);
-        last_b_hess_ = std::ldexp(b_hess, hess_.exponent());
+        last_b_hess_ = b_hess;
     }
     last_modified_ = modified;
     ++iteration_;

@@ -1,5 +1,6 @@
 core_sources = files(
   'engine.cpp',
+  'checkpoint.cpp',
   'generator.cpp',
   'gaussian.cpp',
   'newton_direction.cpp',

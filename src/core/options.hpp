@@ -16,7 +16,7 @@ struct Options {
     bool antithetic = false;
     double eigen_floor = 1e-6;                       // delta_rel of the modified Newton step
 
-    static constexpr std::size_t default_max_pending = 65536;
+    static constexpr std::size_t default_max_pending = 4096;
 };
 
 } // namespace libnpgpe

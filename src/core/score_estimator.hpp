@@ -4,6 +4,9 @@
 // b = b_H*, Theorem IV.1). Only running sums are kept: O(size of w) memory
 // whatever N.
 //
+// Returns enter as R - R_0, R_0 the first return of the batch: the optimal
+// baseline makes the estimate invariant to that shift, and centring keeps the
+// sums exact when returns are equal (identical returns give exactly zero).
 // Sums weighted by R are stored multiplied by 2^-exponent; the exponent grows
 // (and those sums are rescaled exactly, by a power of two) whenever a return
 // could otherwise overflow them, so any finite return is accepted.
@@ -31,20 +34,23 @@ public:
         sum_wR_.setZero();
         sum_w_.setZero();
         sum_Rww_ = sum_ww_ = 0.0;
+        ref_ = 0.0;
         n_ = 0;
         exponent_ = 0;
     }
 
     void add(const Block &w, double ret) noexcept
     {
+        if (n_ == 0)
+            ref_ = ret;
         const double ww = w.squaredNorm();
-        const int k = shift_needed(ret, ww > 1.0 ? ww : 1.0);
+        const int k = shift_needed(std::fmax(std::fabs(ret), std::fabs(ref_)), ww > 1.0 ? ww : 1.0);
         if (k > 0) {
             exponent_ += k;
             sum_wR_ *= std::ldexp(1.0, -k);
             sum_Rww_ = std::ldexp(sum_Rww_, -k);
         }
-        const double r = std::ldexp(ret, -exponent_);
+        const double r = std::ldexp(ret, -exponent_) - std::ldexp(ref_, -exponent_);
         sum_wR_.noalias() += r * w;
         sum_w_ += w;
         sum_Rww_ += r * ww;
@@ -53,33 +59,38 @@ public:
     }
 
     std::size_t count() const noexcept { return n_; }
-    // The estimate and baseline are in units of 2^exponent().
+    // The estimate is in units of 2^exponent().
     int exponent() const noexcept { return exponent_; }
 
-    // Writes (1/N) sum w (R - b) to out and returns b, both scaled by 2^-exponent.
+    // Writes (1/N) sum w (R - b), scaled by 2^-exponent, to out and returns
+    // the baseline b itself.
     double estimate(npgpe_baseline baseline, Block &out) const noexcept
     {
-        const double b = (baseline == NPGPE_BASELINE_OPTIMAL && sum_ww_ > 0.0) ? sum_Rww_ / sum_ww_ : 0.0;
+        const bool optimal = baseline == NPGPE_BASELINE_OPTIMAL && sum_ww_ > 0.0;
+        // b - R_0 in scaled units: without a baseline R_0 is put back.
+        const double b = optimal ? sum_Rww_ / sum_ww_ : -std::ldexp(ref_, -exponent_);
         const double inv_n = n_ ? 1.0 / static_cast<double>(n_) : 0.0;
         out = (sum_wR_ - b * sum_w_) * inv_n;
-        return b;
+        return optimal ? std::ldexp(b, exponent_) + ref_ : 0.0;
     }
 
 private:
     // The power of two by which the R-weighted sums must shrink so that adding
-    // |ret| * weight (weight >= 1) as one more sample stays below 2^1000.
-    int shift_needed(double ret, double weight) const noexcept
+    // a centred return of magnitude <= 2 * size, times weight (>= 1), as one
+    // more sample stays below 2^1000.
+    int shift_needed(double size, double weight) const noexcept
     {
-        if (ret == 0.0)
+        if (size == 0.0)
             return 0;
-        const int bound = std::ilogb(ret) + std::ilogb(weight) +
-                          std::ilogb(static_cast<double>(n_ + 1)) + 3;
+        const int bound = std::ilogb(size) + std::ilogb(weight) +
+                          std::ilogb(static_cast<double>(n_ + 1)) + 4;
         const int excess = bound - exponent_ - 1000;
         return excess > 0 ? excess : 0;
     }
 
     Block sum_wR_, sum_w_;
     double sum_Rww_, sum_ww_;
+    double ref_; // R_0
     std::size_t n_;
     int exponent_;
 };

@@ -1,0 +1,47 @@
+/* Shared pieces of the core tests: objectives with known closed forms and
+ * small statistics. */
+#ifndef NPGPE_TEST_HELPERS_H
+#define NPGPE_TEST_HELPERS_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include <npgpe.h>
+
+#define MAX_DIM 6
+
+/* J(theta) = c - 1/2 (theta - theta*)^T M (theta - theta*), M SPD. Then
+ * calJ(mu) = E J(mu + sigma z) has gradient -M (mu - theta*) and Hessian -M. */
+typedef struct {
+    size_t dim;
+    double c;
+    double theta_star[MAX_DIM];
+    double M[MAX_DIM * MAX_DIM]; /* row-major */
+} quadratic;
+
+/* A fixed SPD M = L L^T + I/2 (L lower triangular from a simple formula),
+ * theta*_i = 0.3 i - 0.5, c = 50. */
+quadratic quadratic_make(size_t dim);
+double quadratic_value(const quadratic *q, const double *theta);
+void quadratic_gradient(const quadratic *q, const double *mu, double *g); /* -M (mu - theta*) */
+
+/* Scalar LQR of the paper: x' = x + u, u = theta x, r = -x^2 - u^2, x0 = 10, 30 steps. */
+double lqr_return(double theta, double gamma);
+
+/* Asks the whole batch, tells every return of `f` in ask order, then steps.
+ * Returns the step's status (asserting that ask and tell succeed). If thetas
+ * and rets are not NULL they receive the batch (batch * dim and batch doubles). */
+typedef double (*objective)(const void *ctx, const double *theta);
+npgpe_status run_batch(npgpe *h, objective f, const void *ctx, double *thetas, double *rets);
+double quadratic_objective(const void *ctx, const double *theta);
+
+/* Running mean and variance (Welford). */
+typedef struct {
+    size_t n;
+    double mean, m2;
+} welford;
+void welford_add(welford *w, double x);
+double welford_variance(const welford *w);
+double welford_standard_error(const welford *w);
+
+#endif
