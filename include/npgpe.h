@@ -149,6 +149,23 @@ NPGPE_API npgpe_status npgpe_sample(npgpe *h, double *theta, uint64_t *id);
 NPGPE_API npgpe_status npgpe_report_return(npgpe *h, uint64_t id, double ret);
 
 /*
+ * Batch ask: k samples at once, as k calls of npgpe_sample would draw them
+ * (the same numbers, in order). Writes k * dim doubles to thetas (sample n at
+ * thetas + n * dim) and k ids. All or nothing: NPGPE_ESTATE if fewer than k
+ * samples remain in the batch or fewer than k pending slots are free, and
+ * then nothing is drawn. k = 0 succeeds and does nothing.
+ */
+NPGPE_API npgpe_status npgpe_sample_batch(npgpe *h, size_t k, double *thetas, uint64_t *ids);
+
+/*
+ * Batch tell: the returns of k samples, in any order. All or nothing: every
+ * id must be pending and appear once, and every return must be finite, else
+ * the first offending element's status (NPGPE_EUNKNOWN_ID, NPGPE_ENUMERIC) is
+ * returned and no return is taken.
+ */
+NPGPE_API npgpe_status npgpe_report_batch(npgpe *h, size_t k, const uint64_t *ids, const double *returns);
+
+/*
  * Step: consumes the batch and moves mu. Needs all batch_size returns told
  * (NPGPE_ESTATE otherwise).
  *  PGPE:    mu += alpha * grad

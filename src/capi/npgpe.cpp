@@ -104,6 +104,28 @@ npgpe_status npgpe_sample(npgpe *h, double *theta, uint64_t *id)
     });
 }
 
+npgpe_status npgpe_sample_batch(npgpe *h, size_t k, double *thetas, uint64_t *ids)
+{
+    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (k > 0 && !thetas)
+            return null_argument(err, "thetas");
+        if (k > 0 && !ids)
+            return null_argument(err, "ids");
+        return e.sample_batch(k, thetas, ids, err);
+    });
+}
+
+npgpe_status npgpe_report_batch(npgpe *h, size_t k, const uint64_t *ids, const double *returns)
+{
+    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (k > 0 && !ids)
+            return null_argument(err, "ids");
+        if (k > 0 && !returns)
+            return null_argument(err, "returns");
+        return e.tell_batch(k, ids, returns, err);
+    });
+}
+
 npgpe_status npgpe_report_return(npgpe *h, uint64_t id, double ret)
 {
     return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.tell(id, ret, err); });

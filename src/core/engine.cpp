@@ -185,42 +185,89 @@ npgpe_status Engine::set_eigen_floor(double delta_rel, Error &err) noexcept
 
 // ---- ask / tell ------------------------------------------------------------
 
+npgpe_status Engine::check_can_sample(std::size_t k, Error &err) const noexcept
+{
+    if (k > batch_ - asked_)
+        return err.fail(NPGPE_ESTATE, "%zu of the batch's %zu samples have been asked, so %zu more "
+                        "cannot be; tell their returns and call npgpe_step", asked_, batch_, k);
+    if (k > pending_.capacity() - pending_.in_use())
+        return err.fail(NPGPE_ESTATE, "%zu samples are pending and the maximum is %zu "
+                        "(npgpe_set_max_pending); tell some returns first", pending_.in_use(),
+                        pending_.capacity());
+    return NPGPE_OK;
+}
+
 npgpe_status Engine::sample(double *theta, uint64_t *id, Error &err) noexcept
 {
-    if (asked_ == batch_)
-        return err.fail(NPGPE_ESTATE, "all %zu samples of the batch have been asked; tell their "
-                        "returns and call npgpe_step", batch_);
-    if (pending_.full())
-        return err.fail(NPGPE_ESTATE, "%zu samples are pending, the maximum (npgpe_set_max_pending); "
-                        "tell some returns first", pending_.capacity());
-    const std::int32_t s = pending_.acquire(seq_, asked_);
-    auto z = pending_.z(s);
-    if (opt_.antithetic && asked_ % 2 == 1) {
-        // The mirror of the previous sample, which is still pending: a pair
-        // completes only when both are told.
-        z = -pending_.z(open_pair_);
-        pending_.link(s, open_pair_);
-    } else {
-        for (Eigen::Index i = 0; i < z.size(); ++i)
-            z[i] = rng_.standard_normal();
-        open_pair_ = s;
+    return sample_batch(1, theta, id, err);
+}
+
+npgpe_status Engine::sample_batch(std::size_t k, double *thetas, uint64_t *ids, Error &err) noexcept
+{
+    if (npgpe_status s = check_can_sample(k, err))
+        return s;
+    for (std::size_t n = 0; n < k; ++n) {
+        const std::int32_t s = pending_.acquire(seq_, asked_);
+        auto z = pending_.z(s);
+        if (opt_.antithetic && asked_ % 2 == 1) {
+            // The mirror of the previous sample, which is still pending: a
+            // pair completes only when both are told.
+            z = -pending_.z(open_pair_);
+            pending_.link(s, open_pair_);
+        } else {
+            for (Eigen::Index i = 0; i < z.size(); ++i)
+                z[i] = rng_.standard_normal();
+            open_pair_ = s;
+        }
+        dist_.theta(z, 1.0, thetas + n * dim());
+        ids[n] = pending_.id(s);
+        ++seq_;
+        ++asked_;
     }
-    dist_.theta(z, 1.0, theta);
-    *id = pending_.id(s);
-    ++seq_;
-    ++asked_;
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::check_tell(uint64_t id, double ret, std::int32_t slot, Error &err) const noexcept
+{
+    if (slot == PendingSamples::none || pending_.claimed(slot))
+        return err.fail(NPGPE_EUNKNOWN_ID, "id %" PRIu64 " is not pending: never issued, already "
+                        "told, or from an earlier batch", id);
+    if (!std::isfinite(ret))
+        return err.fail(NPGPE_ENUMERIC, "return %g of sample %" PRIu64 " is not finite; the sample "
+                        "stays pending", ret, id);
     return NPGPE_OK;
 }
 
 npgpe_status Engine::tell(uint64_t id, double ret, Error &err) noexcept
 {
     const std::int32_t s = pending_.find_untold(id);
-    if (s == PendingSamples::none)
-        return err.fail(NPGPE_EUNKNOWN_ID, "id %" PRIu64 " is not pending: never issued, already "
-                        "told, or from an earlier batch", id);
-    if (!std::isfinite(ret))
-        return err.fail(NPGPE_ENUMERIC, "return %g of sample %" PRIu64 " is not finite; the sample "
-                        "stays pending", ret, id);
+    if (npgpe_status st = check_tell(id, ret, s, err))
+        return st;
+    tell_slot(s, ret);
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::tell_batch(std::size_t k, const uint64_t *ids, const double *rets, Error &err) noexcept
+{
+    std::size_t n = 0;
+    npgpe_status st = NPGPE_OK;
+    for (; n < k; ++n) { // validate all, claiming slots to catch an id given twice
+        const std::int32_t s = pending_.find_untold(ids[n]);
+        if ((st = check_tell(ids[n], rets[n], s, err)) != NPGPE_OK)
+            break;
+        pending_.claim(s, true);
+    }
+    for (std::size_t m = 0; m < n; ++m)
+        pending_.claim(pending_.find_untold(ids[m]), false);
+    if (st != NPGPE_OK)
+        return st;
+    for (n = 0; n < k; ++n)
+        tell_slot(pending_.find_untold(ids[n]), rets[n]);
+    return NPGPE_OK;
+}
+
+void Engine::tell_slot(std::int32_t s, double ret) noexcept
+{
     if (!opt_.antithetic) {
         accumulate(pending_.index(s), pending_.z(s), ret, ret);
         pending_.release(s);
@@ -241,7 +288,6 @@ npgpe_status Engine::tell(uint64_t id, double ret, Error &err) noexcept
         }
     }
     ++told_;
-    return NPGPE_OK;
 }
 
 // A unit is a sample, or an antithetic pair whose gradient return is the pair

@@ -41,6 +41,10 @@ public:
 
     npgpe_status sample(double *theta, uint64_t *id, Error &err) noexcept;
     npgpe_status tell(uint64_t id, double ret, Error &err) noexcept;
+    // All-or-nothing batch forms of sample and tell: either every element
+    // succeeds or nothing changes.
+    npgpe_status sample_batch(std::size_t k, double *thetas, uint64_t *ids, Error &err) noexcept;
+    npgpe_status tell_batch(std::size_t k, const uint64_t *ids, const double *rets, Error &err) noexcept;
     npgpe_status step(Error &err) noexcept;
     void discard_batch() noexcept;
 
@@ -63,6 +67,9 @@ public:
 private:
     bool newton() const noexcept { return opt_.method == NPGPE_NEWTON; }
     bool started() const noexcept { return asked_ > 0; }
+    npgpe_status check_can_sample(std::size_t k, Error &err) const noexcept;
+    npgpe_status check_tell(uint64_t id, double ret, std::int32_t slot, Error &err) const noexcept;
+    void tell_slot(std::int32_t slot, double ret) noexcept;
     npgpe_status refuse_if_started(const char *what, Error &err) const noexcept;
     npgpe_status check_sampling_layout(bool double_sampling, bool antithetic, std::size_t max_pending,
                                        Error &err) const noexcept;

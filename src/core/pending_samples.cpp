@@ -4,7 +4,7 @@ namespace libnpgpe {
 
 PendingSamples::PendingSamples(Eigen::Index dim, std::size_t capacity)
     : ids_(capacity, 0), index_(capacity, 0), told_(capacity, 0), ret_(capacity, 0.0),
-      partner_(capacity, none), z_(dim, static_cast<Eigen::Index>(capacity))
+      partner_(capacity, none), claimed_(capacity, 0), z_(dim, static_cast<Eigen::Index>(capacity))
 {
     free_.reserve(capacity);
     release_all();

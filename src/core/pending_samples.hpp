@@ -47,6 +47,11 @@ public:
     std::int32_t partner(std::int32_t s) const noexcept { return partner_[s]; }
     void link(std::int32_t a, std::int32_t b) noexcept { partner_[a] = b; partner_[b] = a; }
 
+    // Claims for a batch tell, so that an id repeated within one call is
+    // caught before anything changes. Always cleared before the call returns.
+    bool claimed(std::int32_t s) const noexcept { return claimed_[s] != 0; }
+    void claim(std::int32_t s, bool on) noexcept { claimed_[s] = on ? 1 : 0; }
+
     static std::uint64_t make_id(std::uint64_t seq, std::int32_t slot) noexcept
     {
         return (seq << slot_bits) | static_cast<std::uint64_t>(slot);
@@ -58,6 +63,7 @@ private:
     std::vector<unsigned char> told_;
     std::vector<double> ret_;
     std::vector<std::int32_t> partner_;
+    std::vector<unsigned char> claimed_;
     std::vector<std::int32_t> free_; // stack of free slots; capacity reserved once
     Eigen::MatrixXd z_;              // standardized perturbation, one column per slot
 };

@@ -312,6 +312,45 @@ static void test_returns_of_any_magnitude(void **state)
     }
 }
 
+/* The batch calls draw what single calls draw and either fully succeed or
+ * change nothing. */
+static void test_batch_calls_are_all_or_nothing(void **state)
+{
+    (void)state;
+    quadratic q = quadratic_make(3);
+    npgpe *a = newton3(8, 21), *b = newton3(8, 21);
+    double ta[8][3], tb[8][3], rets[8];
+    uint64_t ia[8], ib[8];
+    for (int k = 0; k < 8; ++k)
+        assert_int_equal(npgpe_sample(a, ta[k], &ia[k]), NPGPE_OK);
+    assert_failed_with_message(b, npgpe_sample_batch(b, 9, &tb[0][0], ib), NPGPE_ESTATE);
+    assert_int_equal(npgpe_pending(b), 0);
+    assert_int_equal(npgpe_sample_batch(b, 8, &tb[0][0], ib), NPGPE_OK);
+    assert_memory_equal(ta, tb, sizeof ta);
+    assert_memory_equal(ia, ib, sizeof ia);
+    for (int k = 0; k < 8; ++k)
+        rets[k] = quadratic_value(&q, tb[k]);
+
+    uint64_t dup[3] = {ib[0], ib[1], ib[0]};
+    assert_failed_with_message(b, npgpe_report_batch(b, 3, dup, rets), NPGPE_EUNKNOWN_ID);
+    double with_nan[3] = {rets[0], NAN, rets[2]};
+    assert_failed_with_message(b, npgpe_report_batch(b, 3, ib, with_nan), NPGPE_ENUMERIC);
+    assert_int_equal(npgpe_pending(b), 8);
+    assert_failed_with_message(b, npgpe_step(b), NPGPE_ESTATE);
+    assert_int_equal(npgpe_report_batch(b, 8, ib, rets), NPGPE_OK);
+    assert_int_equal(npgpe_pending(b), 0);
+    for (int k = 0; k < 8; ++k)
+        assert_int_equal(npgpe_report_return(a, ia[k], rets[k]), NPGPE_OK);
+    assert_int_equal(npgpe_step(a), NPGPE_OK);
+    assert_int_equal(npgpe_step(b), NPGPE_OK);
+    double ma[3], mb[3];
+    npgpe_get_mean(a, ma);
+    npgpe_get_mean(b, mb);
+    assert_memory_equal(ma, mb, sizeof ma);
+    npgpe_destroy(a);
+    npgpe_destroy(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -325,6 +364,7 @@ int main(void)
         cmocka_unit_test(test_max_pending_bounds_asks),
         cmocka_unit_test(test_null_handle_and_strings),
         cmocka_unit_test(test_returns_of_any_magnitude),
+        cmocka_unit_test(test_batch_calls_are_all_or_nothing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

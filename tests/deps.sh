@@ -1,0 +1,16 @@
+# Installs the Debian 12 packages libnpgpe's build, tests and demo use, when missing.
+# Sourced by tests/run-all.sh and examples/run-demo.sh; pass the package names.
+npgpe_install_missing() {
+    local missing=()
+    for p in "$@"; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    done
+    [ ${#missing[@]} -eq 0 ] && return 0
+    echo "installing: ${missing[*]}" >&2
+    local sudo=""
+    [ "$(id -u)" -ne 0 ] && sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}
+
+NPGPE_BUILD_PACKAGES=(meson ninja-build pkg-config gcc g++ libeigen3-dev libgsl-dev libcmocka-dev)
