@@ -210,6 +210,50 @@ NPGPE_API size_t npgpe_batch_size(const npgpe *h);
 /* Samples asked and not yet fully told; 0 for NULL. */
 NPGPE_API size_t npgpe_pending(const npgpe *h);
 
+/* ---- checkpoint ----------------------------------------------------------- */
+
+/*
+ * Saves the handle's whole state, so that a handle loaded from it (in this or
+ * another process, on any platform) continues bit-identically: the same ids,
+ * the same theta sequence and the same mu trajectory as this one. The blob
+ * holds the method, the options, mu, sigma, the batch size, max_pending, the
+ * pending samples (ids, perturbations, returns told of unfinished antithetic
+ * pairs), the running sums, the iteration and asked/told counts, the last
+ * step's estimates and the generator state. It may be taken at any point,
+ * mid-batch with samples pending included. It is versioned, little-endian
+ * whatever the host, and ends with a CRC-32 of its bytes.
+ *  buf == NULL: only reports the size in *needed (needed must not be NULL).
+ *  Otherwise writes the blob to buf if cap is large enough; *needed (if not
+ *  NULL) receives its size in both cases, and is the one output written by a
+ *  failed call: NPGPE_EINVAL when cap is too small, buf left untouched.
+ * The size depends on dim, on the method (Newton adds 3 dim^2 doubles) and on
+ * the samples pending; ask again after the state changes. Allocates nothing:
+ * safe inside the ask/tell loop. Returns NPGPE_OK, NPGPE_EINVAL.
+ */
+NPGPE_API npgpe_status npgpe_save(const npgpe *h, void *buf, size_t cap, size_t *needed);
+
+/*
+ * Creates a handle from a blob written by npgpe_save. On success *out is a
+ * new handle to release with npgpe_destroy; on failure *out is set to NULL
+ * (if out is not NULL) and nothing is allocated.
+ * Returns NPGPE_ECORRUPT for a blob that is truncated or extended, damaged
+ * (checksum), of an unknown format version, foreign (no magic), or whose
+ * fields are individually valid but inconsistent with each other (a state no
+ * sequence of calls produces); NPGPE_EINVAL for a NULL out or buf;
+ * NPGPE_ENOMEM. A load failure has no handle to carry its message:
+ * npgpe_validate_checkpoint gives it.
+ */
+NPGPE_API npgpe_status npgpe_load(npgpe **out, const void *buf, size_t len);
+
+/*
+ * Checks a blob exactly as npgpe_load does, without keeping a handle, and
+ * writes the reason of a failure ("" for a valid blob) to msg, truncated to
+ * msg_cap bytes with its terminating NUL (msg may be NULL, msg_cap 0).
+ * Returns what npgpe_load would.
+ */
+NPGPE_API npgpe_status npgpe_validate_checkpoint(const void *buf, size_t len, char *msg,
+                                                 size_t msg_cap);
+
 /* ---- errors and version -------------------------------------------------- */
 
 /* A static English description of a status; never NULL ("unknown status" for

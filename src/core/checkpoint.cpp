@@ -1,0 +1,673 @@
+#include "core/checkpoint.hpp"
+
+#include <cinttypes>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <type_traits>
+
+#include <gsl/gsl_rng.h>
+
+namespace libnpgpe {
+
+static_assert(std::numeric_limits<double>::is_iec559, "doubles are stored as IEEE-754 bits");
+
+namespace {
+
+constexpr unsigned char magic[8] = {'N', 'P', 'G', 'P', 'E', '\r', '\n', 0x1a};
+constexpr std::uint32_t no_slot = 0xffffffffu; // PendingSamples::none on disk
+
+// ---- CRC-32 (IEEE 802.3, polynomial 0xEDB88320 reflected) -----------------
+
+struct CrcTable {
+    std::uint32_t v[256];
+    constexpr CrcTable() : v()
+    {
+        for (std::uint32_t i = 0; i < 256; ++i) {
+            std::uint32_t c = i;
+            for (int k = 0; k < 8; ++k)
+                c = (c & 1u) ? 0xedb88320u ^ (c >> 1) : c >> 1;
+            v[i] = c;
+        }
+    }
+};
+constexpr CrcTable crc_table;
+
+std::uint32_t crc32(const unsigned char *p, std::size_t n) noexcept
+{
+    std::uint32_t c = 0xffffffffu;
+    for (std::size_t i = 0; i < n; ++i)
+        c = crc_table.v[(c ^ p[i]) & 0xffu] ^ (c >> 8);
+    return c ^ 0xffffffffu;
+}
+
+std::uint64_t get_le(const unsigned char *p, int bytes) noexcept
+{
+    std::uint64_t v = 0;
+    for (int i = bytes; i-- > 0;)
+        v = (v << 8) | p[i];
+    return v;
+}
+
+void put_le(unsigned char *p, std::uint64_t v, int bytes) noexcept
+{
+    for (int i = 0; i < bytes; ++i, v >>= 8)
+        p[i] = static_cast<unsigned char>(v & 0xffu);
+}
+
+std::uint64_t double_bits(double x) noexcept
+{
+    std::uint64_t u;
+    std::memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+double bits_double(std::uint64_t u) noexcept
+{
+    double x;
+    std::memcpy(&x, &u, sizeof x);
+    return x;
+}
+
+// ---- GSL's mt19937 state (gsl/rng/mt.c: mt_state_t) ------------------------
+
+constexpr int mt_n = 624;
+struct Mt19937State {
+    unsigned long mt[mt_n];
+    int mti;
+};
+
+// The state of `r`, or nullptr if r is not GSL's mt19937 as this file knows it.
+Mt19937State *mt_state(const gsl_rng *r) noexcept
+{
+    if (!r || r->type != gsl_rng_mt19937 || gsl_rng_size(r) != sizeof(Mt19937State))
+        return nullptr;
+    return static_cast<Mt19937State *>(gsl_rng_state(r));
+}
+
+// ---- the three ends of state_fields() ---------------------------------------
+// Each field goes through one of these calls; a writer takes values, the
+// reader references it fills, checking the range each type allows.
+
+template <bool Counting>
+class Out {
+public:
+    static constexpr bool reading = false;
+    explicit Out(unsigned char *p) noexcept : p_(p) {}
+    std::uint32_t version() const noexcept { return Checkpoint::format_version; }
+    std::size_t written() const noexcept { return n_; }
+
+    void uint(std::uint64_t v, int bytes) noexcept
+    {
+        if (!Counting)
+            put_le(p_ + n_, v, bytes);
+        n_ += static_cast<std::size_t>(bytes);
+    }
+    void u8(unsigned char v) noexcept { uint(v, 1); }
+    void u32(std::uint32_t v) noexcept { uint(v, 4); }
+    void u64(std::uint64_t v) noexcept { uint(v, 8); }
+    void count(std::size_t v) noexcept { uint(v, 8); }
+    void i32(int v) noexcept { uint(static_cast<std::uint32_t>(v), 4); }
+    void flag(bool v) noexcept { uint(v ? 1 : 0, 1); }
+    void byte_flag(unsigned char v) noexcept { uint(v ? 1 : 0, 1); }
+    void method(npgpe_method m) noexcept { uint(static_cast<std::uint32_t>(m), 4); }
+    void baseline(npgpe_baseline b) noexcept { uint(static_cast<std::uint32_t>(b), 1); }
+    void slot(std::int32_t s) noexcept { uint(s < 0 ? no_slot : static_cast<std::uint32_t>(s), 4); }
+    void word32(unsigned long w) noexcept { uint(w & 0xffffffffu, 4); }
+    void f64(double x) noexcept { uint(double_bits(x), 8); }
+    template <class Dense>
+    void f64s(const Dense &a) noexcept
+    {
+        for (Eigen::Index i = 0; i < a.size(); ++i)
+            f64(a.data()[i]);
+    }
+
+private:
+    unsigned char *p_;
+    std::size_t n_ = 0;
+};
+using Writer = Out<false>;
+using Sizer = Out<true>;
+
+class Reader {
+public:
+    static constexpr bool reading = true;
+    Reader(const unsigned char *p, std::size_t n, std::uint32_t version, Error &err) noexcept
+        : p_(p), n_(n), version_(version), err_(err)
+    {
+    }
+    std::uint32_t version() const noexcept { return version_; }
+    bool ok() const noexcept { return ok_; }
+    std::size_t remaining() const noexcept { return n_ - pos_; }
+
+    // Records the first failure only; later reads then yield zeros.
+    void fail(const char *fmt, ...) noexcept __attribute__((format(printf, 2, 3)))
+    {
+        if (ok_) {
+            char text[256];
+            va_list ap;
+            va_start(ap, fmt);
+            std::vsnprintf(text, sizeof text, fmt, ap);
+            va_end(ap);
+            err_.fail(NPGPE_ECORRUPT, "%s", text);
+        }
+        ok_ = false;
+    }
+
+    std::uint64_t uint(int bytes) noexcept
+    {
+        if (!ok_)
+            return 0;
+        if (remaining() < static_cast<std::size_t>(bytes)) {
+            fail("checkpoint is truncated: a field at byte %zu runs past the payload",
+                 pos_ + Checkpoint::header_size);
+            return 0;
+        }
+        const std::uint64_t v = get_le(p_ + pos_, bytes);
+        pos_ += static_cast<std::size_t>(bytes);
+        return v;
+    }
+    void u8(unsigned char &v) noexcept { v = static_cast<unsigned char>(uint(1)); }
+    void u32(std::uint32_t &v) noexcept { v = static_cast<std::uint32_t>(uint(4)); }
+    void u64(std::uint64_t &v) noexcept { v = uint(8); }
+    void count(std::size_t &v) noexcept
+    {
+        const std::uint64_t u = uint(8);
+        if (u > std::numeric_limits<std::size_t>::max())
+            fail("checkpoint holds a count of %" PRIu64 ", too large for this platform", u);
+        v = static_cast<std::size_t>(u);
+    }
+    void i32(int &v) noexcept
+    {
+        const std::uint32_t u = static_cast<std::uint32_t>(uint(4));
+        v = u > 0x7fffffffu ? -static_cast<int>(~u) - 1 : static_cast<int>(u);
+    }
+    void flag(bool &v) noexcept { v = boolean(); }
+    void byte_flag(unsigned char &v) noexcept { v = boolean() ? 1 : 0; }
+    void method(npgpe_method &m) noexcept
+    {
+        const std::uint64_t u = uint(4);
+        if (u > NPGPE_NEWTON)
+            fail("checkpoint holds an unknown method %" PRIu64, u);
+        m = static_cast<npgpe_method>(u <= NPGPE_NEWTON ? u : 0);
+    }
+    void baseline(npgpe_baseline &b) noexcept
+    {
+        const std::uint64_t u = uint(1);
+        if (u > NPGPE_BASELINE_OPTIMAL)
+            fail("checkpoint holds an unknown baseline %" PRIu64, u);
+        b = static_cast<npgpe_baseline>(u <= NPGPE_BASELINE_OPTIMAL ? u : 0);
+    }
+    void slot(std::int32_t &s) noexcept
+    {
+        const std::uint64_t u = uint(4);
+        if (u != no_slot && u >= PendingSamples::max_capacity)
+            fail("checkpoint holds a slot %" PRIu64 " beyond the largest table", u);
+        s = (u == no_slot || u >= PendingSamples::max_capacity) ? PendingSamples::none
+                                                                : static_cast<std::int32_t>(u);
+    }
+    void word32(unsigned long &w) noexcept { w = static_cast<unsigned long>(uint(4)); }
+    void f64(double &x) noexcept { x = bits_double(uint(8)); }
+    template <class Dense>
+    void f64s(Dense &a) noexcept
+    {
+        for (Eigen::Index i = 0; i < a.size(); ++i)
+            f64(a.data()[i]);
+    }
+
+private:
+    bool boolean() noexcept
+    {
+        const std::uint64_t u = uint(1);
+        if (u > 1)
+            fail("checkpoint holds a flag of value %" PRIu64, u);
+        return u == 1;
+    }
+
+    const unsigned char *p_;
+    std::size_t n_, pos_ = 0;
+    std::uint32_t version_;
+    Error &err_;
+    bool ok_ = true;
+};
+
+// Overflow-checked a * b + c for the size plausibility check.
+bool mul_add(std::size_t a, std::size_t b, std::size_t c, std::size_t &out) noexcept
+{
+    std::size_t ab;
+    return !__builtin_mul_overflow(a, b, &ab) && !__builtin_add_overflow(ab, c, &out);
+}
+
+template <class Dense>
+bool has_nan(const Dense &a) noexcept
+{
+    for (Eigen::Index i = 0; i < a.size(); ++i)
+        if (std::isnan(a.data()[i]))
+            return true;
+    return false;
+}
+
+} // namespace
+
+// ---- the format, field by field ---------------------------------------------
+
+template <class Io, class S>
+void Checkpoint::shape_fields(Io &io, S &shape)
+{
+    io.method(shape.method);
+    io.count(shape.dim);
+    io.count(shape.batch_size);
+    io.count(shape.max_pending);
+}
+
+template <class Io, class E>
+void Checkpoint::state_fields(Io &io, E &e)
+{
+    auto &o = e.opt_;
+    io.f64(o.step_size);
+    io.baseline(o.gradient_baseline);
+    io.baseline(o.hessian_baseline);
+    io.flag(o.double_sampling);
+    io.flag(o.antithetic);
+    io.f64(o.eigen_floor);
+
+    io.f64s(e.dist_.mu);
+    io.f64s(e.dist_.sigma);
+
+    io.count(e.asked_);
+    io.count(e.told_);
+    io.u64(e.seq_);
+    io.count(e.iteration_);
+    io.slot(e.open_pair_);
+
+    generator_fields(io, e.rng_);
+    pending_fields(io, e.pending_);
+    estimator_fields(io, e.grad_);
+    estimator_fields(io, e.hess_);
+
+    io.f64s(e.last_gradient_);
+    io.f64s(e.last_hessian_);
+    io.f64(e.last_b_grad_);
+    io.f64(e.last_b_hess_);
+    io.flag(e.last_modified_);
+}
+
+template <class Io, class G>
+void Checkpoint::generator_fields(Io &io, G &gen)
+{
+    // The words of mt19937 are 32-bit whatever the width of unsigned long.
+    Mt19937State *st = mt_state(gen.raw()); // checked non-null by save() and restore()
+    for (unsigned long &w : st->mt)
+        io.word32(w);
+    std::uint32_t mti = static_cast<std::uint32_t>(st->mti);
+    io.u32(mti);
+    if constexpr (Io::reading) {
+        if (mti > static_cast<std::uint32_t>(mt_n))
+            io.fail("checkpoint holds a generator position %" PRIu32 " beyond %d", mti, mt_n);
+        st->mti = mti > static_cast<std::uint32_t>(mt_n) ? mt_n : static_cast<int>(mti);
+    }
+}
+
+// Only occupied slots are stored, in increasing order, then the stack of free
+// slots, whose bottom is usually the run capacity-1, capacity-2, ... left by
+// release_all() and is stored as its length.
+template <class Io, class P>
+void Checkpoint::pending_fields(Io &io, P &p)
+{
+    const std::size_t cap = p.capacity();
+    const Eigen::Index dim = p.z_.rows();
+    std::uint64_t in_use = p.in_use();
+    io.u64(in_use);
+    if constexpr (Io::reading) {
+        if (in_use > cap)
+            return io.fail("checkpoint holds %" PRIu64 " pending samples in a table of %zu", in_use, cap);
+    }
+    std::size_t cursor = 0, previous = 0;
+    for (std::uint64_t k = 0; k < in_use; ++k) {
+        std::uint32_t slot = 0;
+        if constexpr (!Io::reading) {
+            while (p.ids_[cursor] == 0)
+                ++cursor;
+            slot = static_cast<std::uint32_t>(cursor++);
+        }
+        io.u32(slot);
+        if constexpr (Io::reading) {
+            if (!io.ok())
+                return;
+            if (slot >= cap || (k > 0 && slot <= previous))
+                return io.fail("checkpoint's pending table lists slot %" PRIu32 " out of order "
+                               "or beyond its capacity %zu", slot, cap);
+            previous = slot;
+        }
+        io.u64(p.ids_[slot]);
+        io.count(p.index_[slot]);
+        io.byte_flag(p.told_[slot]);
+        io.f64(p.ret_[slot]);
+        io.slot(p.partner_[slot]);
+        for (Eigen::Index i = 0; i < dim; ++i)
+            io.f64(p.z_(i, static_cast<Eigen::Index>(slot)));
+        if constexpr (Io::reading) {
+            if (p.ids_[slot] == 0)
+                return io.fail("checkpoint's pending slot %" PRIu32 " has id 0", slot);
+        }
+    }
+
+    std::uint64_t run = 0;
+    if constexpr (!Io::reading)
+        while (run < p.free_.size() && p.free_[run] == static_cast<std::int32_t>(cap - 1 - run))
+            ++run;
+    std::uint64_t rest = p.free_.size() - run;
+    io.u64(run);
+    io.u64(rest);
+    if constexpr (Io::reading) {
+        if (!io.ok())
+            return;
+        if (run > cap || rest > cap || run + rest != cap - in_use)
+            return io.fail("checkpoint's free list (%" PRIu64 " + %" PRIu64 " slots) does not "
+                           "complement %" PRIu64 " pending in %zu", run, rest, in_use, cap);
+        p.free_.clear(); // its capacity stays reserved
+        for (std::uint64_t i = 0; i < run; ++i)
+            p.free_.push_back(static_cast<std::int32_t>(cap - 1 - i));
+    }
+    for (std::uint64_t i = 0; i < rest; ++i) {
+        std::uint32_t s = 0;
+        if constexpr (!Io::reading)
+            s = static_cast<std::uint32_t>(p.free_[run + i]);
+        io.u32(s);
+        if constexpr (Io::reading) {
+            if (!io.ok())
+                return;
+            if (s >= cap)
+                return io.fail("checkpoint's free list holds slot %" PRIu32 " beyond %zu", s, cap);
+            p.free_.push_back(static_cast<std::int32_t>(s));
+        }
+    }
+}
+
+template <class Io, class S>
+void Checkpoint::estimator_fields(Io &io, S &est)
+{
+    io.count(est.n_);
+    io.i32(est.exponent_);
+    io.f64(est.ref_);
+    io.f64(est.sum_Rww_);
+    io.f64(est.sum_ww_);
+    io.f64s(est.sum_wR_);
+    io.f64s(est.sum_w_);
+}
+
+// ---- save -------------------------------------------------------------------
+
+Checkpoint::Shape Checkpoint::shape_of(const Engine &e) noexcept
+{
+    Shape shape;
+    shape.method = e.opt_.method;
+    shape.dim = e.dim();
+    shape.batch_size = e.batch_;
+    shape.max_pending = e.pending_.capacity();
+    shape.version = format_version;
+    return shape;
+}
+
+std::size_t Checkpoint::size(const Engine &e) noexcept
+{
+    Sizer io(nullptr);
+    const Shape shape = shape_of(e);
+    shape_fields(io, shape);
+    state_fields(io, e);
+    return header_size + io.written() + trailer_size;
+}
+
+npgpe_status Checkpoint::save(const Engine &e, unsigned char *out, Error &err) noexcept
+{
+    if (!mt_state(e.rng_.raw()))
+        return err.fail(NPGPE_EINTERNAL, "the linked GSL's mt19937 is not laid out as libnpgpe "
+                        "expects; its state cannot be saved");
+    const std::size_t total = size(e);
+    std::memcpy(out, magic, sizeof magic);
+    put_le(out + 8, format_version, 4);
+    put_le(out + 12, total - header_size - trailer_size, 8);
+    Writer io(out + header_size);
+    const Shape shape = shape_of(e);
+    shape_fields(io, shape);
+    state_fields(io, e);
+    put_le(out + total - trailer_size, crc32(out, total - trailer_size), 4);
+    return NPGPE_OK;
+}
+
+// ---- load -------------------------------------------------------------------
+
+npgpe_status Checkpoint::read_shape(const unsigned char *in, std::size_t len, Shape &shape,
+                                    Error &err) noexcept
+{
+    if (len < header_size + trailer_size)
+        return err.fail(NPGPE_ECORRUPT, "checkpoint is truncated: %zu bytes, fewer than its "
+                        "%zu-byte envelope", len, header_size + trailer_size);
+    if (std::memcmp(in, magic, sizeof magic) != 0)
+        return err.fail(NPGPE_ECORRUPT, "not a libnpgpe checkpoint (no \"NPGPE\" magic)");
+    const std::uint64_t version = get_le(in + 8, 4);
+    if (version < 1 || version > format_version)
+        return err.fail(NPGPE_ECORRUPT, "checkpoint format version %" PRIu64 "; this library "
+                        "reads versions 1 to %" PRIu32, version, format_version);
+    const std::uint64_t payload = get_le(in + 12, 8);
+    if (payload != len - header_size - trailer_size)
+        return err.fail(NPGPE_ECORRUPT, "checkpoint is truncated or extended: its header says %"
+                        PRIu64 " payload bytes, the buffer holds %zu", payload,
+                        len - header_size - trailer_size);
+    const std::uint32_t stored = static_cast<std::uint32_t>(get_le(in + len - trailer_size, 4));
+    const std::uint32_t computed = crc32(in, len - trailer_size);
+    if (stored != computed)
+        return err.fail(NPGPE_ECORRUPT, "checkpoint checksum mismatch (stored %08" PRIx32
+                        ", computed %08" PRIx32 "): the blob is damaged", stored, computed);
+
+    shape.version = static_cast<std::uint32_t>(version);
+    Reader io(in + header_size, len - header_size - trailer_size, shape.version, err);
+    shape_fields(io, shape);
+    if (!io.ok())
+        return NPGPE_ECORRUPT;
+    if (shape.dim == 0)
+        return err.fail(NPGPE_ECORRUPT, "checkpoint holds dim 0");
+    if (shape.max_pending < 1 || shape.max_pending > PendingSamples::max_capacity)
+        return err.fail(NPGPE_ECORRUPT, "checkpoint holds max_pending %zu outside [1, %zu]",
+                        shape.max_pending, PendingSamples::max_capacity);
+    if (shape.method == NPGPE_NEWTON && shape.dim > Engine::max_newton_dim)
+        return err.fail(NPGPE_ECORRUPT, "checkpoint holds dim %zu, beyond Newton PGPE's %zu",
+                        shape.dim, Engine::max_newton_dim);
+    // Every dim- and dim^2-sized array is stored: a dim that the payload
+    // cannot hold is refused before anything is allocated for it.
+    const std::size_t dh = shape.method == NPGPE_NEWTON ? shape.dim : 0;
+    std::size_t vec_bytes = 0, mat_bytes = 0, least = 0;
+    if (!mul_add(shape.dim, 5 * 8, 0, vec_bytes) || !mul_add(dh, dh * 3 * 8, vec_bytes, mat_bytes) ||
+        !mul_add(1, mat_bytes, 0, least) || least > io.remaining())
+        return err.fail(NPGPE_ECORRUPT, "checkpoint holds dim %zu, more than its %zu payload "
+                        "bytes can describe", shape.dim, io.remaining());
+    return NPGPE_OK;
+}
+
+npgpe_status Checkpoint::restore(const unsigned char *in, std::size_t len, const Shape &shape,
+                                 Engine &e, Error &err)
+{
+    if (!mt_state(e.rng_.raw()))
+        return err.fail(NPGPE_EINTERNAL, "the linked GSL's mt19937 is not laid out as libnpgpe "
+                        "expects; a checkpoint cannot be loaded");
+    if (e.pending_.capacity() != shape.max_pending) {
+        PendingSamples table(static_cast<Eigen::Index>(shape.dim), shape.max_pending);
+        e.pending_ = std::move(table);
+    }
+    e.batch_ = shape.batch_size;
+
+    Reader io(in + header_size, len - header_size - trailer_size, shape.version, err);
+    Shape again;
+    shape_fields(io, again);
+    state_fields(io, e);
+    if (!io.ok())
+        return NPGPE_ECORRUPT;
+    if (io.remaining() != 0)
+        return err.fail(NPGPE_ECORRUPT, "checkpoint has %zu bytes after its last field", io.remaining());
+    return check_state(e, err);
+}
+
+// Refuses a well-formed blob whose fields no sequence of calls could have
+// produced: every invariant the engine relies on is checked here.
+npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
+{
+    const Options &o = e.opt_;
+    const bool newton = o.method == NPGPE_NEWTON;
+    const std::size_t dim = e.dim(), cap = e.pending_.capacity();
+    const auto bad = [&err](const char *what) {
+        return err.fail(NPGPE_ECORRUPT, "checkpoint is inconsistent: %s", what);
+    };
+
+    // Options and distribution, by the rules of create and the setters.
+    {
+        Error inner;
+        if (Engine::validate(o.method, dim, e.dist_.mu.data(), e.dist_.sigma.data(), e.batch_, inner))
+            return err.fail(NPGPE_ECORRUPT, "checkpoint is inconsistent: %s", inner.text());
+        if (e.check_sampling_layout(o.double_sampling, o.antithetic, cap, inner))
+            return err.fail(NPGPE_ECORRUPT, "checkpoint is inconsistent: %s", inner.text());
+    }
+    if (!(std::isfinite(o.step_size) && o.step_size > 0.0) || (newton && o.step_size != 1.0))
+        return bad("step size out of its domain");
+    if (!(o.eigen_floor > 0.0 && o.eigen_floor <= 1.0))
+        return bad("eigenvalue floor outside (0, 1]");
+    if (!newton && (o.hessian_baseline != Options().hessian_baseline ||
+                    o.double_sampling != Options().double_sampling ||
+                    o.eigen_floor != Options().eigen_floor))
+        return bad("Newton-only options changed on a method without a Hessian");
+
+    // Counters. Samples of the current batch have sequence numbers
+    // first_seq, first_seq + 1, ... in the order they were asked.
+    if (e.asked_ > e.batch_ || e.told_ > e.asked_)
+        return bad("more samples asked than the batch holds, or told than asked");
+    if (e.seq_ < 1 || e.seq_ - 1 < e.asked_ || e.seq_ > (std::uint64_t(1) << (64 - PendingSamples::slot_bits)))
+        return bad("sequence number out of range");
+    if (e.open_pair_ != PendingSamples::none && static_cast<std::size_t>(e.open_pair_) >= cap)
+        return bad("open pair slot beyond the table");
+    const std::uint64_t first_seq = e.seq_ - e.asked_;
+
+    // Generator: an all-zero mt19937 state only ever yields zeros.
+    {
+        const Mt19937State *st = mt_state(e.rng_.raw());
+        bool zero = (st->mt[0] & 0x80000000ul) == 0;
+        for (int i = 1; i < mt_n && zero; ++i)
+            zero = st->mt[i] == 0;
+        if (zero)
+            return bad("degenerate generator state");
+    }
+
+    // Pending table: each occupied slot is a sample of this batch, asked once.
+    const PendingSamples &p = e.pending_;
+    const std::size_t in_use = p.in_use();
+    std::vector<std::uint8_t> free_seen(cap, 0);
+    for (std::int32_t s : p.free_) {
+        if (p.ids_[static_cast<std::size_t>(s)] != 0 || free_seen[static_cast<std::size_t>(s)])
+            return bad("free list repeats a slot or lists an occupied one");
+        free_seen[static_cast<std::size_t>(s)] = 1;
+    }
+    std::vector<std::int32_t> by_index; // occupied slots sorted by batch position
+    by_index.reserve(in_use);
+    std::size_t told_waiting = 0;
+    for (std::size_t s = 0; s < cap; ++s) {
+        if (p.ids_[s] == 0)
+            continue;
+        const std::int32_t slot = static_cast<std::int32_t>(s);
+        const std::uint64_t id = p.ids_[s], seq = id >> PendingSamples::slot_bits;
+        if ((id & (PendingSamples::max_capacity - 1)) != s || seq < first_seq || seq >= e.seq_ ||
+            p.index_[s] != seq - first_seq)
+            return bad("a pending id does not match its slot or its place in the batch");
+        for (Eigen::Index i = 0; i < p.z_.rows(); ++i)
+            if (!std::isfinite(p.z_(i, slot)))
+                return bad("a pending perturbation is not finite");
+        if (p.told_[s]) {
+            if (!o.antithetic || !std::isfinite(p.ret_[s]))
+                return bad("a told sample is still pending outside an antithetic pair, or its return is not finite");
+            ++told_waiting;
+        }
+        if (!o.antithetic && p.partner_[s] != PendingSamples::none)
+            return bad("a sample has a partner without antithetic sampling");
+        by_index.push_back(slot);
+    }
+    std::sort(by_index.begin(), by_index.end(),
+              [&p](std::int32_t a, std::int32_t b) { return p.index_[a] < p.index_[b]; });
+    for (std::size_t k = 1; k < by_index.size(); ++k)
+        if (p.index_[by_index[k]] == p.index_[by_index[k - 1]])
+            return bad("two pending samples share a place in the batch");
+    if (e.told_ != e.asked_ - in_use + told_waiting)
+        return bad("told count does not match the pending table");
+
+    // Antithetic pairs (2k, 2k+1): both stay pending until both are told.
+    std::size_t pending_pairs_below_half = 0, pending_below_half = 0;
+    const std::size_t units = o.antithetic ? e.batch_ / 2 : e.batch_, half = units / 2;
+    for (std::int32_t s : by_index) {
+        const std::size_t i = p.index_[s];
+        if (!o.antithetic) {
+            pending_below_half += i < half;
+            continue;
+        }
+        const std::int32_t mate = p.partner_[s];
+        const bool plus = i % 2 == 0;
+        if (plus && i + 1 == e.asked_) { // the open pair: its mirror is not asked yet
+            if (mate != PendingSamples::none || e.open_pair_ != s)
+                return bad("the open antithetic sample is linked or not recorded as open");
+            continue;
+        }
+        if (mate == PendingSamples::none || static_cast<std::size_t>(mate) >= cap ||
+            p.ids_[static_cast<std::size_t>(mate)] == 0 || p.partner_[mate] != s ||
+            p.index_[mate] != (plus ? i + 1 : i - 1))
+            return bad("an antithetic sample's partner is missing or is not its mirror");
+        if (plus) {
+            if (p.told_[s] && p.told_[mate])
+                return bad("a fully told antithetic pair is still pending");
+            if (!(p.z_.col(mate) == -p.z_.col(s)))
+                return bad("an antithetic pair is not mirrored");
+            pending_pairs_below_half += i / 2 < half;
+        }
+    }
+    if (o.antithetic && e.asked_ % 2 == 1) {
+        const std::int32_t s = e.open_pair_;
+        if (s == PendingSamples::none || p.ids_[static_cast<std::size_t>(s)] == 0 ||
+            p.index_[s] != e.asked_ - 1)
+            return bad("the open antithetic sample is missing");
+    }
+
+    // Estimators hold exactly the told units routed to each.
+    std::size_t told_units, told_below_half;
+    if (!o.antithetic) {
+        told_units = e.asked_ - in_use;
+        told_below_half = std::min(e.asked_, half) - pending_below_half;
+    } else {
+        std::size_t pending_pairs = 0;
+        for (std::int32_t s : by_index)
+            pending_pairs += p.index_[s] % 2 == 0 && p.index_[s] + 1 < e.asked_;
+        told_units = e.asked_ / 2 - pending_pairs;
+        told_below_half = std::min(e.asked_ / 2, half) - pending_pairs_below_half;
+    }
+    const std::size_t want_grad = (newton && o.double_sampling) ? told_below_half : told_units;
+    const std::size_t want_hess = !newton ? 0 : o.double_sampling ? told_units - told_below_half : told_units;
+    const auto estimator_ok = [](const auto &est, std::size_t n) {
+        if (est.n_ != n || est.exponent_ < 0 || est.exponent_ > 4096 || !std::isfinite(est.ref_) ||
+            !std::isfinite(est.sum_Rww_) || !(est.sum_ww_ >= 0.0) || !std::isfinite(est.sum_ww_) ||
+            !est.sum_wR_.allFinite() || !est.sum_w_.allFinite())
+            return false;
+        return n > 0 || (est.exponent_ == 0 && est.ref_ == 0.0 && est.sum_Rww_ == 0.0 &&
+                         est.sum_ww_ == 0.0 && est.sum_wR_.isZero(0.0) && est.sum_w_.isZero(0.0));
+    };
+    if (!estimator_ok(e.grad_, want_grad) || !estimator_ok(e.hess_, want_hess))
+        return bad("running sums do not match the returns told");
+
+    // What the last step used: zero before the first; overflow to +-inf is
+    // possible in a reported estimate, NaN is not.
+    if (has_nan(e.last_gradient_) || has_nan(e.last_hessian_) || std::isnan(e.last_b_grad_) ||
+        std::isnan(e.last_b_hess_))
+        return bad("last step's estimates are NaN");
+    if (!newton && (e.last_b_hess_ != 0.0 || e.last_modified_))
+        return bad("a Hessian baseline or modification on a method without a Hessian");
+    if (e.iteration_ == 0 && (!e.last_gradient_.isZero(0.0) || !e.last_hessian_.isZero(0.0) ||
+                              e.last_b_grad_ != 0.0 || e.last_b_hess_ != 0.0 || e.last_modified_))
+        return bad("last step's estimates before any step");
+    return NPGPE_OK;
+}
+
+} // namespace libnpgpe
