@@ -1,3 +1,5 @@
 cmocka = dependency('cmocka')
 subdir('core')
 subdir('models')
+subdir('bench')
+subdir('abi')
