@@ -4,11 +4,27 @@ subdir('capi')
 
 version_script = meson.current_source_dir() / 'npgpe.map'
 
-libnpgpe = both_libraries('npgpe',
-  core_sources + models_sources + capi_sources,
+npgpe_cpp_args = ['-DNPGPE_BUILDING', '-DEIGEN_NO_DEBUG', '-DEIGEN_MPL2_ONLY']
+
+# The C API translation units are compiled with -g whatever the build type:
+# abidiff (tests/abi) reads the exported functions' signatures from their
+# DWARF. Only these files, so that the Eigen-heavy core does not grow the
+# library tenfold; -g does not change the generated code, and
+# `meson install --strip` (or dh_strip) removes it as usual.
+npgpe_capi = static_library('npgpe_capi', capi_sources,
   include_directories : [inc, include_directories('.')],
   dependencies : [eigen, gsl, m_dep],
-  cpp_args : ['-DNPGPE_BUILDING', '-DEIGEN_NO_DEBUG', '-DEIGEN_MPL2_ONLY'],
+  cpp_args : npgpe_cpp_args + (get_option('debug') ? [] : ['-g']),
+  gnu_symbol_visibility : 'hidden',
+  pic : true,
+  install : false)
+
+libnpgpe = both_libraries('npgpe',
+  core_sources + models_sources,
+  link_whole : npgpe_capi,
+  include_directories : [inc, include_directories('.')],
+  dependencies : [eigen, gsl, m_dep],
+  cpp_args : npgpe_cpp_args,
   gnu_symbol_visibility : 'hidden',
   link_args : ['-Wl,--version-script=' + version_script],
   link_depends : version_script,
@@ -24,10 +40,29 @@ npgpe_internal_dep = declare_dependency(link_with : libnpgpe.get_static_lib(),
   include_directories : [inc, include_directories('.')],
   dependencies : [eigen, gsl, m_dep])
 
-pkg = import('pkgconfig')
-pkg.generate(libnpgpe,
-  name : 'npgpe',
-  filebase : 'npgpe',
-  description : 'Newton policy gradients with parameter exploration',
-  libraries_private : ['-lstdc++', '-lm'],
-  requires_private : ['gsl'])
+# npgpe.pc, written from npgpe.pc.in rather than by pkgconfig.generate():
+# handed the library, generate() turns its build dependencies into
+# `Requires.private: eigen3, gsl`, and pkg-config resolves Requires.private
+# even without --static, so every user would need Eigen's and GSL's .pc files.
+# Eigen is header-only and internal; what the static archive needs at link
+# time (GSL with the CBLAS it was built against, libstdc++, libm) is spelled
+# out in Libs.private instead.
+gsl_static_libs = ['-lgsl', '-lgslcblas']
+if gsl.type_name() == 'pkgconfig'
+  gsl_static_libs = ['-lgsl', gsl.get_variable(pkgconfig : 'GSL_CBLAS_LIB', default_value : '-lgslcblas')]
+  gsl_libdir = gsl.get_variable(pkgconfig : 'libdir', default_value : '/usr/lib')
+  if not (gsl_libdir == '/usr/lib' or gsl_libdir.startswith('/usr/lib/'))
+    gsl_static_libs = ['-L' + gsl_libdir] + gsl_static_libs
+  endif
+endif
+pc_conf = configuration_data()
+pc_conf.set('prefix', get_option('prefix'))
+# An absolute libdir or includedir stays as given ('${prefix}' / '/x' is '/x').
+pc_conf.set('libdir', '${prefix}' / get_option('libdir'))
+pc_conf.set('includedir', '${prefix}' / get_option('includedir'))
+pc_conf.set('version', meson.project_version())
+pc_conf.set('libs_private', ' '.join(gsl_static_libs + ['-lstdc++', '-lm']))
+configure_file(input : 'npgpe.pc.in',
+  output : 'npgpe.pc',
+  configuration : pc_conf,
+  install_dir : get_option('libdir') / 'pkgconfig')
