@@ -70,16 +70,18 @@ NPGPE_API npgpe_status npgpe_lqr_closed_form_return(const npgpe_lqr *q, const do
 /*
  * The gain maximizing the finite-horizon closed form, written to theta_star
  * (m*n doubles).
- *  n = m = 1: global. Every maximizer lies in |theta| <= sqrt(f(-A/B)/R)
- *    (the t = 0 term alone exceeds that bound outside it), which is scanned
- *    on a grid of 64 T + 2048 points; the best grid minimum is then refined by
- *    bisection on the analytic derivative, to |dtheta| <= 1e-13 (1 + |theta|).
+ *  n = m = 1: global. Every maximizer lies in |theta| <= |A/B| (outside it
+ *    the t = 0 cost Q + R theta^2 alone exceeds the whole cost of the
+ *    deadbeat gain -A/B), which is scanned on a grid of min(64 T + 2048,
+ *    32768) points; the best grid point is then refined by bisection on the
+ *    analytic derivative, to |dtheta| <= 1e-13 (1 + |theta|). (B = 0 or
+ *    A = 0: theta* = 0.)
  *  otherwise: Newton's method on the closed form with its analytic gradient
  *    and a Hessian from central differences of that gradient, with a
  *    backtracking line search and ascent-safe eigenvalue modification, started
  *    from the infinite-horizon gain (or from K = 0 when that does not exist);
- *    a local maximizer, stopped when the gradient is below 1e-11 of its scale.
- *    Cost O(T n^3) per gradient.
+ *    a local maximizer, stopped when |grad| <= 1e-11 |J| / (1 + |K|).
+ *    Cost O(T n^3) time and O(T n) memory per gradient.
  * When x0 = 0 every gain is optimal (J = 0); the infinite-horizon gain is
  * written if it exists, else zeros.
  * Returns NPGPE_EINVAL (NULL pointer), NPGPE_ENUMERIC (the search did not
@@ -95,9 +97,9 @@ NPGPE_API npgpe_status npgpe_lqr_optimal_gain(const npgpe_lqr *q, double *theta_
  * found by the structure-preserving doubling algorithm on (sqrt(gamma) A,
  * sqrt(gamma) B). theta (m*n doubles) and P (n*n doubles) receive the gain
  * and the solution; P may be NULL.
- * NPGPE_ENUMERIC when the doubling does not converge (no stabilizing
- * solution: (sqrt(gamma) A, B) not stabilizable, or gamma = 0 has the trivial
- * answer K = 0, which is returned with P = Q).
+ * NPGPE_ENUMERIC when the doubling does not converge within 100 iterations
+ * or its gain does not make sqrt(gamma) (A + B K) stable (no stabilizing
+ * solution: (sqrt(gamma) A, B) not stabilizable). gamma = 0 gives K = 0, P = Q.
  */
 NPGPE_API npgpe_status npgpe_lqr_infinite_horizon_gain(const npgpe_lqr *q, double *theta,
                                                        double *P);
@@ -150,7 +152,7 @@ NPGPE_API const char *npgpe_lqr_last_error(const npgpe_lqr *q);
  *   theta_set = 0.5 tanh(k_x (e_x + 0.5 edot_x) / 0.5),   (heading frame)
  *   phi_set   = 0.5 tanh(k_y (e_y + 0.5 edot_y) / 0.5),
  *   U = (m g + k_z (e_z + 0.2 edot_z)) / (cos phi cos theta),
- *   tau_phi = k_phi (phi_set - phi - 0.1 phidot), likewise theta,
+ *   tau_phi = k_phi (phi_set - phi - 0.2 phidot), likewise theta,
  *   tau_psi = k_psi (0 - psi - 0.2 psidot),
  * mixed into Omega_i^2 and clipped to [0, Omega_max^2]. e = reference - position.
  * rho0 = [1, -1, 80, 0.8, 0.8, 1.6] flies the default reference stably.
@@ -228,7 +230,7 @@ NPGPE_API npgpe_status npgpe_quadrotor_return(npgpe_quadrotor *q, const double g
  * NPGPE_QUADROTOR_TRAJECTORY_COLUMNS) holds t_j, the state at t_j and the
  * reference position at t_j, for j = 0 (the start) .. the last step flown.
  * With buf NULL: *rows receives the rows a full flight needs (steps + 1) and
- * nothing is flown. Otherwise capacity (rows available in buf) must be at
+ * nothing is flown (gains and ret are not read). Otherwise capacity (rows available in buf) must be at
  * least that many (NPGPE_EINVAL if not, nothing written); *rows receives the
  * rows written (fewer after a divergence) and *ret the return (ret may be
  * NULL).
@@ -238,8 +240,10 @@ NPGPE_API npgpe_status npgpe_quadrotor_trajectory(npgpe_quadrotor *q, const doub
                                                   double *ret);
 
 /*
- * How the last flight (return or trajectory) ended, and the time it reached
- * (the reference's duration when completed). Either pointer may be NULL.
+ * How the last flight (return or trajectory) ended, and the time it reached:
+ * the reference's duration when completed, else the last control time at
+ * which the state was inside the envelope. NPGPE_FLIGHT_NONE (time 0) before
+ * the first flight and after any setter. Either pointer may be NULL.
  */
 NPGPE_API npgpe_status npgpe_quadrotor_last_flight(const npgpe_quadrotor *q,
                                                    npgpe_flight_outcome *outcome,
@@ -258,9 +262,10 @@ NPGPE_API npgpe_status npgpe_quadrotor_derivative(const npgpe_quadrotor *q, cons
  * Advances state (12 doubles, in place) by `duration` seconds (0 < duration
  * <= 3600) with the rotor speeds held at omega (finite, not saturated), using
  * the handle's rk8pd integrator and tolerances: the building block for a
- * user's own controller at a zero-order hold. On failure (NPGPE_EINVAL for bad
- * input, NPGPE_ENUMERIC when the state leaves the finite range or the
- * integrator cannot meet its tolerance) state is left as it was.
+ * user's own controller at a zero-order hold. state needs |theta| < 1.5 rad.
+ * On failure (NPGPE_EINVAL for bad input, NPGPE_ENUMERIC when the state
+ * leaves the finite range, |theta| reaches 1.5 rad, or rk8pd cannot meet its
+ * tolerance within 1e5 steps) state is left as it was.
  */
 NPGPE_API npgpe_status npgpe_quadrotor_integrate(npgpe_quadrotor *q, double state[12],
                                                  const double omega[4], double duration);
@@ -268,7 +273,8 @@ NPGPE_API npgpe_status npgpe_quadrotor_integrate(npgpe_quadrotor *q, double stat
 /*
  * Sets one value (see npgpe_quadrotor_parameter for units and defaults).
  * Physical values must be finite and > 0 (rotor inertia and gravity >= 0);
- * control period in [1e-4, 1] s and at most 1e7 steps over the reference;
+ * control period in [1e-4, 1] s, not longer than the reference and at most
+ * 1e7 steps over it;
  * discount in (0, 1]; absolute tolerance in [1e-14, 1e-2], relative in
  * [0, 1e-2]; maximum position error > 0. NPGPE_EINVAL otherwise, or for an
  * unknown parameter.

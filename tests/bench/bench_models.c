@@ -8,12 +8,17 @@
 
 #include "npgpe.h"
 
-static double now(void)
+static double clock_s(clockid_t id)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(id, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
+
+static double now(void) { return clock_s(CLOCK_MONOTONIC); }
+
+/* CPU time of this process: what a flight costs when other work shares the cores. */
+static double cpu(void) { return clock_s(CLOCK_PROCESS_CPUTIME_ID); }
 
 static int compare(const void *a, const void *b)
 {
@@ -37,19 +42,21 @@ int main(int argc, char **argv)
     if (!t)
         return 1;
     (void)npgpe_quadrotor_return(q, rho0, &ret); /* warm-up */
+    const double cpu0 = cpu();
     for (int i = 0; i < flights; ++i) {
         const double t0 = now();
         npgpe_quadrotor_return(q, rho0, &ret);
         t[i] = now() - t0;
         sink += ret;
     }
+    const double cpu_per_flight = (cpu() - cpu0) / flights;
     qsort(t, (size_t)flights, sizeof *t, compare);
     double mean = 0.0;
     for (int i = 0; i < flights; ++i)
         mean += t[i] / flights;
     printf("quadrotor: one 40 s flight (4000 control steps, rk8pd), %d flights: "
-           "median %.1f us, min %.1f us, mean %.1f us  (d1 return %.4f)\n",
-           flights, 1e6 * t[flights / 2], 1e6 * t[0], 1e6 * mean, ret);
+           "wall median %.1f us, min %.1f us, mean %.1f us; CPU %.1f us  (d1 return %.4f)\n",
+           flights, 1e6 * t[flights / 2], 1e6 * t[0], 1e6 * mean, 1e6 * cpu_per_flight, ret);
     npgpe_quadrotor_destroy(q);
 
     const double one = 1.0, x0 = 10.0, theta = -0.5;
