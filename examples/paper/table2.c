@@ -1,0 +1,406 @@
+/*
+ * npgpe-table2: Table II of the paper, the six PD gains of the quadrotor's
+ * cascaded controller optimized by PGPE, natural PGPE and both N-PGPE
+ * variants under the d1 and d2 rewards, with the library's quadrotor model.
+ * The batch of each step is flown in parallel threads, one model handle per
+ * thread. See --help.
+ */
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <npgpe.h>
+
+#include "paper_common.h"
+
+#define DIM 6
+static const double rho0[DIM] = {1, -1, 80, 0.8, 0.8, 1.6};
+#define SIGMA 0.01
+#define SEED_LABEL 300
+
+enum { D_L1, D_L2, N_DIST };
+static const npgpe_distance distance_id[N_DIST] = {NPGPE_DISTANCE_L1, NPGPE_DISTANCE_L2_SQUARED};
+static const char *distance_key[N_DIST] = {"d1", "d2"};
+static const char *distance_text[N_DIST] = {"d₁ = ‖·‖₁", "d₂ = ‖·‖₂²"};
+/* The paper's Table II: return of rho0, then PGPE, N-PGPE(b_H*), N-PGPE(0), natural. */
+static const double paper_rho0[N_DIST] = {-225.6, -14.45};
+
+enum { M_PGPE, M_BH, M_B0, M_NAT, N_METHODS };
+typedef struct {
+    const char *label, *key;
+    npgpe_method method;
+    int hessian_baseline_none;
+    double alpha[N_DIST]; /* PGPE and natural: the paper's step size per distance */
+    double paper[N_DIST];
+} method_spec;
+static const method_spec methods[N_METHODS] = {
+    {"PGPE", "pgpe", NPGPE_PGPE, 0, {1e-4, 1e-2}, {-187, -13.58}},
+    {"N-PGPE(b_H*)", "npgpe_bh", NPGPE_NEWTON, 0, {0, 0}, {-152, -11.7}},
+    {"N-PGPE(0)", "npgpe_0", NPGPE_NEWTON, 1, {0, 0}, {-204.9, -12.9}},
+    {"natural PGPE", "natural", NPGPE_NATURAL, 0, {1, 5}, {-192, -11.5}},
+};
+
+static const char usage[] =
+    "npgpe-table2 — Table II of the paper: PD gains of the quadrotor.\n"
+    "\n"
+    "The library's 6-DoF quadrotor (Eq. (3), OS4 parameters, rk8pd, 0.01 s zero-order\n"
+    "hold) flies its default 40 s reference under the cascaded PD controller with gains\n"
+    "rho = [k_x, k_y, k_z, k_phi, k_theta, k_psi]; the return is -sum_k d(xi_k, xi_ref_k)\n"
+    "over the flight (gamma = 1), d1 = |.|_1 or d2 = |.|_2^2 on the position.\n"
+    "Search distribution N(rho, 0.01^2 I) from rho0 = [1, -1, 80, 0.8, 0.8, 1.6].\n"
+    "Methods, all with the optimal gradient baseline, step sizes as in the paper:\n"
+    "  PGPE          alpha = 1e-4 (d1), 1e-2 (d2)       mu += alpha grad\n"
+    "  natural PGPE  alpha = 1 (d1), 5 (d2)             mu += alpha Sigma grad\n"
+    "  N-PGPE(b_H*)  no step size, optimal Hessian baseline, double sampling\n"
+    "  N-PGPE(0)     no step size, no Hessian baseline, double sampling\n"
+    "The same number of flights per step (the batch) for every method; Newton uses half\n"
+    "for the gradient and half for the Hessian.\n"
+    "\n"
+    "Settings (flights per step, iterations):\n"
+    "  --quick   200 flights, 10 iterations\n"
+    "  --medium  1000 flights, 30 iterations\n"
+    "  --full    4000 flights, 100 iterations (the paper's)\n"
+    "Program flags: --batch B, --iterations I override the setting.\n"
+    "The reported return is that of the mean rho after the last step (one flight; the\n"
+    "flight is deterministic). Seeds: method m on distance k has seed\n"
+    "splitmix(seed, 300 + m, k, 0).\n"
+    "Output (in --out, default out/table2): table2.md, table2.csv (learning curves: the\n"
+    "return of the mean and the mean gains per iteration), table2_flight_d1.csv and\n"
+    "table2_flight_d2.csv (rho0 and the best final gains flown: time, state, reference,\n"
+    "reward per step), table2.png (learning curves), table2_flight.png (3-D flight and\n"
+    "per-step reward, as the paper's Figure 4).\n"
+    "\n";
+
+typedef struct {
+    size_t batch, iterations;
+    unsigned threads;
+    npgpe_quadrotor **quad; /* [thread][distance] */
+    int dist;
+    double *theta; /* batch x DIM, then the mean as row `batch` */
+    double *ret;   /* batch + 1 */
+    int error;
+} batch_ctx;
+
+static int fly_task(void *ctx, size_t task, unsigned thread)
+{
+    batch_ctx *b = ctx;
+    npgpe_quadrotor *q = b->quad[thread * N_DIST + (unsigned)b->dist];
+    npgpe_status s = npgpe_quadrotor_return(q, &b->theta[task * DIM], &b->ret[task]);
+    if (s != NPGPE_OK) {
+        fprintf(stderr, "npgpe_quadrotor_return: %s: %s\n", npgpe_status_string(s),
+                npgpe_quadrotor_last_error(q));
+        return -1;
+    }
+    return 0;
+}
+
+typedef struct {
+    double *curve;  /* iterations + 1: return of the mean before each step, and the final */
+    double *means;  /* (iterations + 1) x DIM */
+    size_t steps;   /* steps taken */
+    int stopped;    /* the library refused a step: the mean would leave the finite range */
+    double wall;
+    uint64_t seed;
+} config_result;
+
+static double flight_return(batch_ctx *b, const double *gains)
+{
+    memcpy(&b->theta[b->batch * DIM], gains, DIM * sizeof *gains);
+    if (fly_task(b, b->batch, 0))
+        return NAN;
+    return b->ret[b->batch];
+}
+
+static int run_config(batch_ctx *b, int m, int d, uint64_t seed, config_result *res,
+                      paper_progress *prog, double work_before, double work_total)
+{
+    const method_spec *ms = &methods[m];
+    double sigma[DIM];
+    for (int i = 0; i < DIM; ++i)
+        sigma[i] = SIGMA;
+    npgpe *h = NULL;
+    npgpe_status s = npgpe_create(&h, ms->method, DIM, rho0, sigma, b->batch, seed);
+    if (s != NPGPE_OK) {
+        fprintf(stderr, "npgpe_create: %s\n", npgpe_status_string(s));
+        return -1;
+    }
+    if (ms->method != NPGPE_NEWTON)
+        s = npgpe_set_step_size(h, ms->alpha[d]);
+    if (s == NPGPE_OK && ms->hessian_baseline_none)
+        s = npgpe_set_hessian_baseline(h, NPGPE_BASELINE_NONE);
+    if (paper_fail(s, ms->label, npgpe_last_error(h))) {
+        npgpe_destroy(h);
+        return -1;
+    }
+    b->dist = d;
+    res->seed = seed;
+    res->steps = 0;
+    res->stopped = 0;
+    const double t0 = paper_now();
+    double best = -INFINITY;
+    uint64_t *ids = malloc(b->batch * sizeof *ids);
+    int rc = -1;
+    for (size_t it = 0; it < b->iterations; ++it) {
+        npgpe_get_mean(h, &res->means[it * DIM]);
+        for (size_t k = 0; k < b->batch; ++k)
+            if (paper_fail(npgpe_sample(h, &b->theta[k * DIM], &ids[k]), "npgpe_sample",
+                           npgpe_last_error(h)))
+                goto done;
+        /* The batch and the current mean (row `batch`) are flown in parallel. */
+        memcpy(&b->theta[b->batch * DIM], &res->means[it * DIM], DIM * sizeof(double));
+        if (paper_parallel_for(b->batch + 1, 4, b->threads, fly_task, b, NULL, NULL))
+            goto done;
+        res->curve[it] = b->ret[b->batch];
+        if (res->curve[it] > best)
+            best = res->curve[it];
+        for (size_t k = 0; k < b->batch; ++k)
+            if (paper_fail(npgpe_report_return(h, ids[k], b->ret[k]), "npgpe_report_return",
+                           npgpe_last_error(h)))
+                goto done;
+        s = npgpe_step(h);
+        if (s == NPGPE_ENUMERIC) {
+            fprintf(stderr, "\n[npgpe-table2] %s %s: step %zu refused (%s); the run stops there\n",
+                    distance_key[d], ms->label, it + 1, npgpe_last_error(h));
+            res->stopped = 1;
+            break;
+        }
+        if (paper_fail(s, "npgpe_step", npgpe_last_error(h)))
+            goto done;
+        res->steps = it + 1;
+        const double done = work_before + (double)(it + 1);
+        paper_progress_print(prog, done / work_total, it + 1 == b->iterations,
+                             "%s %-12s it %zu/%zu, return of mean %.4g, best %.4g",
+                             distance_key[d], ms->label, it + 1, b->iterations, res->curve[it], best);
+    }
+    npgpe_get_mean(h, &res->means[res->steps * DIM]);
+    res->curve[res->steps] = flight_return(b, &res->means[res->steps * DIM]);
+    rc = isfinite(res->curve[res->steps]) ? 0 : -1;
+done:
+    res->wall = paper_now() - t0;
+    free(ids);
+    npgpe_destroy(h);
+    return rc;
+}
+
+static double step_reward(int d, const double *row)
+{
+    const double ex = row[1] - row[13], ey = row[2] - row[14], ez = row[3] - row[15];
+    return d == D_L1 ? -(fabs(ex) + fabs(ey) + fabs(ez)) : -(ex * ex + ey * ey + ez * ez);
+}
+
+/* Flies rho0 and `best` with distance d and writes both trajectories. */
+static int write_flights(const paper_cli *cli, npgpe_quadrotor *q, int d, const double *best,
+                         const char *best_label)
+{
+    size_t rows = 0;
+    if (npgpe_quadrotor_set_distance(q, distance_id[d]) != NPGPE_OK ||
+        npgpe_quadrotor_trajectory(q, rho0, NULL, 0, &rows, NULL) != NPGPE_OK)
+        return -1;
+    double *buf = malloc(rows * NPGPE_QUADROTOR_TRAJECTORY_COLUMNS * sizeof *buf);
+    char name[64];
+    snprintf(name, sizeof name, "table2_flight_%s.csv", distance_key[d]);
+    FILE *f = paper_open_out(cli->out, name);
+    if (!buf || !f) {
+        free(buf);
+        if (f)
+            fclose(f);
+        return -1;
+    }
+    fprintf(f, "gains,label,t,x,y,z,xdot,ydot,zdot,phi,theta,psi,p,q,r,x_ref,y_ref,z_ref,reward\n");
+    const double *gains[2] = {rho0, best};
+    const char *labels[2] = {"rho0", best_label};
+    for (int g = 0; g < 2; ++g) {
+        size_t n = 0;
+        double ret = 0;
+        npgpe_status s = npgpe_quadrotor_trajectory(q, gains[g], buf, rows, &n, &ret);
+        if (s != NPGPE_OK) {
+            fprintf(stderr, "npgpe_quadrotor_trajectory: %s: %s\n", npgpe_status_string(s),
+                    npgpe_quadrotor_last_error(q));
+            break;
+        }
+        for (size_t j = 0; j < n; ++j) {
+            const double *row = &buf[j * NPGPE_QUADROTOR_TRAJECTORY_COLUMNS];
+            fprintf(f, "%s,\"%s\"", g == 0 ? "rho0" : "best", labels[g]);
+            for (int c = 0; c < NPGPE_QUADROTOR_TRAJECTORY_COLUMNS; ++c)
+                fprintf(f, ",%.8g", row[c]);
+            /* Row j >= 1 closes control step j - 1, whose reward it carries. */
+            if (j == 0)
+                fprintf(f, ",\n");
+            else
+                fprintf(f, ",%.8g\n", step_reward(d, row));
+        }
+    }
+    free(buf);
+    return fclose(f) == 0 ? 0 : -1;
+}
+
+int main(int argc, char **argv)
+{
+    const char *batch_text = NULL, *iter_text = NULL;
+    const paper_option extra[] = {{"--batch", &batch_text, NULL}, {"--iterations", &iter_text, NULL}};
+    paper_cli cli;
+    int rc = paper_parse_cli(argc, argv, usage, "out/table2", extra, 2, &cli);
+    if (rc)
+        return rc > 0 ? 0 : 2;
+    batch_ctx b;
+    memset(&b, 0, sizeof b);
+    b.threads = cli.threads;
+    b.batch = cli.setting == PAPER_FULL ? 4000 : cli.setting == PAPER_MEDIUM ? 1000 : 200;
+    b.iterations = cli.setting == PAPER_FULL ? 100 : cli.setting == PAPER_MEDIUM ? 30 : 10;
+    if (batch_text && paper_parse_size("--batch", batch_text, 4, 1000000, &b.batch))
+        return 2;
+    if (iter_text && paper_parse_size("--iterations", iter_text, 1, 100000, &b.iterations))
+        return 2;
+    if (paper_mkdir_p(cli.out))
+        return 1;
+    b.quad = calloc((size_t)cli.threads * N_DIST, sizeof *b.quad);
+    b.theta = malloc((b.batch + 1) * DIM * sizeof *b.theta);
+    b.ret = malloc((b.batch + 1) * sizeof *b.ret);
+    if (!b.quad || !b.theta || !b.ret) {
+        fprintf(stderr, "out of memory\n");
+        return 1;
+    }
+    for (unsigned t = 0; t < cli.threads; ++t)
+        for (int d = 0; d < N_DIST; ++d) {
+            npgpe_status s = npgpe_quadrotor_create(&b.quad[t * N_DIST + (unsigned)d], distance_id[d]);
+            if (s != NPGPE_OK) {
+                fprintf(stderr, "npgpe_quadrotor_create: %s\n", npgpe_status_string(s));
+                return 1;
+            }
+        }
+
+    config_result res[N_DIST][N_METHODS];
+    for (int d = 0; d < N_DIST; ++d)
+        for (int m = 0; m < N_METHODS; ++m) {
+            res[d][m].curve = malloc((b.iterations + 1) * sizeof(double));
+            res[d][m].means = malloc((b.iterations + 1) * DIM * sizeof(double));
+            for (size_t i = 0; i <= b.iterations; ++i)
+                res[d][m].curve[i] = NAN;
+        }
+
+    paper_progress prog;
+    paper_progress_init(&prog, "npgpe-table2");
+    fprintf(stderr, "[npgpe-table2] setting %s, master seed %llu, %u threads, %zu flights per "
+            "step, %zu iterations\n", paper_setting_name(cli.setting),
+            (unsigned long long)cli.seed, cli.threads, b.batch, b.iterations);
+    const double t0 = paper_now();
+    double J0[N_DIST];
+    for (int d = 0; d < N_DIST; ++d) {
+        b.dist = d;
+        J0[d] = flight_return(&b, rho0);
+        if (!isfinite(J0[d]))
+            return 1;
+    }
+    const double total = (double)(N_DIST * N_METHODS) * (double)b.iterations;
+    for (int d = 0; d < N_DIST; ++d)
+        for (int m = 0; m < N_METHODS; ++m) {
+            const uint64_t seed = paper_derive_seed(cli.seed, SEED_LABEL + (uint64_t)m, (uint64_t)d, 0);
+            const double before = (double)(d * N_METHODS + m) * (double)b.iterations;
+            if (run_config(&b, m, d, seed, &res[d][m], &prog, before, total))
+                return 1;
+        }
+    paper_progress_done(&prog);
+    const double wall = paper_now() - t0;
+
+    /* Learning curves. */
+    FILE *f = paper_open_out(cli.out, "table2.csv");
+    if (!f)
+        return 1;
+    fprintf(f, "distance,method,label,alpha,seed,iteration,return_of_mean,k_x,k_y,k_z,k_phi,"
+            "k_theta,k_psi\n");
+    for (int d = 0; d < N_DIST; ++d)
+        for (int m = 0; m < N_METHODS; ++m)
+            for (size_t it = 0; it <= res[d][m].steps; ++it) {
+                const double *mu = &res[d][m].means[it * DIM];
+                fprintf(f, "%s,%s,\"%s\",%g,%llu,%zu,%.10g", distance_key[d], methods[m].key,
+                        methods[m].label, methods[m].alpha[d], (unsigned long long)res[d][m].seed,
+                        it, res[d][m].curve[it]);
+                for (int i = 0; i < DIM; ++i)
+                    fprintf(f, ",%.8g", mu[i]);
+                fprintf(f, "\n");
+            }
+    fclose(f);
+
+    /* The table. */
+    paper_table t;
+    paper_table_init(&t, 9);
+    const char *head[9] = {"distance", "method", "step size", "R(ρ0)", "R(final mean)",
+                           "improvement", "paper R (ρ0 → final)", "paper improvement",
+                           "final gains [k_x, k_y, k_z, k_φ, k_θ, k_ψ]"};
+    for (int c = 0; c < 9; ++c)
+        paper_table_cell(&t, 0, (size_t)c, "%s", head[c]);
+    size_t row = 1;
+    int best_m[N_DIST];
+    for (int d = 0; d < N_DIST; ++d) {
+        best_m[d] = 0;
+        for (int m = 0; m < N_METHODS; ++m) {
+            const config_result *r = &res[d][m];
+            const double Jf = r->curve[r->steps];
+            if (Jf > res[d][best_m[d]].curve[res[d][best_m[d]].steps])
+                best_m[d] = m;
+            const double *mu = &r->means[r->steps * DIM];
+            paper_table_cell(&t, row, 0, "%s", distance_text[d]);
+            paper_table_cell(&t, row, 1, "%s", methods[m].label);
+            if (methods[m].method == NPGPE_NEWTON)
+                paper_table_cell(&t, row, 2, "none");
+            else
+                paper_table_cell(&t, row, 2, "α = %g", methods[m].alpha[d]);
+            paper_table_cell(&t, row, 3, "%.4g", J0[d]);
+            paper_table_cell(&t, row, 4, "%.4g%s", Jf, r->stopped ? " (stopped)" : "");
+            paper_table_cell(&t, row, 5, "%+.1f%%", 100.0 * (Jf - J0[d]) / fabs(J0[d]));
+            paper_table_cell(&t, row, 6, "%g → %g", paper_rho0[d], methods[m].paper[d]);
+            paper_table_cell(&t, row, 7, "%+.1f%%",
+                             100.0 * (methods[m].paper[d] - paper_rho0[d]) / fabs(paper_rho0[d]));
+            paper_table_cell(&t, row, 8, "[%.3g, %.3g, %.3g, %.3g, %.3g, %.3g]", mu[0], mu[1],
+                             mu[2], mu[3], mu[4], mu[5]);
+            ++row;
+        }
+    }
+    char wall_text[32];
+    paper_format_duration(wall, wall_text, sizeof wall_text);
+    paper_text out = {0};
+    paper_text_printf(&out, "### Table II — quadrotor PD gains (%s setting)\n\n",
+                      paper_setting_name(cli.setting));
+    paper_table_render(&t, &out);
+    paper_text_printf(&out,
+        "\nReturn R = −Σ_k d(ξ_k, ξ̃_k) of one deterministic 40 s flight of the library's "
+        "quadrotor (OS4 parameters, rk8pd, 0.01 s control period, γ = 1) on its default "
+        "reference, for ρ0 = [1, −1, 80, 0.8, 0.8, 1.6] and for the mean after the last of "
+        "%zu iterations; improvement = (R_final − R(ρ0)) / |R(ρ0)|. Σ = 0.01² I, %zu flights per "
+        "step for every method (N-PGPE: %zu for the gradient, %zu for the Hessian); PGPE "
+        "and natural PGPE with the paper's step sizes per distance, N-PGPE with none; optimal "
+        "gradient baseline everywhere. Absolute returns are not comparable with the paper's "
+        "(our model, reference and controller are our own); the ordering and the size of the "
+        "improvement are. Master seed %llu, %u threads, wall time %s.\n\n",
+        b.iterations, b.batch, b.batch / 2, b.batch - b.batch / 2, (unsigned long long)cli.seed,
+        cli.threads, wall_text);
+    paper_emit(cli.out, "table2.md", out.data);
+    paper_text_free(&out);
+    paper_table_free(&t);
+
+    /* The flights of rho0 and of the best final gains, for Figure 4 and the 3-D plot. */
+    for (int d = 0; d < N_DIST; ++d) {
+        const config_result *r = &res[d][best_m[d]];
+        char label[96];
+        snprintf(label, sizeof label, "%s final mean (%s)", methods[best_m[d]].label, distance_key[d]);
+        if (write_flights(&cli, b.quad[d], d, &r->means[r->steps * DIM], label))
+            fprintf(stderr, "[npgpe-table2] could not write the %s flight\n", distance_key[d]);
+    }
+
+    if (paper_plot(&cli, "table2.py") == 0)
+        fprintf(stderr, "[npgpe-table2] wrote %s/table2.png and %s/table2_flight.png\n", cli.out,
+                cli.out);
+    for (size_t i = 0; i < (size_t)cli.threads * N_DIST; ++i)
+        npgpe_quadrotor_destroy(b.quad[i]);
+    for (int d = 0; d < N_DIST; ++d)
+        for (int m = 0; m < N_METHODS; ++m) {
+            free(res[d][m].curve);
+            free(res[d][m].means);
+        }
+    free(b.quad);
+    free(b.theta);
+    free(b.ret);
+    return 0;
+}
