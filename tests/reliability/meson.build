@@ -1,0 +1,6 @@
+# Reliability: no allocation in the loop, checkpoints, misuse, extreme
+# returns, thread safety, and replay of the fuzzers' corpora.
+test('test_no_alloc',
+  executable('test_no_alloc', 'test_no_alloc.c', 'alloc_counter.cpp',
+    dependencies : [npgpe_dep, cmocka]),
+  suite : ['reliability', 'c'], timeout : 300)

@@ -1,0 +1,315 @@
+/* After npgpe_create and the setters, the ask/tell/step loop, the getters and
+ * npgpe_save allocate nothing, for every method and option, on the success
+ * and the failure paths alike; and an allocation that fails in create,
+ * set_max_pending or load is NPGPE_ENOMEM that leaks nothing and changes
+ * nothing. Every heap call of the process is counted (alloc_counter.h). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include <npgpe.h>
+
+#include "alloc_counter.h"
+
+#define ITERATIONS 1000
+#define MAX_DIM 4
+#define MAX_BATCH 8
+#define SAVE_CAP (1 << 16)
+
+typedef struct {
+    npgpe_method method;
+    size_t dim, batch, max_pending; /* max_pending 0: the default */
+    npgpe_baseline grad_baseline, hess_baseline;
+    int double_sampling, antithetic;
+} config;
+
+static unsigned char save_buf[SAVE_CAP];
+
+/* 5 - q / (1 + q / 100), q = sum (i+1) (theta_i - 1)^2, times `scale`:
+ * quadratic near its peak and bounded, so that returns stay finite however
+ * far a tiny batch's Newton step throws the mean. */
+static double objective(const double *theta, size_t dim, double scale)
+{
+    double q = 0.0;
+    for (size_t i = 0; i < dim; ++i)
+        q += (double)(i + 1) * (theta[i] - 1.0) * (theta[i] - 1.0);
+    return scale * (5.0 - q / (1.0 + q / 100.0));
+}
+
+static void read_everything(const npgpe *h, size_t dim)
+{
+    double v[MAX_DIM * MAX_DIM], b1, b2;
+    int modified;
+    size_t needed = 0;
+    assert_int_equal(npgpe_get_mean(h, v), NPGPE_OK);
+    assert_int_equal(npgpe_get_sigma(h, v), NPGPE_OK);
+    assert_int_equal(npgpe_get_gradient(h, v), NPGPE_OK);
+    (void)npgpe_get_hessian(h, v); /* ESTATE for methods without one: also a path */
+    assert_int_equal(npgpe_get_baselines(h, &b1, &b2), NPGPE_OK);
+    assert_int_equal(npgpe_get_hessian_modified(h, &modified), NPGPE_OK);
+    assert_int_equal(npgpe_dim(h), dim);
+    (void)npgpe_iteration(h);
+    (void)npgpe_batch_size(h);
+    (void)npgpe_pending(h);
+    (void)npgpe_last_error(h);
+    (void)npgpe_status_string(NPGPE_ECORRUPT);
+    (void)npgpe_version_string();
+    assert_int_equal(npgpe_save(h, NULL, 0, &needed), NPGPE_OK);
+    assert_true(needed <= SAVE_CAP);
+    assert_int_equal(npgpe_save(h, save_buf, SAVE_CAP, &needed), NPGPE_OK);
+    assert_int_equal(npgpe_save(h, save_buf, 3, &needed), NPGPE_EINVAL);
+}
+
+/* One batch: asks (single and batch forms), tells out of order (single and
+ * batch forms), walks every refusal of the loop, then steps. */
+static void one_batch(npgpe *h, const config *c, unsigned it)
+{
+    double thetas[MAX_BATCH * MAX_DIM], rets[MAX_BATCH], extra[MAX_DIM];
+    uint64_t ids[MAX_BATCH], extra_id;
+    const size_t d = c->dim, n = c->batch;
+    const size_t window = c->max_pending ? c->max_pending : n;
+    /* Returns of every magnitude now and then: Newton is scale-invariant, the
+     * first-order methods get tiny ones so that their mean stays in range. */
+    double scale = 1.0;
+    if (it % 50 == 7)
+        scale = c->method == NPGPE_NEWTON ? 1e300 : 1e-300;
+
+    for (size_t k0 = 0; k0 < n; k0 += window) {
+        const size_t m = n - k0 < window ? n - k0 : window;
+        if (m >= 2) {
+            assert_int_equal(npgpe_sample(h, thetas + k0 * d, ids + k0), NPGPE_OK);
+            assert_int_equal(npgpe_sample_batch(h, m - 1, thetas + (k0 + 1) * d, ids + k0 + 1), NPGPE_OK);
+        } else {
+            assert_int_equal(npgpe_sample(h, thetas + k0 * d, ids + k0), NPGPE_OK);
+        }
+        if (window < n || k0 + m == n)
+            assert_int_not_equal(npgpe_sample(h, extra, &extra_id), NPGPE_OK); /* window full or batch asked */
+        if (k0 == 0) {
+            assert_int_equal(npgpe_report_return(h, ids[0], 0.0 / 0.0), NPGPE_ENUMERIC);
+            assert_int_equal(npgpe_report_return(h, ids[0] + 1234567u, 1.0), NPGPE_EUNKNOWN_ID);
+            assert_int_equal(npgpe_step(h), NPGPE_ESTATE);
+            assert_int_equal(npgpe_set_antithetic(h, c->antithetic), NPGPE_ESTATE);
+            read_everything(h, d); /* saves mid-batch, samples pending */
+        }
+        for (size_t k = k0; k < k0 + m; ++k)
+            rets[k] = objective(thetas + k * d, d, scale);
+        /* Tell: the second half of the window by one batch call, then the
+         * first half one by one, last first. */
+        const size_t half = m / 2;
+        assert_int_equal(npgpe_report_batch(h, m - half, ids + k0 + half, rets + k0 + half), NPGPE_OK);
+        for (size_t k = k0 + half; k-- > k0;)
+            assert_int_equal(npgpe_report_return(h, ids[k], rets[k]), NPGPE_OK);
+        assert_int_equal(npgpe_report_return(h, ids[k0], rets[k0]), NPGPE_EUNKNOWN_ID);
+    }
+    const npgpe_status s = npgpe_step(h);
+    if (s != NPGPE_OK) { /* a degenerate batch: dropped, the run goes on */
+        assert_int_equal(s, NPGPE_ENUMERIC);
+        assert_int_equal(npgpe_discard_batch(h), NPGPE_OK);
+    }
+    read_everything(h, d);
+}
+
+static npgpe *make(const config *c)
+{
+    const double mean0[MAX_DIM] = {0.2, -0.4, 0.9, 1.7};
+    const double sigma[MAX_DIM] = {0.3, 0.2, 0.5, 0.1};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create(&h, c->method, c->dim, mean0, sigma, c->batch, 20240611u), NPGPE_OK);
+    if (c->method != NPGPE_NEWTON)
+        assert_int_equal(npgpe_set_step_size(h, c->method == NPGPE_PGPE ? 0.02 : 0.3), NPGPE_OK);
+    assert_int_equal(npgpe_set_gradient_baseline(h, c->grad_baseline), NPGPE_OK);
+    if (c->method == NPGPE_NEWTON) {
+        assert_int_equal(npgpe_set_hessian_baseline(h, c->hess_baseline), NPGPE_OK);
+        assert_int_equal(npgpe_set_double_sampling(h, c->double_sampling), NPGPE_OK);
+    }
+    if (c->max_pending)
+        assert_int_equal(npgpe_set_max_pending(h, c->max_pending), NPGPE_OK);
+    assert_int_equal(npgpe_set_antithetic(h, c->antithetic), NPGPE_OK);
+    return h;
+}
+
+static void check_config(const config *c)
+{
+    npgpe *h = make(c);
+    alloc_counter_start();
+    for (unsigned it = 0; it < ITERATIONS; ++it)
+        one_batch(h, c, it);
+    const alloc_counts n = alloc_counter_stop();
+    if (n.allocations || n.frees || n.news || n.deletes)
+        fail_msg("method %d dim %zu batch %zu max_pending %zu baselines %d/%d double %d antithetic %d: "
+                 "%lu allocations, %lu frees, %lu new, %lu delete in %d iterations",
+                 (int)c->method, c->dim, c->batch, c->max_pending, (int)c->grad_baseline,
+                 (int)c->hess_baseline, c->double_sampling, c->antithetic, n.allocations, n.frees,
+                 n.news, n.deletes, ITERATIONS);
+    assert_int_equal(npgpe_iteration(h) > 0, 1);
+    npgpe_destroy(h);
+}
+
+static void test_counter_sees_allocations(void **state)
+{
+    (void)state;
+    assert_true(alloc_counter_works());
+    /* ... and the library's, through libnpgpe.so's PLT. */
+    const double mu = 0.0, sigma = 1.0;
+    npgpe *h = NULL;
+    alloc_counter_start();
+    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 1, &mu, &sigma, 4, 1), NPGPE_OK);
+    npgpe_destroy(h);
+    const alloc_counts n = alloc_counter_stop();
+    assert_true(n.allocations > 0);
+    assert_int_equal(n.allocations, n.frees);
+}
+
+static void test_loop_allocates_nothing_for_every_method_and_option(void **state)
+{
+    (void)state;
+    const size_t dims[] = {1, 4};
+    for (int m = NPGPE_PGPE; m <= NPGPE_NEWTON; ++m)
+        for (size_t di = 0; di < 2; ++di)
+            for (int gb = 0; gb < 2; ++gb)
+                for (int hb = 0; hb < (m == NPGPE_NEWTON ? 2 : 1); ++hb)
+                    for (int ds = 0; ds < (m == NPGPE_NEWTON ? 2 : 1); ++ds)
+                        for (int anti = 0; anti < 2; ++anti) {
+                            config c = {(npgpe_method)m, dims[di], MAX_BATCH, 0,
+                                        (npgpe_baseline)gb, (npgpe_baseline)(m == NPGPE_NEWTON ? hb : 1),
+                                        m == NPGPE_NEWTON ? ds : 1, anti};
+                            check_config(&c);
+                        }
+}
+
+static void test_loop_allocates_nothing_with_a_small_pending_window(void **state)
+{
+    (void)state;
+    for (int m = NPGPE_PGPE; m <= NPGPE_NEWTON; ++m)
+        for (int anti = 0; anti < 2; ++anti) {
+            config c = {(npgpe_method)m, 3, MAX_BATCH, 2, NPGPE_BASELINE_OPTIMAL,
+                        NPGPE_BASELINE_OPTIMAL, 1, anti};
+            check_config(&c);
+        }
+}
+
+/* ---- allocation failure -------------------------------------------------- */
+
+static int skip_without_injection(void)
+{
+    if (!alloc_counter_fail_nth(0)) {
+        print_message("allocation failures cannot be injected under a sanitizer\n");
+        return 1;
+    }
+    return 0;
+}
+
+static void test_failed_allocation_in_create_is_enomem_and_leaks_nothing(void **state)
+{
+    (void)state;
+    if (skip_without_injection())
+        skip();
+    const double mean0[3] = {0, 1, 2}, sigma[3] = {1, 1, 1};
+    unsigned long n = 1;
+    for (;; ++n) {
+        npgpe *h = (npgpe *)&n; /* must be set to NULL on failure */
+        alloc_counter_start();
+        alloc_counter_fail_nth(n);
+        const npgpe_status s = npgpe_create(&h, NPGPE_NEWTON, 3, mean0, sigma, 10, 5);
+        const int failed = alloc_counter_failed();
+        alloc_counter_fail_nth(0);
+        alloc_counter_stop();
+        if (!failed) {
+            assert_int_equal(s, NPGPE_OK);
+            npgpe_destroy(h);
+            break;
+        }
+        assert_int_equal(s, NPGPE_ENOMEM);
+        assert_null(h);
+        assert_int_equal(alloc_counter_live(), 0);
+    }
+    assert_true(n > 3); /* the handle, the generator and Eigen's arrays were all tried */
+}
+
+static void test_failed_allocation_in_set_max_pending_changes_nothing(void **state)
+{
+    (void)state;
+    if (skip_without_injection())
+        skip();
+    const double mean0[2] = {0, 1}, sigma[2] = {1, 2};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create(&h, NPGPE_PGPE, 2, mean0, sigma, 6, 5), NPGPE_OK);
+    static unsigned char before[SAVE_CAP], after[SAVE_CAP];
+    size_t nb = 0, na = 0;
+    assert_int_equal(npgpe_save(h, before, sizeof before, &nb), NPGPE_OK);
+    unsigned long n = 1;
+    for (;; ++n) {
+        alloc_counter_start();
+        alloc_counter_fail_nth(n);
+        const npgpe_status s = npgpe_set_max_pending(h, 4);
+        const int failed = alloc_counter_failed();
+        alloc_counter_fail_nth(0);
+        alloc_counter_stop();
+        if (!failed) {
+            assert_int_equal(s, NPGPE_OK);
+            break;
+        }
+        assert_int_equal(s, NPGPE_ENOMEM);
+        assert_true(npgpe_last_error(h)[0] != '\0');
+        assert_int_equal(alloc_counter_live(), 0);
+        assert_int_equal(npgpe_save(h, after, sizeof after, &na), NPGPE_OK);
+        assert_int_equal(na, nb);
+        assert_memory_equal(before, after, nb);
+    }
+    assert_true(n > 1);
+    npgpe_destroy(h);
+}
+
+static void test_failed_allocation_in_load_is_enomem_and_leaks_nothing(void **state)
+{
+    (void)state;
+    if (skip_without_injection())
+        skip();
+    const double mean0[2] = {0, 1}, sigma[2] = {1, 2};
+    npgpe *h = NULL;
+    double theta[2];
+    uint64_t id;
+    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, mean0, sigma, 6, 5), NPGPE_OK);
+    assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
+    size_t len = 0;
+    assert_int_equal(npgpe_save(h, save_buf, sizeof save_buf, &len), NPGPE_OK);
+    npgpe_destroy(h);
+    unsigned long n = 1;
+    for (;; ++n) {
+        npgpe *g = (npgpe *)&n;
+        alloc_counter_start();
+        alloc_counter_fail_nth(n);
+        const npgpe_status s = npgpe_load(&g, save_buf, len);
+        const int failed = alloc_counter_failed();
+        alloc_counter_fail_nth(0);
+        alloc_counter_stop();
+        if (!failed) {
+            assert_int_equal(s, NPGPE_OK);
+            npgpe_destroy(g);
+            break;
+        }
+        assert_int_equal(s, NPGPE_ENOMEM);
+        assert_null(g);
+        assert_int_equal(alloc_counter_live(), 0);
+    }
+    assert_true(n > 3);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_counter_sees_allocations),
+        cmocka_unit_test(test_loop_allocates_nothing_for_every_method_and_option),
+        cmocka_unit_test(test_loop_allocates_nothing_with_a_small_pending_window),
+        cmocka_unit_test(test_failed_allocation_in_create_is_enomem_and_leaks_nothing),
+        cmocka_unit_test(test_failed_allocation_in_set_max_pending_changes_nothing),
+        cmocka_unit_test(test_failed_allocation_in_load_is_enomem_and_leaks_nothing),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
