@@ -65,6 +65,26 @@ typedef enum {
     NPGPE_EINTERNAL = -99   /* a defect in libnpgpe: please report it */
 } npgpe_status;
 
+/* How Newton PGPE estimates its gradient and Hessian. */
+typedef enum {
+    NPGPE_ESTIMATOR_SCORE = 0,     /* Eq. (2) of the paper, with its baselines (default) */
+    NPGPE_ESTIMATOR_REGRESSION = 1 /* least-squares quadratic fit of the returns */
+} npgpe_estimator;
+
+/* How far Newton PGPE moves along its direction. */
+typedef enum {
+    NPGPE_STEP_UNIT = 0,        /* the Newton step, step size 1 (default, the paper's) */
+    NPGPE_STEP_LINE_SEARCH = 1, /* Armijo backtracking / expansion on evaluated means */
+    NPGPE_STEP_TRUST_REGION = 2 /* ratio-tested, radius-limited step, for noisy returns */
+} npgpe_step_control;
+
+/* Bits of npgpe_get_step_flags, describing the last completed iteration. */
+#define NPGPE_FLAG_HESSIAN_MODIFIED 1u /* the Hessian estimate was not negative definite */
+#define NPGPE_FLAG_SCORE_FALLBACK 2u   /* the regression design was degenerate: Eq. (2) used instead */
+#define NPGPE_FLAG_STEP_SHORTENED 4u   /* less than the Newton step was taken */
+#define NPGPE_FLAG_STEP_EXTENDED 8u    /* more than the Newton step was taken */
+#define NPGPE_FLAG_STEP_REJECTED 16u   /* no step improved on the mean: it stayed */
+
 /* ---- lifetime ----------------------------------------------------------- */
 
 /*
@@ -130,7 +150,61 @@ NPGPE_API npgpe_status npgpe_set_max_pending(npgpe *h, size_t max_pending);
  * direction. 0 < delta_rel <= 1, default 1e-6. */
 NPGPE_API npgpe_status npgpe_set_eigen_floor(npgpe *h, double delta_rel);
 
+/*
+ * Estimator of Newton PGPE (NPGPE_ESTATE for other methods). REGRESSION fits
+ * R ~ c + b^T z + 1/2 z^T C z by least squares over the whole batch, z =
+ * Sigma^-1/2 (theta - mu), and uses grad = Sigma^-1/2 b, H = Sigma^-1/2 C
+ * Sigma^-1/2: exact on a quadratic J from p = (dim+1)(dim+2)/2 samples, and
+ * far less noisy than Eq. (2) elsewhere. It needs batch_size >= p and
+ * dim <= 30 (NPGPE_EINVAL otherwise; sensible up to dim ~ 20, where the Gram
+ * matrix has 231^2 entries and each told return costs p^2/2 multiply-adds).
+ * Double sampling does not apply to the fit (one fit uses the whole batch);
+ * mirrored pairs enter it as two samples. If the batch's design is rank
+ * deficient or its condition number exceeds 1e12 the step falls back to the
+ * score estimator from the same samples and sets NPGPE_FLAG_SCORE_FALLBACK.
+ * Allocates the O(p^2) accumulators here.
+ */
+NPGPE_API npgpe_status npgpe_set_estimator(npgpe *h, npgpe_estimator e);
+
+/*
+ * Step-length control of Newton PGPE (NPGPE_ESTATE for other methods). With
+ * LINE_SEARCH or TRUST_REGION a step that has estimated the direction Delta
+ * does not complete the iteration: it moves the handle to a phase that asks
+ * for evaluations of candidate means mu + t Delta (npgpe_sample returns them
+ * exactly, each npgpe_set_candidate_evaluations times; their returns are
+ * averaged). The same loop serves every phase:
+ *     while (npgpe_asks_left(h) > 0) { ask; evaluate; tell; }  npgpe_step(h);
+ * LINE_SEARCH tries t = 1, then doubles t while f improves and satisfies
+ * f(t) >= f(0) + 1e-4 t g^T Delta (up to t = 16), or halves it until that
+ * holds (down to 1/64); no t that fails to improve on f(0) is accepted, so
+ * on a deterministic objective the mean never gets worse. f(0) is the value
+ * of the previous accepted mean (evaluated once at the start).
+ * TRUST_REGION evaluates the current mean and the Newton step cut to a radius
+ * (in |Delta ./ sigma|), accepts it if the observed increase is at least 0.1
+ * of the quadratic model's, and adapts the radius (x1/4 below 0.25, x2 above
+ * 0.75 at the boundary): meant for noisy returns.
+ */
+NPGPE_API npgpe_status npgpe_set_step_control(npgpe *h, npgpe_step_control c);
+
+/* Returns averaged per candidate mean under LINE_SEARCH or TRUST_REGION,
+ * 1 <= m <= 2^20, default 1. Newton only. */
+NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
+
+/*
+ * Adaptive exploration, default off, any method: after each iteration every
+ * sigma_i is multiplied by clamp(L, 1/2, 2), L = |Delta mu ./ sigma| / sqrt(dim)
+ * the length of the step just taken in units of sigma, and kept within
+ * [1e-3, 1e3] times its initial value. Long steps (far from the optimum)
+ * widen the search, short ones (near it) narrow it.
+ */
+NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
+
 /* ---- the ask/tell loop ------------------------------------------------- */
+
+/* Asks the current phase still wants: what is left of the batch, or of a
+ * line-search / trust-region evaluation. 0 for NULL. Once it is 0 and every
+ * return is told, npgpe_step is due. */
+NPGPE_API size_t npgpe_asks_left(const npgpe *h);
 
 /*
  * Ask: draws theta ~ N(mu, Sigma), writes its dim doubles to theta and a
@@ -167,7 +241,8 @@ NPGPE_API npgpe_status npgpe_report_batch(npgpe *h, size_t k, const uint64_t *id
 
 /*
  * Step: consumes the batch and moves mu. Needs all batch_size returns told
- * (NPGPE_ESTATE otherwise).
+ * (NPGPE_ESTATE otherwise). Under step control (npgpe_set_step_control) a step
+ * may instead move the handle to its next phase; see npgpe_asks_left.
  *  PGPE:    mu += alpha * grad
  *  natural: mu += alpha * F^-1 grad, F = Sigma^-1 the Fisher information in mu
  *  Newton:  mu -= H'^-1 grad, H' the modified (negative definite) Hessian.
@@ -180,8 +255,9 @@ NPGPE_API npgpe_status npgpe_report_batch(npgpe *h, size_t k, const uint64_t *id
 NPGPE_API npgpe_status npgpe_step(npgpe *h);
 
 /* Drops the current batch: pending samples, told returns and running sums.
- * mu and the iteration count are unchanged; the generator is not rewound.
- * Always succeeds on a valid handle. */
+ * mu and the iteration count are unchanged; the generator is not rewound. In
+ * a line-search or trust-region phase it abandons the search: the iteration
+ * starts again from a new batch. Always succeeds on a valid handle. */
 NPGPE_API npgpe_status npgpe_discard_batch(npgpe *h);
 
 /* ---- getters ------------------------------------------------------------ */
@@ -201,7 +277,13 @@ NPGPE_API npgpe_status npgpe_get_baselines(const npgpe *h, double *b_grad, doubl
  * it as estimated (0). 0 for other methods and before the first step. */
 NPGPE_API npgpe_status npgpe_get_hessian_modified(const npgpe *h, int *modified);
 
-/* Steps taken; 0 for NULL. */
+/* NPGPE_FLAG_* bits of the last completed iteration (0 before the first). */
+NPGPE_API npgpe_status npgpe_get_step_flags(const npgpe *h, unsigned *flags);
+/* The multiple t of the estimated step that the last iteration took: 1 under
+ * NPGPE_STEP_UNIT, the accepted t (0 if rejected) under step control. */
+NPGPE_API npgpe_status npgpe_get_step_length(const npgpe *h, double *t);
+
+/* Iterations completed (mu updates, including rejected line searches); 0 for NULL. */
 NPGPE_API size_t npgpe_iteration(const npgpe *h);
 /* Parameter dimension; 0 for NULL. */
 NPGPE_API size_t npgpe_dim(const npgpe *h);

@@ -93,6 +93,28 @@ npgpe_status npgpe_set_eigen_floor(npgpe *h, double delta_rel)
     return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_eigen_floor(delta_rel, err); });
 }
 
+npgpe_status npgpe_set_estimator(npgpe *h, npgpe_estimator e)
+{
+    return with_handle(h, [&](libnpgpe::Engine &en, libnpgpe::Error &err) { return en.set_estimator(e, err); });
+}
+
+npgpe_status npgpe_set_step_control(npgpe *h, npgpe_step_control c)
+{
+    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_step_control(c, err); });
+}
+
+npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m)
+{
+    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_candidate_evaluations(m, err); });
+}
+
+npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on)
+{
+    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_sigma_adaptation(on != 0, err); });
+}
+
+size_t npgpe_asks_left(const npgpe *h) { return h ? h->engine.asks_left() : 0; }
+
 npgpe_status npgpe_sample(npgpe *h, double *theta, uint64_t *id)
 {
     return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
@@ -206,6 +228,26 @@ npgpe_status npgpe_get_hessian_modified(const npgpe *h, int *modified)
         if (!modified)
             return null_argument(err, "modified");
         *modified = e.last_hessian_modified() ? 1 : 0;
+        return NPGPE_OK;
+    });
+}
+
+npgpe_status npgpe_get_step_flags(const npgpe *h, unsigned *flags)
+{
+    return with_handle(h, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!flags)
+            return null_argument(err, "flags");
+        *flags = e.last_flags();
+        return NPGPE_OK;
+    });
+}
+
+npgpe_status npgpe_get_step_length(const npgpe *h, double *t)
+{
+    return with_handle(h, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!t)
+            return null_argument(err, "t");
+        *t = e.last_step_length();
         return NPGPE_OK;
     });
 }

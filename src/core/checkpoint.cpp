@@ -291,7 +291,7 @@ void Checkpoint::state_fields(Io &io, E &e)
     io.f64s(e.last_hessian_);
     io.f64(e.last_b_grad_);
     io.f64(e.last_b_hess_);
-    io.flag(e.last_modified_);
+    io.u32(e.last_flags_);
 }
 
 template <class Io, class G>
@@ -662,10 +662,10 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
     if (has_nan(e.last_gradient_) || has_nan(e.last_hessian_) || std::isnan(e.last_b_grad_) ||
         std::isnan(e.last_b_hess_))
         return bad("last step's estimates are NaN");
-    if (!newton && (e.last_b_hess_ != 0.0 || e.last_modified_))
+    if (!newton && (e.last_b_hess_ != 0.0 || e.last_flags_ != 0))
         return bad("a Hessian baseline or modification on a method without a Hessian");
     if (e.iteration_ == 0 && (!e.last_gradient_.isZero(0.0) || !e.last_hessian_.isZero(0.0) ||
-                              e.last_b_grad_ != 0.0 || e.last_b_hess_ != 0.0 || e.last_modified_))
+                              e.last_b_grad_ != 0.0 || e.last_b_hess_ != 0.0 || e.last_flags_ != 0))
         return bad("last step's estimates before any step");
     return NPGPE_OK;
 }

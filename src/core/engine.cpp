@@ -1,5 +1,7 @@
 #include "core/engine.hpp"
 
+#include "core/sigma_adaptation.hpp"
+
 #include <algorithm>
 #include <cinttypes>
 #include <cmath>
@@ -62,7 +64,7 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
       pending_(static_cast<Eigen::Index>(dim), std::min(batch_size, Options::default_max_pending)),
       grad_(static_cast<Eigen::Index>(dim)),
       hess_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0, method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
-      newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0), batch_(batch_size)
+      regr_(0), newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0), batch_(batch_size)
 {
     const Eigen::Index d = static_cast<Eigen::Index>(dim), dh = newton() ? d : 0;
     opt_.method = method;
@@ -72,6 +74,8 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
     delta_.setZero(d);
     mu_next_.setZero(d);
     last_gradient_.setZero(d);
+    direction_.setZero(d);
+    sigma0_ = dist_.sigma;
     G_.setZero(dh, dh);
     hess_est_.setZero(dh, dh);
     last_hessian_.setZero(dh, dh);
@@ -183,13 +187,88 @@ npgpe_status Engine::set_eigen_floor(double delta_rel, Error &err) noexcept
     return NPGPE_OK;
 }
 
+npgpe_status Engine::set_estimator(npgpe_estimator e, Error &err)
+{
+    if (!newton())
+        return err.fail(NPGPE_ESTATE, "the estimator choice applies to Newton PGPE only");
+    if (e != NPGPE_ESTIMATOR_SCORE && e != NPGPE_ESTIMATOR_REGRESSION)
+        return err.fail(NPGPE_EINVAL, "unknown estimator %d", static_cast<int>(e));
+    if (npgpe_status s = refuse_if_started("the estimator", err))
+        return s;
+    if (e == NPGPE_ESTIMATOR_REGRESSION) {
+        if (dim() > RegressionEstimator::max_dim)
+            return err.fail(NPGPE_EINVAL, "the regression estimator fits (d+1)(d+2)/2 coefficients and "
+                            "accepts dim <= %zu, got %zu", RegressionEstimator::max_dim, dim());
+        const std::size_t p = RegressionEstimator::coefficients(dim());
+        if (batch_ < p)
+            return err.fail(NPGPE_EINVAL, "the regression estimator needs batch_size >= %zu, the "
+                            "number of its coefficients, got %zu", p, batch_);
+        if (!regr_.allocated()) {
+            RegressionEstimator fresh(dist_.dim()); // may throw: nothing has changed yet
+            regr_ = std::move(fresh);
+        }
+    }
+    opt_.estimator = e;
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_step_control(npgpe_step_control c, Error &err) noexcept
+{
+    if (!newton())
+        return err.fail(NPGPE_ESTATE, "step-length control applies to Newton PGPE only");
+    if (c != NPGPE_STEP_UNIT && c != NPGPE_STEP_LINE_SEARCH && c != NPGPE_STEP_TRUST_REGION)
+        return err.fail(NPGPE_EINVAL, "unknown step control %d", static_cast<int>(c));
+    if (npgpe_status s = refuse_if_started("the step control", err))
+        return s;
+    opt_.step_control = c;
+    f0_known_ = false;
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_sigma_adaptation(bool on, Error &err) noexcept
+{
+    if (npgpe_status s = refuse_if_started("sigma adaptation", err))
+        return s;
+    opt_.sigma_adaptation = on;
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_candidate_evaluations(std::size_t m, Error &err) noexcept
+{
+    if (!newton())
+        return err.fail(NPGPE_ESTATE, "candidate evaluations apply to Newton PGPE only");
+    if (m < 1 || m > (std::size_t(1) << 20))
+        return err.fail(NPGPE_EINVAL, "candidate evaluations must be in [1, 2^20], got %zu", m);
+    if (npgpe_status s = refuse_if_started("the candidate evaluations", err))
+        return s;
+    opt_.candidate_evaluations = m;
+    return NPGPE_OK;
+}
+
 // ---- ask / tell ------------------------------------------------------------
+
+std::size_t Engine::phase_size() const noexcept
+{
+    if (phase_ == sampling)
+        return batch_;
+    const std::size_t n = opt_.step_control == NPGPE_STEP_LINE_SEARCH ? line_search_.candidates() : 2;
+    return n * opt_.candidate_evaluations;
+}
+
+// Step length of the k-th candidate of the current phase.
+double Engine::candidate_t(std::size_t k) const noexcept
+{
+    if (opt_.step_control == NPGPE_STEP_LINE_SEARCH)
+        return line_search_.candidate(k);
+    return k == 0 ? 0.0 : tried_fraction_; // trust region: the mean, then the step
+}
 
 npgpe_status Engine::check_can_sample(std::size_t k, Error &err) const noexcept
 {
-    if (k > batch_ - asked_)
-        return err.fail(NPGPE_ESTATE, "%zu of the batch's %zu samples have been asked, so %zu more "
-                        "cannot be; tell their returns and call npgpe_step", asked_, batch_, k);
+    if (k > phase_size() - asked_)
+        return err.fail(NPGPE_ESTATE, "%zu of the %zu samples of this %s have been asked, so %zu more "
+                        "cannot be; tell their returns and call npgpe_step", asked_, phase_size(),
+                        phase_ == sampling ? "batch" : "step-length phase", k);
     if (k > pending_.capacity() - pending_.in_use())
         return err.fail(NPGPE_ESTATE, "%zu samples are pending and the maximum is %zu "
                         "(npgpe_set_max_pending); tell some returns first", pending_.in_use(),
@@ -209,7 +288,10 @@ npgpe_status Engine::sample_batch(std::size_t k, double *thetas, uint64_t *ids, 
     for (std::size_t n = 0; n < k; ++n) {
         const std::int32_t s = pending_.acquire(seq_, asked_);
         auto z = pending_.z(s);
-        if (opt_.antithetic && asked_ % 2 == 1) {
+        if (phase_ == candidates) { // a candidate mean, exactly
+            const double t = candidate_t(asked_ / opt_.candidate_evaluations);
+            z = t * direction_.cwiseQuotient(dist_.sigma);
+        } else if (opt_.antithetic && asked_ % 2 == 1) {
             // The mirror of the previous sample, which is still pending: a
             // pair completes only when both are told.
             z = -pending_.z(open_pair_);
@@ -268,8 +350,16 @@ npgpe_status Engine::tell_batch(std::size_t k, const uint64_t *ids, const double
 
 void Engine::tell_slot(std::int32_t s, double ret) noexcept
 {
-    if (!opt_.antithetic) {
+    const bool regression = opt_.estimator == NPGPE_ESTIMATOR_REGRESSION;
+    if (phase_ == candidates) { // running mean of the candidate's returns
+        const std::size_t k = pending_.index(s) / opt_.candidate_evaluations;
+        const double n = static_cast<double>(pending_.index(s) % opt_.candidate_evaluations + 1);
+        candidate_mean_[k] += (ret - candidate_mean_[k]) / n;
+        pending_.release(s);
+    } else if (!opt_.antithetic) {
         accumulate(pending_.index(s), pending_.z(s), ret, ret);
+        if (regression)
+            regr_.add(pending_.z(s), 1.0, ret);
         pending_.release(s);
     } else {
         const std::int32_t mate = pending_.partner(s);
@@ -283,6 +373,10 @@ void Engine::tell_slot(std::int32_t s, double ret) noexcept
             // Halves first, so that two finite returns never overflow.
             accumulate(pending_.index(plus) / 2, pending_.z(plus), 0.5 * r_plus - 0.5 * r_minus,
                        0.5 * r_plus + 0.5 * r_minus);
+            if (regression) {
+                regr_.add(pending_.z(plus), 1.0, r_plus);
+                regr_.add(pending_.z(plus), -1.0, r_minus);
+            }
             pending_.release(s);
             pending_.release(mate);
         }
@@ -311,29 +405,50 @@ void Engine::accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd
 
 npgpe_status Engine::step(Error &err) noexcept
 {
-    if (told_ < batch_)
-        return err.fail(NPGPE_ESTATE, "a step needs all %zu returns of the batch; %zu told",
-                        batch_, told_);
+    if (told_ < phase_size())
+        return err.fail(NPGPE_ESTATE, "a step needs all %zu returns of the %s; %zu told", phase_size(),
+                        phase_ == sampling ? "batch" : "step-length phase", told_);
+    return phase_ == sampling ? step_sampling(err) : step_candidates(err);
+}
+
+// The end of a batch: estimate, then move (unit step) or start the search for
+// the step length.
+npgpe_status Engine::step_sampling(Error &err) noexcept
+{
     // Under antithetic sampling the pair difference already cancels any
     // constant baseline.
     const npgpe_baseline gb = opt_.antithetic ? NPGPE_BASELINE_NONE : opt_.gradient_baseline;
-    const double b_grad = grad_.estimate(gb, grad_est_); // grad_est_ in units of 2^grad_.exponent()
+    double b_grad = grad_.estimate(gb, grad_est_); // grad_est_ in units of 2^e_grad
+    int e_grad = grad_.exponent(), e_hess = 0;
     double b_hess = 0.0;
-    bool modified = false;
+    unsigned flags = 0;
     switch (opt_.method) {
     case NPGPE_PGPE: // mu += alpha grad
-        scale_by_power_of_two(grad_est_, grad_.exponent(), delta_);
+        scale_by_power_of_two(grad_est_, e_grad, delta_);
         delta_ *= opt_.step_size;
         break;
     case NPGPE_NATURAL: // mu += alpha F^-1 grad, F = Sigma^-1
-        scale_by_power_of_two(grad_est_, grad_.exponent(), delta_);
+        scale_by_power_of_two(grad_est_, e_grad, delta_);
         delta_ = opt_.step_size * delta_.cwiseProduct(dist_.sigma.cwiseAbs2());
         break;
     case NPGPE_NEWTON: { // mu -= H'^-1 grad (the scale 2^e of each estimate cancels but for its ratio)
-        b_hess = hess_.estimate(opt_.hessian_baseline, hess_est_);
+        double c = 0.0;
+        if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION &&
+            regr_.estimate(dist_, grad_est_, hess_est_, c) == RegressionEstimator::Fit::ok) {
+            e_grad = e_hess = regr_.exponent();
+            b_grad = b_hess = c;
+        } else {
+            if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION) {
+                flags |= NPGPE_FLAG_SCORE_FALLBACK;
+                b_grad = grad_.estimate(gb, grad_est_); // the fit may have written grad_est_
+            }
+            b_hess = hess_.estimate(opt_.hessian_baseline, hess_est_);
+            e_hess = hess_.exponent();
+        }
+        bool modified = false;
         switch (newton_.compute(hess_est_, grad_est_, opt_.eigen_floor, delta_, modified)) {
         case NewtonDirection::Outcome::ok:
-            scale_by_power_of_two(delta_, grad_.exponent() - hess_.exponent(), delta_);
+            scale_by_power_of_two(delta_, e_grad - e_hess, delta_);
             break;
         case NewtonDirection::Outcome::zero_hessian:
             if (!grad_est_.isZero(0.0))
@@ -345,34 +460,121 @@ npgpe_status Engine::step(Error &err) noexcept
             return err.fail(NPGPE_ENUMERIC, "the Newton direction is not finite; the batch is "
                             "kept: npgpe_discard_batch drops it");
         }
+        if (modified)
+            flags |= NPGPE_FLAG_HESSIAN_MODIFIED;
         break;
     }
     }
-    mu_next_ = dist_.mu + delta_;
-    if (!mu_next_.allFinite() || mu_next_.cwiseAbs().maxCoeff() > max_abs_mean)
-        return err.fail(NPGPE_ENUMERIC, "the step would move the mean beyond %g; the batch is kept: "
-                        "npgpe_discard_batch drops it", max_abs_mean);
+    const bool search = newton() && opt_.step_control != NPGPE_STEP_UNIT;
+    if (!search) {
+        if (npgpe_status s = move_mean(delta_, err))
+            return s;
+        last_t_ = 1.0;
+    } else if (!delta_.allFinite()) {
+        return err.fail(NPGPE_ENUMERIC, "the Newton direction is not finite; the batch is kept: "
+                        "npgpe_discard_batch drops it");
+    }
 
-    dist_.mu.swap(mu_next_);
-    scale_by_power_of_two(grad_est_, grad_.exponent(), last_gradient_);
+    scale_by_power_of_two(grad_est_, e_grad, last_gradient_);
     last_b_grad_ = b_grad;
     if (newton()) {
-        scale_by_power_of_two(hess_est_, hess_.exponent(), last_hessian_);
+        scale_by_power_of_two(hess_est_, e_hess, last_hessian_);
         last_b_hess_ = b_hess;
     }
-    last_modified_ = modified;
-    ++iteration_;
-    discard_batch();
+    last_flags_ = flags;
+    if (!search) {
+        ++iteration_;
+        discard_batch();
+        return NPGPE_OK;
+    }
+    // The search: evaluate candidate means along the direction.
+    direction_ = delta_;
+    slope_ = last_gradient_.dot(direction_);
+    if (opt_.step_control == NPGPE_STEP_LINE_SEARCH) {
+        line_search_.start(slope_, f0_known_, f0_);
+    } else {
+        tried_fraction_ = trust_region_.start(direction_.cwiseQuotient(dist_.sigma).norm());
+        // With H' direction = -g: g^T s + 1/2 s^T H' s = slope t (1 - t/2) for s = t direction.
+        predicted_ = slope_ * tried_fraction_ * (1.0 - 0.5 * tried_fraction_);
+    }
+    reset_phase();
+    phase_ = candidates;
     return NPGPE_OK;
 }
 
-void Engine::discard_batch() noexcept
+// The end of a step-length phase: the search goes on, or the iteration ends.
+npgpe_status Engine::step_candidates(Error &err) noexcept
+{
+    double t;
+    if (opt_.step_control == NPGPE_STEP_LINE_SEARCH) {
+        LineSearch next = line_search_;
+        if (!next.observe(candidate_mean_)) {
+            line_search_ = next;
+            reset_phase();
+            return NPGPE_OK;
+        }
+        t = next.accepted_t();
+        delta_ = t * direction_;
+        if (npgpe_status s = move_mean(delta_, err))
+            return s;
+        line_search_ = next;
+        f0_known_ = true;
+        f0_ = next.accepted_value();
+    } else {
+        TrustRegion next = trust_region_;
+        t = next.observe(predicted_, candidate_mean_[0], candidate_mean_[1]);
+        delta_ = t * direction_;
+        if (npgpe_status s = move_mean(delta_, err))
+            return s;
+        trust_region_ = next;
+    }
+    finish_search(t);
+    return NPGPE_OK;
+}
+
+void Engine::finish_search(double t) noexcept
+{
+    last_t_ = t;
+    if (t == 0.0)
+        last_flags_ |= NPGPE_FLAG_STEP_REJECTED;
+    else if (t < 1.0)
+        last_flags_ |= NPGPE_FLAG_STEP_SHORTENED;
+    else if (t > 1.0)
+        last_flags_ |= NPGPE_FLAG_STEP_EXTENDED;
+    ++iteration_;
+    phase_ = sampling;
+    reset_phase();
+}
+
+// mu += move, then sigma adaptation; nothing changes if the new mean would
+// leave the representable range.
+npgpe_status Engine::move_mean(const Eigen::VectorXd &move, Error &err) noexcept
+{
+    mu_next_ = dist_.mu + move;
+    if (!mu_next_.allFinite() || mu_next_.cwiseAbs().maxCoeff() > max_abs_mean)
+        return err.fail(NPGPE_ENUMERIC, "the step would move the mean beyond %g; the batch is kept: "
+                        "npgpe_discard_batch drops it", max_abs_mean);
+    dist_.mu.swap(mu_next_);
+    if (opt_.sigma_adaptation)
+        SigmaAdaptation::update(move, sigma0_, min_sigma, max_sigma, dist_.sigma);
+    return NPGPE_OK;
+}
+
+void Engine::reset_phase() noexcept
 {
     pending_.release_all();
     grad_.reset();
     hess_.reset();
+    regr_.reset();
     asked_ = told_ = 0;
     open_pair_ = PendingSamples::none;
+    candidate_mean_[0] = candidate_mean_[1] = 0.0;
+}
+
+void Engine::discard_batch() noexcept
+{
+    phase_ = sampling; // abandons a step-length search
+    reset_phase();
 }
 
 } // namespace libnpgpe

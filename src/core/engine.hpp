@@ -12,10 +12,13 @@
 #include "core/error.hpp"
 #include "core/gaussian.hpp"
 #include "core/generator.hpp"
+#include "core/line_search.hpp"
 #include "core/newton_direction.hpp"
 #include "core/options.hpp"
 #include "core/pending_samples.hpp"
+#include "core/regression_estimator.hpp"
 #include "core/score_estimator.hpp"
+#include "core/trust_region.hpp"
 
 namespace libnpgpe {
 
@@ -38,6 +41,10 @@ public:
     npgpe_status set_antithetic(bool on, Error &err) noexcept;
     npgpe_status set_max_pending(std::size_t max_pending, Error &err); // allocates
     npgpe_status set_eigen_floor(double delta_rel, Error &err) noexcept;
+    npgpe_status set_estimator(npgpe_estimator e, Error &err); // allocates
+    npgpe_status set_step_control(npgpe_step_control c, Error &err) noexcept;
+    npgpe_status set_sigma_adaptation(bool on, Error &err) noexcept;
+    npgpe_status set_candidate_evaluations(std::size_t m, Error &err) noexcept;
 
     npgpe_status sample(double *theta, uint64_t *id, Error &err) noexcept;
     npgpe_status tell(uint64_t id, double ret, Error &err) noexcept;
@@ -58,7 +65,12 @@ public:
     const Eigen::MatrixXd &last_hessian() const noexcept { return last_hessian_; }
     double last_gradient_baseline() const noexcept { return last_b_grad_; }
     double last_hessian_baseline() const noexcept { return last_b_hess_; }
-    bool last_hessian_modified() const noexcept { return last_modified_; }
+    bool last_hessian_modified() const noexcept { return (last_flags_ & NPGPE_FLAG_HESSIAN_MODIFIED) != 0; }
+    unsigned last_flags() const noexcept { return last_flags_; }
+    double last_step_length() const noexcept { return last_t_; }
+    // Asks the current phase still wants: what is left of the batch, or of a
+    // line-search or trust-region evaluation.
+    std::size_t asks_left() const noexcept { return phase_size() - asked_; }
 
     static constexpr std::size_t max_newton_dim = 4096;
     static constexpr double max_abs_mean = 1e300;
@@ -66,7 +78,14 @@ public:
 
 private:
     bool newton() const noexcept { return opt_.method == NPGPE_NEWTON; }
-    bool started() const noexcept { return asked_ > 0; }
+    enum Phase : int { sampling = 0, candidates = 1 }; // candidates: step-length evaluations
+    bool started() const noexcept { return asked_ > 0 || phase_ != sampling; }
+    std::size_t phase_size() const noexcept;
+    double candidate_t(std::size_t k) const noexcept;
+    npgpe_status step_sampling(Error &err) noexcept;
+    npgpe_status step_candidates(Error &err) noexcept;
+    npgpe_status move_mean(const Eigen::VectorXd &move, Error &err) noexcept;
+    void finish_search(double t) noexcept;
     npgpe_status check_can_sample(std::size_t k, Error &err) const noexcept;
     npgpe_status check_tell(uint64_t id, double ret, std::int32_t slot, Error &err) const noexcept;
     void tell_slot(std::int32_t slot, double ret) noexcept;
@@ -74,6 +93,7 @@ private:
     npgpe_status check_sampling_layout(bool double_sampling, bool antithetic, std::size_t max_pending,
                                        Error &err) const noexcept;
     std::size_t units() const noexcept { return opt_.antithetic ? batch_ / 2 : batch_; }
+    void reset_phase() noexcept;
     void accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd> &z, double r_grad,
                     double r_hess) noexcept;
 
@@ -83,6 +103,9 @@ private:
     PendingSamples pending_;
     GradientEstimator grad_;
     HessianEstimator hess_;
+    RegressionEstimator regr_;
+    LineSearch line_search_;
+    TrustRegion trust_region_;
     NewtonDirection newton_;
     std::size_t batch_;
     std::size_t asked_ = 0, told_ = 0; // samples of the current batch
@@ -94,11 +117,22 @@ private:
     Eigen::VectorXd g_, grad_est_, delta_, mu_next_;
     Eigen::MatrixXd G_, hess_est_;
 
+    // Step-length control: the direction found by the last estimate, the
+    // slope g^T direction, the trust region's tried fraction and predicted
+    // increase, and the running means of the candidates' returns.
+    int phase_ = sampling;
+    Eigen::VectorXd direction_, sigma0_;
+    double slope_ = 0.0, tried_fraction_ = 1.0, predicted_ = 0.0;
+    bool f0_known_ = false;
+    double f0_ = 0.0;
+    double candidate_mean_[2] = {0.0, 0.0};
+
     // What the last step used.
     Eigen::VectorXd last_gradient_;
     Eigen::MatrixXd last_hessian_;
     double last_b_grad_ = 0.0, last_b_hess_ = 0.0;
-    bool last_modified_ = false;
+    std::uint32_t last_flags_ = 0;
+    double last_t_ = 0.0;
 };
 
 } // namespace libnpgpe

@@ -15,6 +15,10 @@ struct Options {
     bool double_sampling = true;                     // Newton only
     bool antithetic = false;
     double eigen_floor = 1e-6;                       // delta_rel of the modified Newton step
+    npgpe_estimator estimator = NPGPE_ESTIMATOR_SCORE;  // Newton only
+    npgpe_step_control step_control = NPGPE_STEP_UNIT;  // Newton only
+    bool sigma_adaptation = false;
+    std::size_t candidate_evaluations = 1;            // returns averaged per candidate mean
 
     static constexpr std::size_t default_max_pending = 4096;
 };

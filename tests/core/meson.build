@@ -3,6 +3,7 @@ core_tests = [
   'test_estimators',
   'test_lqr_convergence',
   'test_memory_bound',
+  'test_newton_options',
   'test_sample_bound',
 ]
 foreach t : core_tests

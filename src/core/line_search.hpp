@@ -1,0 +1,45 @@
+// Step length along an ascent direction Delta from the mean, chosen from
+// evaluations of candidate means mu + t Delta that the host makes through the
+// ask/tell loop. The unit (Newton) step is tried first; while it satisfies the
+// sufficient-increase (Armijo) condition
+//   f(t) >= f(0) + c1 t g^T Delta
+// and improves, the step doubles (up to max_t); otherwise it halves until the
+// condition holds (down to min_t). A step that does not improve on f(0) is
+// never accepted: the mean then stays where it is.
+#pragma once
+
+#include <cstddef>
+
+namespace libnpgpe {
+
+class LineSearch {
+public:
+    static constexpr double c1 = 1e-4, max_t = 16.0, min_t = 1.0 / 64.0;
+
+    // slope = g^T Delta > 0; f0 the value at t = 0 if known (from the step
+    // accepted before), else it is evaluated in the first phase.
+    void start(double slope, bool f0_known, double f0) noexcept;
+
+    // The step lengths whose values the next phase asks for (1 or 2).
+    std::size_t candidates() const noexcept { return count_; }
+    double candidate(std::size_t k) const noexcept { return t_[k]; }
+
+    // Takes the values of the candidates; true when the search is over.
+    bool observe(const double *values) noexcept;
+
+    double accepted_t() const noexcept { return best_t_; }
+    double accepted_value() const noexcept { return best_f_; }
+
+private:
+    friend class Checkpoint;
+    enum Mode : int { first = 0, expanding = 1, backtracking = 2 };
+    bool sufficient(double t, double f) const noexcept { return f > f0_ && f >= f0_ + c1 * t * slope_; }
+
+    double slope_ = 0.0, f0_ = 0.0;
+    double t_[2] = {0.0, 0.0};
+    std::size_t count_ = 0;
+    int mode_ = first;
+    double best_t_ = 0.0, best_f_ = 0.0;
+};
+
+} // namespace libnpgpe

@@ -1,0 +1,84 @@
+#include "core/regression_estimator.hpp"
+
+#include <cmath>
+
+namespace libnpgpe {
+
+namespace {
+Eigen::Index size_for(Eigen::Index dim) { return dim ? Eigen::Index(RegressionEstimator::coefficients(dim)) : 0; }
+} // namespace
+
+RegressionEstimator::RegressionEstimator(Eigen::Index dim)
+    : dim_(dim), gram_(size_for(dim), size_for(dim)), rhs_(size_for(dim)), phi_(size_for(dim)),
+      beta_(size_for(dim)), coeff_(size_for(dim)), eig_(size_for(dim))
+{
+    reset();
+}
+
+void RegressionEstimator::reset() noexcept
+{
+    gram_.setZero();
+    rhs_.setZero();
+    scale_.reset();
+    n_ = 0;
+}
+
+// phi = [1, z_1 .. z_d, z_i^2 / 2 (i = j), z_i z_j (i < j)] for the sample mu + sign * sigma z.
+void RegressionEstimator::basis(const Eigen::Ref<const Eigen::VectorXd> &z, double sign) noexcept
+{
+    Eigen::Index k = 0;
+    phi_[k++] = 1.0;
+    for (Eigen::Index i = 0; i < dim_; ++i)
+        phi_[k++] = sign * z[i];
+    for (Eigen::Index i = 0; i < dim_; ++i)
+        for (Eigen::Index j = i; j < dim_; ++j)
+            phi_[k++] = (i == j ? 0.5 : 1.0) * z[i] * z[j];
+}
+
+void RegressionEstimator::add(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double ret) noexcept
+{
+    basis(z, sign);
+    const double weight = std::fmax(1.0, phi_.cwiseAbs().maxCoeff());
+    if (const int k = scale_.admit(ret, weight, n_))
+        rhs_ *= std::ldexp(1.0, -k);
+    const double r = scale_.scaled(ret);
+    const Eigen::Index p = phi_.size();
+    for (Eigen::Index j = 0; j < p; ++j) // upper triangle, column by column
+        gram_.col(j).head(j + 1).noalias() += phi_[j] * phi_.head(j + 1);
+    rhs_.noalias() += r * phi_;
+    ++n_;
+}
+
+RegressionEstimator::Fit RegressionEstimator::estimate(const Gaussian &dist, Eigen::VectorXd &grad,
+                                                       Eigen::MatrixXd &hess, double &c) noexcept
+{
+    const Eigen::Index p = gram_.rows();
+    if (n_ < static_cast<std::size_t>(p))
+        return Fit::rank_deficient;
+    // SymmetricEigen reads the symmetric part: mirror the upper triangle.
+    for (Eigen::Index j = 0; j < p; ++j)
+        for (Eigen::Index i = j + 1; i < p; ++i)
+            gram_(i, j) = gram_(j, i);
+    if (!eig_.compute(gram_))
+        return Fit::rank_deficient;
+    const Eigen::VectorXd &lambda = eig_.eigenvalues();
+    const double largest = lambda.maxCoeff();
+    if (!(largest > 0.0) || !(lambda.minCoeff() * max_condition > largest))
+        return Fit::rank_deficient;
+    coeff_.noalias() = eig_.eigenvectors().transpose() * rhs_;
+    coeff_.array() /= lambda.array();
+    beta_.noalias() = eig_.eigenvectors() * coeff_;
+
+    // Back to theta: grad_i = b_i / sigma_i, H_ij = C_ij / (sigma_i sigma_j).
+    const Eigen::VectorXd &sigma = dist.sigma;
+    c = std::ldexp(beta_[0], scale_.exponent()) + scale_.reference();
+    Eigen::Index k = 1 + dim_;
+    for (Eigen::Index i = 0; i < dim_; ++i) {
+        grad[i] = beta_[1 + i] / sigma[i];
+        for (Eigen::Index j = i; j < dim_; ++j, ++k)
+            hess(i, j) = hess(j, i) = beta_[k] / (sigma[i] * sigma[j]);
+    }
+    return Fit::ok;
+}
+
+} // namespace libnpgpe

@@ -1,0 +1,48 @@
+// Running sums of returns kept exact and overflow-free: returns enter as
+// R - R_0 (R_0 the first return since reset), and sums weighted by them are
+// stored multiplied by 2^-exponent, the exponent growing whenever a return
+// could otherwise overflow them. Centring leaves every estimate with an
+// optimal baseline or a fitted constant unchanged, and makes identical
+// returns sum to exactly zero.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+
+namespace libnpgpe {
+
+class ReturnScale {
+public:
+    void reset() noexcept { ref_ = 0.0, exponent_ = 0; }
+
+    // Admits `ret` as sample number n + 1 (n = samples admitted so far) with
+    // `weight` >= 1 the largest factor it is multiplied by in a sum. Returns
+    // the power of two k >= 0 by which every R-weighted sum must be multiplied
+    // by 2^-k before the scaled return is added.
+    int admit(double ret, double weight, std::size_t n) noexcept
+    {
+        if (n == 0)
+            ref_ = ret;
+        const double size = std::fmax(std::fabs(ret), std::fabs(ref_));
+        if (size == 0.0)
+            return 0;
+        const int bound = std::ilogb(size) + std::ilogb(weight) + std::ilogb(static_cast<double>(n + 1)) + 4;
+        const int excess = bound - exponent_ - 1000;
+        if (excess <= 0)
+            return 0;
+        exponent_ += excess;
+        return excess;
+    }
+
+    // (R - R_0) * 2^-exponent
+    double scaled(double ret) const noexcept { return std::ldexp(ret, -exponent_) - std::ldexp(ref_, -exponent_); }
+    double reference() const noexcept { return ref_; }
+    int exponent() const noexcept { return exponent_; }
+
+private:
+    friend class Checkpoint;
+    double ref_ = 0.0;
+    int exponent_ = 0;
+};
+
+} // namespace libnpgpe
