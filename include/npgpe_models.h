@@ -85,7 +85,8 @@ NPGPE_API npgpe_status npgpe_lqr_closed_form_return(const npgpe_lqr *q, const do
  * When x0 = 0 every gain is optimal (J = 0); the infinite-horizon gain is
  * written if it exists, else zeros.
  * Returns NPGPE_EINVAL (NULL pointer), NPGPE_ENUMERIC (the search did not
- * converge, or no finite return exists), NPGPE_ENOMEM.
+ * converge: no finite return from the start, or, over short horizons, a
+ * supremum approached only as |K| grows without bound), NPGPE_ENOMEM.
  */
 NPGPE_API npgpe_status npgpe_lqr_optimal_gain(const npgpe_lqr *q, double *theta_star);
 

@@ -25,7 +25,8 @@ RiccatiSolution discounted_riccati(const LqrProblem &lqr)
         Ak = (Ak * WA).eval();
         if (!Hn.allFinite() || !G.allFinite() || !Ak.allFinite())
             return sol;
-        converged = (Hn - H).norm() <= 1e-15 * Hn.norm() || Ak.norm() == 0.0;
+        // Quadratic convergence: a change at rounding level means the error is far below it.
+        converged = (Hn - H).norm() <= 1e-13 * Hn.norm() || Ak.norm() == 0.0;
         H = 0.5 * (Hn + Hn.transpose());
     }
     if (!converged)

@@ -119,8 +119,8 @@ GainSearch newton_gain(const LqrProblem &lqr, const Matrix &start)
             flat(Kn) += alpha * d;
             Matrix gn;
             const double Jn = lqr.return_and_gradient(Kn, gn);
-            if (Jn >= J + 1e-4 * alpha * slope) {
-                moved = Jn > J || flat(Kn) != flat(K);
+            if (Jn >= J + 1e-4 * alpha * slope && Jn > J) {
+                moved = true;
                 K = Kn;
                 J = Jn;
                 g = gn;
@@ -134,7 +134,9 @@ GainSearch newton_gain(const LqrProblem &lqr, const Matrix &start)
         }
     }
     if (!converged) {
-        res.why = "Newton's method on the closed form did not converge";
+        // Over short horizons the supremum can lie at an infinite gain (a flat ridge).
+        res.why = "Newton's method on the closed form did not converge (the maximum may not "
+                  "be attained at a finite gain)";
         return res;
     }
     res.ok = true;
