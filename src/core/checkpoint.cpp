@@ -114,6 +114,8 @@ public:
     void byte_flag(unsigned char v) noexcept { uint(v ? 1 : 0, 1); }
     void method(npgpe_method m) noexcept { uint(static_cast<std::uint32_t>(m), 4); }
     void baseline(npgpe_baseline b) noexcept { uint(static_cast<std::uint32_t>(b), 1); }
+    template <class T>
+    void small_enum(T v, unsigned) noexcept { uint(static_cast<std::uint64_t>(v), 1); }
     void slot(std::int32_t s) noexcept { uint(s < 0 ? no_slot : static_cast<std::uint32_t>(s), 4); }
     void word32(unsigned long w) noexcept { uint(w & 0xffffffffu, 4); }
     void f64(double x) noexcept { uint(double_bits(x), 8); }
@@ -200,6 +202,15 @@ public:
             fail("checkpoint holds an unknown baseline %" PRIu64, u);
         b = static_cast<npgpe_baseline>(u <= NPGPE_BASELINE_OPTIMAL ? u : 0);
     }
+    // An enumeration stored in one byte, valid from 0 to max.
+    template <class T>
+    void small_enum(T &v, unsigned max) noexcept
+    {
+        const std::uint64_t u = uint(1);
+        if (u > max)
+            fail("checkpoint holds %" PRIu64 " for a setting whose values end at %u", u, max);
+        v = static_cast<T>(u <= max ? u : 0);
+    }
     void slot(std::int32_t &s) noexcept
     {
         const std::uint64_t u = uint(4);
@@ -272,26 +283,83 @@ void Checkpoint::state_fields(Io &io, E &e)
     io.flag(o.double_sampling);
     io.flag(o.antithetic);
     io.f64(o.eigen_floor);
+    io.small_enum(o.estimator, NPGPE_ESTIMATOR_REGRESSION);
+    io.small_enum(o.step_control, NPGPE_STEP_TRUST_REGION);
+    io.flag(o.sigma_adaptation);
+    io.count(o.candidate_evaluations);
 
     io.f64s(e.dist_.mu);
     io.f64s(e.dist_.sigma);
+    io.f64s(e.sigma0_);
 
     io.count(e.asked_);
     io.count(e.told_);
     io.u64(e.seq_);
     io.count(e.iteration_);
     io.slot(e.open_pair_);
+    io.small_enum(e.phase_, Engine::candidates);
 
     generator_fields(io, e.rng_);
     pending_fields(io, e.pending_);
     estimator_fields(io, e.grad_);
     estimator_fields(io, e.hess_);
+    if (o.estimator == NPGPE_ESTIMATOR_REGRESSION) // its sums are all zero otherwise
+        regression_fields(io, e);
+
+    // Step-length control between the phases of an iteration.
+    io.f64s(e.direction_);
+    io.f64(e.slope_);
+    io.f64(e.tried_fraction_);
+    io.f64(e.predicted_);
+    io.flag(e.f0_known_);
+    io.f64(e.f0_);
+    io.f64(e.candidate_mean_[0]);
+    io.f64(e.candidate_mean_[1]);
+    auto &ls = e.line_search_;
+    io.f64(ls.slope_);
+    io.f64(ls.f0_);
+    io.f64(ls.t_[0]);
+    io.f64(ls.t_[1]);
+    io.count(ls.count_);
+    io.small_enum(ls.mode_, LineSearch::backtracking);
+    io.f64(ls.best_t_);
+    io.f64(ls.best_f_);
+    auto &tr = e.trust_region_;
+    io.f64(tr.radius_);
+    io.f64(tr.tried_);
+    io.f64(tr.length_);
 
     io.f64s(e.last_gradient_);
     io.f64s(e.last_hessian_);
     io.f64(e.last_b_grad_);
     io.f64(e.last_b_hess_);
     io.u32(e.last_flags_);
+    io.f64(e.last_t_);
+}
+
+// The normal equations: only the upper triangle of the Gram matrix is state
+// (estimate() mirrors it into the lower one before each solve).
+template <class Io, class E>
+void Checkpoint::regression_fields(Io &io, E &e)
+{
+    if constexpr (Io::reading) {
+        const std::size_t p = RegressionEstimator::coefficients(e.dim());
+        if (e.opt_.method != NPGPE_NEWTON || e.dim() > RegressionEstimator::max_dim || e.batch_ < p)
+            return io.fail("checkpoint holds the regression estimator for a method, dim %zu or "
+                           "batch_size %zu it does not accept", e.dim(), e.batch_);
+        if (!e.regr_.allocated()) {
+            RegressionEstimator fresh(e.dist_.dim()); // may throw std::bad_alloc
+            e.regr_ = std::move(fresh);
+        }
+    }
+    auto &r = e.regr_;
+    io.count(r.n_);
+    io.f64(r.scale_.ref_);
+    io.i32(r.scale_.exponent_);
+    for (Eigen::Index j = 0; j < r.gram_.cols(); ++j)
+        for (Eigen::Index i = 0; i <= j; ++i)
+            io.f64(r.gram_(i, j));
+    io.f64s(r.rhs_);
 }
 
 template <class Io, class G>
@@ -479,7 +547,7 @@ npgpe_status Checkpoint::read_shape(const unsigned char *in, std::size_t len, Sh
     // cannot hold is refused before anything is allocated for it.
     const std::size_t dh = shape.method == NPGPE_NEWTON ? shape.dim : 0;
     std::size_t vec_bytes = 0, mat_bytes = 0, least = 0;
-    if (!mul_add(shape.dim, 5 * 8, 0, vec_bytes) || !mul_add(dh, dh * 3 * 8, vec_bytes, mat_bytes) ||
+    if (!mul_add(shape.dim, 7 * 8, 0, vec_bytes) || !mul_add(dh, dh * 3 * 8, vec_bytes, mat_bytes) ||
         !mul_add(1, mat_bytes, 0, least) || least > io.remaining())
         return err.fail(NPGPE_ECORRUPT, "checkpoint holds dim %zu, more than its %zu payload "
                         "bytes can describe", shape.dim, io.remaining());
@@ -514,7 +582,10 @@ npgpe_status Checkpoint::restore(const unsigned char *in, std::size_t len, const
 npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
 {
     const Options &o = e.opt_;
+    const Options defaults;
     const bool newton = o.method == NPGPE_NEWTON;
+    const bool searching = e.phase_ == Engine::candidates;
+    const bool regression = o.estimator == NPGPE_ESTIMATOR_REGRESSION;
     const std::size_t dim = e.dim(), cap = e.pending_.capacity();
     const auto bad = [&err](const char *what) {
         return err.fail(NPGPE_ECORRUPT, "checkpoint is inconsistent: %s", what);
@@ -523,25 +594,32 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
     // Options and distribution, by the rules of create and the setters.
     {
         Error inner;
-        if (Engine::validate(o.method, dim, e.dist_.mu.data(), e.dist_.sigma.data(), e.batch_, inner))
-            return err.fail(NPGPE_ECORRUPT, "checkpoint is inconsistent: %s", inner.text());
-        if (e.check_sampling_layout(o.double_sampling, o.antithetic, cap, inner))
+        if (Engine::validate(o.method, dim, e.dist_.mu.data(), e.dist_.sigma.data(), e.batch_, inner) ||
+            Engine::validate(o.method, dim, e.dist_.mu.data(), e.sigma0_.data(), e.batch_, inner) ||
+            e.check_sampling_layout(o.double_sampling, o.antithetic, cap, inner))
             return err.fail(NPGPE_ECORRUPT, "checkpoint is inconsistent: %s", inner.text());
     }
     if (!(std::isfinite(o.step_size) && o.step_size > 0.0) || (newton && o.step_size != 1.0))
         return bad("step size out of its domain");
     if (!(o.eigen_floor > 0.0 && o.eigen_floor <= 1.0))
         return bad("eigenvalue floor outside (0, 1]");
-    if (!newton && (o.hessian_baseline != Options().hessian_baseline ||
-                    o.double_sampling != Options().double_sampling ||
-                    o.eigen_floor != Options().eigen_floor))
+    if (o.candidate_evaluations < 1 || o.candidate_evaluations > (std::size_t(1) << 20))
+        return bad("candidate evaluations outside [1, 2^20]");
+    if (!newton && (o.hessian_baseline != defaults.hessian_baseline ||
+                    o.double_sampling != defaults.double_sampling || o.eigen_floor != defaults.eigen_floor ||
+                    o.estimator != defaults.estimator || o.step_control != defaults.step_control ||
+                    o.candidate_evaluations != defaults.candidate_evaluations))
         return bad("Newton-only options changed on a method without a Hessian");
+    if (searching && o.step_control == NPGPE_STEP_UNIT)
+        return bad("a step-length phase without step-length control");
 
-    // Counters. Samples of the current batch have sequence numbers
+    // Counters. Samples of the current phase have sequence numbers
     // first_seq, first_seq + 1, ... in the order they were asked.
-    if (e.asked_ > e.batch_ || e.told_ > e.asked_)
-        return bad("more samples asked than the batch holds, or told than asked");
-    if (e.seq_ < 1 || e.seq_ - 1 < e.asked_ || e.seq_ > (std::uint64_t(1) << (64 - PendingSamples::slot_bits)))
+    const std::size_t phase_size = e.phase_size();
+    if (e.asked_ > phase_size || e.told_ > e.asked_)
+        return bad("more samples asked than the phase holds, or told than asked");
+    if (e.seq_ < 1 || e.seq_ - 1 < e.asked_ ||
+        e.seq_ > (std::uint64_t(1) << (64 - PendingSamples::slot_bits)))
         return bad("sequence number out of range");
     if (e.open_pair_ != PendingSamples::none && static_cast<std::size_t>(e.open_pair_) >= cap)
         return bad("open pair slot beyond the table");
@@ -557,7 +635,7 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
             return bad("degenerate generator state");
     }
 
-    // Pending table: each occupied slot is a sample of this batch, asked once.
+    // Pending table: each occupied slot is a sample of this phase, asked once.
     const PendingSamples &p = e.pending_;
     const std::size_t in_use = p.in_use();
     std::vector<std::uint8_t> free_seen(cap, 0);
@@ -566,7 +644,8 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
             return bad("free list repeats a slot or lists an occupied one");
         free_seen[static_cast<std::size_t>(s)] = 1;
     }
-    std::vector<std::int32_t> by_index; // occupied slots sorted by batch position
+    const bool pairs = o.antithetic && !searching; // candidates are never mirrored
+    std::vector<std::int32_t> by_index; // occupied slots sorted by their place in the phase
     by_index.reserve(in_use);
     std::size_t told_waiting = 0;
     for (std::size_t s = 0; s < cap; ++s) {
@@ -581,12 +660,13 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
             if (!std::isfinite(p.z_(i, slot)))
                 return bad("a pending perturbation is not finite");
         if (p.told_[s]) {
-            if (!o.antithetic || !std::isfinite(p.ret_[s]))
-                return bad("a told sample is still pending outside an antithetic pair, or its return is not finite");
+            if (!pairs || !std::isfinite(p.ret_[s]))
+                return bad("a told sample still pending outside an antithetic pair, or its return "
+                           "is not finite");
             ++told_waiting;
         }
-        if (!o.antithetic && p.partner_[s] != PendingSamples::none)
-            return bad("a sample has a partner without antithetic sampling");
+        if (!pairs && p.partner_[s] != PendingSamples::none)
+            return bad("a sample has a partner outside antithetic sampling");
         by_index.push_back(slot);
     }
     std::sort(by_index.begin(), by_index.end(),
@@ -598,11 +678,11 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
         return bad("told count does not match the pending table");
 
     // Antithetic pairs (2k, 2k+1): both stay pending until both are told.
-    std::size_t pending_pairs_below_half = 0, pending_below_half = 0;
+    std::size_t pending_pairs = 0, pending_pairs_below_half = 0, pending_below_half = 0;
     const std::size_t units = o.antithetic ? e.batch_ / 2 : e.batch_, half = units / 2;
     for (std::int32_t s : by_index) {
         const std::size_t i = p.index_[s];
-        if (!o.antithetic) {
+        if (!pairs) {
             pending_below_half += i < half;
             continue;
         }
@@ -622,40 +702,70 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
                 return bad("a fully told antithetic pair is still pending");
             if (!(p.z_.col(mate) == -p.z_.col(s)))
                 return bad("an antithetic pair is not mirrored");
+            ++pending_pairs;
             pending_pairs_below_half += i / 2 < half;
         }
     }
-    if (o.antithetic && e.asked_ % 2 == 1) {
+    if (pairs && e.asked_ % 2 == 1) {
         const std::int32_t s = e.open_pair_;
         if (s == PendingSamples::none || p.ids_[static_cast<std::size_t>(s)] == 0 ||
             p.index_[s] != e.asked_ - 1)
             return bad("the open antithetic sample is missing");
     }
 
-    // Estimators hold exactly the told units routed to each.
-    std::size_t told_units, told_below_half;
-    if (!o.antithetic) {
+    // Estimators hold exactly the told units routed to each; a step-length
+    // phase holds none.
+    std::size_t told_units = 0, told_below_half = 0, regression_n = 0;
+    if (!searching && !o.antithetic) {
         told_units = e.asked_ - in_use;
         told_below_half = std::min(e.asked_, half) - pending_below_half;
-    } else {
-        std::size_t pending_pairs = 0;
-        for (std::int32_t s : by_index)
-            pending_pairs += p.index_[s] % 2 == 0 && p.index_[s] + 1 < e.asked_;
+        regression_n = told_units;
+    } else if (!searching) {
         told_units = e.asked_ / 2 - pending_pairs;
         told_below_half = std::min(e.asked_ / 2, half) - pending_pairs_below_half;
+        regression_n = 2 * told_units;
     }
     const std::size_t want_grad = (newton && o.double_sampling) ? told_below_half : told_units;
     const std::size_t want_hess = !newton ? 0 : o.double_sampling ? told_units - told_below_half : told_units;
-    const auto estimator_ok = [](const auto &est, std::size_t n) {
-        if (est.n_ != n || est.exponent_ < 0 || est.exponent_ > 4096 || !std::isfinite(est.ref_) ||
-            !std::isfinite(est.sum_Rww_) || !(est.sum_ww_ >= 0.0) || !std::isfinite(est.sum_ww_) ||
-            !est.sum_wR_.allFinite() || !est.sum_w_.allFinite())
+    const auto scale_ok = [](double ref, int exponent, std::size_t n) {
+        return std::isfinite(ref) && exponent >= 0 && exponent <= 4096 && (n > 0 || (ref == 0.0 && exponent == 0));
+    };
+    const auto estimator_ok = [&scale_ok](const auto &est, std::size_t n) {
+        if (est.n_ != n || !scale_ok(est.ref_, est.exponent_, n) || !std::isfinite(est.sum_Rww_) ||
+            !(est.sum_ww_ >= 0.0) || !std::isfinite(est.sum_ww_) || !est.sum_wR_.allFinite() ||
+            !est.sum_w_.allFinite())
             return false;
-        return n > 0 || (est.exponent_ == 0 && est.ref_ == 0.0 && est.sum_Rww_ == 0.0 &&
-                         est.sum_ww_ == 0.0 && est.sum_wR_.isZero(0.0) && est.sum_w_.isZero(0.0));
+        return n > 0 || (est.sum_Rww_ == 0.0 && est.sum_ww_ == 0.0 && est.sum_wR_.isZero(0.0) &&
+                         est.sum_w_.isZero(0.0));
     };
     if (!estimator_ok(e.grad_, want_grad) || !estimator_ok(e.hess_, want_hess))
         return bad("running sums do not match the returns told");
+    if (regression) {
+        const RegressionEstimator &r = e.regr_;
+        bool ok = r.n_ == regression_n && scale_ok(r.scale_.ref_, r.scale_.exponent_, r.n_) &&
+                  r.rhs_.allFinite() && (r.n_ > 0 || r.rhs_.isZero(0.0));
+        for (Eigen::Index j = 0; ok && j < r.gram_.cols(); ++j)
+            for (Eigen::Index i = 0; ok && i <= j; ++i)
+                ok = std::isfinite(r.gram_(i, j)) && (r.n_ > 0 || r.gram_(i, j) == 0.0);
+        if (!ok)
+            return bad("regression sums do not match the returns told");
+    }
+
+    // Step-length control.
+    const LineSearch &ls = e.line_search_;
+    const TrustRegion &tr = e.trust_region_;
+    if (!e.direction_.allFinite() || !std::isfinite(e.slope_) || !std::isfinite(e.tried_fraction_) ||
+        !std::isfinite(e.predicted_) || !std::isfinite(e.f0_) || !std::isfinite(e.candidate_mean_[0]) ||
+        !std::isfinite(e.candidate_mean_[1]) || !std::isfinite(ls.slope_) || !std::isfinite(ls.f0_) ||
+        !std::isfinite(ls.t_[0]) || !std::isfinite(ls.t_[1]) || ls.count_ > 2 ||
+        !std::isfinite(ls.best_t_) || !std::isfinite(ls.best_f_) || !(tr.radius_ > 0.0) ||
+        !std::isfinite(tr.tried_) || !std::isfinite(tr.length_) || !(e.last_t_ >= 0.0) ||
+        !std::isfinite(e.last_t_))
+        return bad("step-length control state out of range");
+    if (searching && o.step_control == NPGPE_STEP_LINE_SEARCH && ls.count_ < 1)
+        return bad("a line-search phase with no candidate");
+    if (!searching && (e.candidate_mean_[0] != 0.0 || e.candidate_mean_[1] != 0.0))
+        return bad("candidate returns outside a step-length phase");
 
     // What the last step used: zero before the first; overflow to +-inf is
     // possible in a reported estimate, NaN is not.
@@ -663,9 +773,10 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
         std::isnan(e.last_b_hess_))
         return bad("last step's estimates are NaN");
     if (!newton && (e.last_b_hess_ != 0.0 || e.last_flags_ != 0))
-        return bad("a Hessian baseline or modification on a method without a Hessian");
-    if (e.iteration_ == 0 && (!e.last_gradient_.isZero(0.0) || !e.last_hessian_.isZero(0.0) ||
-                              e.last_b_grad_ != 0.0 || e.last_b_hess_ != 0.0 || e.last_flags_ != 0))
+        return bad("a Hessian baseline or step flags on a method without a Hessian");
+    if (e.iteration_ == 0 && !searching &&
+        (!e.last_gradient_.isZero(0.0) || !e.last_hessian_.isZero(0.0) || e.last_b_grad_ != 0.0 ||
+         e.last_b_hess_ != 0.0 || e.last_flags_ != 0 || e.last_t_ != 0.0))
         return bad("last step's estimates before any step");
     return NPGPE_OK;
 }

@@ -78,6 +78,7 @@ private:
     template <class Io, class P> static void pending_fields(Io &io, P &p);
     template <class Io, class S> static void estimator_fields(Io &io, S &est);
     template <class Io, class G> static void generator_fields(Io &io, G &gen);
+    template <class Io, class E> static void regression_fields(Io &io, E &e);
 };
 
 } // namespace libnpgpe
