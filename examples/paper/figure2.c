@@ -157,11 +157,12 @@ int main(int argc, char **argv)
     fprintf(stderr, "[npgpe-figure2] setting %s, master seed %llu, %u threads, theta* = %.6f, "
             "%.6f, %.6f\n", paper_setting_name(cli.setting), (unsigned long long)cli.seed,
             cli.threads, e.theta_star[0], e.theta_star[1], e.theta_star[2]);
-    const double t0 = paper_now();
+    const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
     if (paper_parallel_for(nt, 1, cli.threads, run_task, &e, monitor, &e))
         return 1;
     paper_progress_done(&e.progress);
-    const double wall = paper_now() - t0;
+    char times[96];
+    paper_format_times(t0, cpu0, times, sizeof times);
 
     /* mu per iteration: run 0 and quantiles over the runs. */
     FILE *f = paper_open_out(cli.out, "figure2.csv");
@@ -241,8 +242,6 @@ int main(int argc, char **argv)
         }
     }
     free(x);
-    char wall_text[32];
-    paper_format_duration(wall, wall_text, sizeof wall_text);
     paper_text out = {0};
     paper_text_printf(&out, "### Figure 2 — robustness to the domain (%s setting)\n\n",
                       paper_setting_name(cli.setting));
@@ -254,9 +253,9 @@ int main(int argc, char **argv)
         "γ = 0.95, σ = 0.01, μ0 = −0.1, 2000 returns per step for every method (N-PGPE: 1000 "
         "for the gradient, 1000 for the Hessian). Step sizes fixed on the default domain: PGPE "
         "α = 10⁻³ (the paper's) and α = %s (tuned once for Table I), natural PGPE α = 0.5; "
-        "N-PGPE has none. Master seed %llu, %u threads, wall time %s.\n\n",
+        "N-PGPE has none. Master seed %llu, %u threads, %s.\n\n",
         e.iterations, e.runs, PAPER_PGPE_ALPHA_TUNED_TEXT, (unsigned long long)cli.seed,
-        cli.threads, wall_text);
+        cli.threads, times);
     paper_emit(cli.out, "figure2.md", out.data);
     paper_text_free(&out);
     paper_table_free(&t);

@@ -9,6 +9,7 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -172,6 +173,23 @@ double paper_now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+double paper_cpu_seconds(void)
+{
+    struct rusage u;
+    if (getrusage(RUSAGE_SELF, &u) != 0)
+        return NAN;
+    return (double)u.ru_utime.tv_sec + 1e-6 * (double)u.ru_utime.tv_usec +
+           (double)u.ru_stime.tv_sec + 1e-6 * (double)u.ru_stime.tv_usec;
+}
+
+void paper_format_times(double wall_start, double cpu_start, char *buf, size_t n)
+{
+    char w[32], c[32];
+    paper_format_duration(paper_now() - wall_start, w, sizeof w);
+    paper_format_duration(paper_cpu_seconds() - cpu_start, c, sizeof c);
+    snprintf(buf, n, "wall time %s (CPU time %s)", w, c);
 }
 
 int paper_fail(npgpe_status s, const char *what, const char *message)

@@ -55,6 +55,9 @@ int paper_parse_double(const char *opt, const char *text, double *out);
 uint64_t paper_derive_seed(uint64_t master, uint64_t a, uint64_t b, uint64_t c);
 
 double paper_now(void); /* monotonic seconds */
+double paper_cpu_seconds(void); /* user + system time of the process, all threads */
+/* "wall time W (CPU time C)" since the given starts, for captions. */
+void paper_format_times(double wall_start, double cpu_start, char *buf, size_t n);
 
 /* Prints "what: status: message" to stderr and returns 1 when s is not OK. */
 int paper_fail(npgpe_status s, const char *what, const char *message);

@@ -68,7 +68,7 @@ static const char usage[] =
     "PGPE's alpha was tuned once with --tune-pgpe; the paper's alpha = 3 for natural PGPE.\n"
     "\n"
     "Settings (runs per cell, N values, iteration cap):\n"
-    "  --quick   10 runs, N in {100, 500, 1000, 5000, 10000, 20000}, cap 1000\n"
+    "  --quick   8 runs, N in {100, 500, 1000, 5000, 10000, 20000}, cap 1000\n"
     "  --medium  30 runs, same N, cap 1000\n"
     "  --full    100 runs (the paper's), same N, cap 1000\n"
     "A run that reaches the cap (or diverges) counts as the cap in the mean, which is\n"
@@ -221,7 +221,7 @@ static void format_count(char *buf, size_t len, double x)
 static paper_stats cell_stats(const experiment *e, size_t si, size_t mi, size_t n_methods,
                               size_t *capped, size_t *diverged, double *modified_share)
 {
-    double *x = malloc(e->runs * sizeof *x);
+    double *x = calloc(e->runs, sizeof *x);
     if (!x) {
         fprintf(stderr, "out of memory\n");
         exit(1);
@@ -333,7 +333,7 @@ int main(int argc, char **argv)
     memset(&e, 0, sizeof e);
     pthread_mutex_init(&e.lock, NULL);
     e.seed = cli.seed;
-    e.runs = cli.setting == PAPER_FULL ? 100 : cli.setting == PAPER_MEDIUM ? 30 : 10;
+    e.runs = cli.setting == PAPER_FULL ? 100 : cli.setting == PAPER_MEDIUM ? 30 : 8;
     e.cap = 1000;
     e.n_sizes = N_PAPER_SIZES;
     memcpy(e.sizes, paper_sizes, sizeof paper_sizes);
@@ -357,7 +357,7 @@ int main(int argc, char **argv)
     paper_progress_init(&e.progress, "npgpe-table1");
     fprintf(stderr, "[npgpe-table1] setting %s, master seed %llu, %u threads, theta* = %.6f\n",
             paper_setting_name(cli.setting), (unsigned long long)cli.seed, cli.threads, e.theta_star);
-    const double t0 = paper_now();
+    const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
 
     if (tune) {
         rc = tune_pgpe(&e, &cli);
@@ -379,7 +379,8 @@ int main(int argc, char **argv)
     if (paper_parallel_for(n_tasks, 1, cli.threads, run_task, &e, monitor, &e))
         return 1;
     paper_progress_done(&e.progress);
-    const double wall = paper_now() - t0;
+    char times[96];
+    paper_format_times(t0, cpu0, times, sizeof times);
 
     /* Per-run CSV. */
     FILE *f = paper_open_out(cli.out, "table1_runs.csv");
@@ -473,8 +474,6 @@ int main(int argc, char **argv)
     }
     fclose(f);
 
-    char wall_text[32];
-    paper_format_duration(wall, wall_text, sizeof wall_text);
     paper_text out = {0};
     paper_text_printf(&out, "### Table I — iterations to convergence on the scalar LQR (%s setting)\n\n",
                       paper_setting_name(cli.setting));
@@ -491,8 +490,8 @@ int main(int argc, char **argv)
         "--tune-pgpe); all gradients with the optimal baseline. Cap %zu iterations: "
         "\"≥ … (k ✗)\" means k runs did not converge within it (capped or diverged) and "
         "count as the cap. The last row is the same update rule with exact derivatives of "
-        "J (N → ∞). Master seed %llu, %u threads, wall time %s.\n\n",
-        e.runs, e.theta_star, PAPER_PGPE_ALPHA_TUNED_TEXT, e.cap, (unsigned long long)cli.seed, cli.threads, wall_text);
+        "J (N → ∞). Master seed %llu, %u threads, %s.\n\n",
+        e.runs, e.theta_star, PAPER_PGPE_ALPHA_TUNED_TEXT, e.cap, (unsigned long long)cli.seed, cli.threads, times);
     paper_text_printf(&out, "### Episodes to convergence (mean iterations × returns per step)\n\n");
     paper_table_render(&ep, &out);
     paper_text_printf(&out, "\nSame runs. Episodes = policies evaluated, one 30-step episode "

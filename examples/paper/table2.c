@@ -101,7 +101,6 @@ typedef struct {
     double *means;  /* (iterations + 1) x DIM */
     size_t steps;   /* steps taken */
     int stopped;    /* the library refused a step: the mean would leave the finite range */
-    double wall;
     uint64_t seed;
 } config_result;
 
@@ -138,7 +137,6 @@ static int run_config(batch_ctx *b, int m, int d, uint64_t seed, config_result *
     res->seed = seed;
     res->steps = 0;
     res->stopped = 0;
-    const double t0 = paper_now();
     double best = -INFINITY;
     uint64_t *ids = malloc(b->batch * sizeof *ids);
     int rc = -1;
@@ -178,7 +176,6 @@ static int run_config(batch_ctx *b, int m, int d, uint64_t seed, config_result *
     res->curve[res->steps] = flight_return(b, &res->means[res->steps * DIM]);
     rc = isfinite(res->curve[res->steps]) ? 0 : -1;
 done:
-    res->wall = paper_now() - t0;
     free(ids);
     npgpe_destroy(h);
     return rc;
@@ -285,7 +282,7 @@ int main(int argc, char **argv)
     fprintf(stderr, "[npgpe-table2] setting %s, master seed %llu, %u threads, %zu flights per "
             "step, %zu iterations\n", paper_setting_name(cli.setting),
             (unsigned long long)cli.seed, cli.threads, b.batch, b.iterations);
-    const double t0 = paper_now();
+    const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
     double J0[N_DIST];
     for (int d = 0; d < N_DIST; ++d) {
         b.dist = d;
@@ -302,7 +299,8 @@ int main(int argc, char **argv)
                 return 1;
         }
     paper_progress_done(&prog);
-    const double wall = paper_now() - t0;
+    char times[96];
+    paper_format_times(t0, cpu0, times, sizeof times);
 
     /* Learning curves. */
     FILE *f = paper_open_out(cli.out, "table2.csv");
@@ -358,8 +356,6 @@ int main(int argc, char **argv)
             ++row;
         }
     }
-    char wall_text[32];
-    paper_format_duration(wall, wall_text, sizeof wall_text);
     paper_text out = {0};
     paper_text_printf(&out, "### Table II — quadrotor PD gains (%s setting)\n\n",
                       paper_setting_name(cli.setting));
@@ -373,9 +369,9 @@ int main(int argc, char **argv)
         "and natural PGPE with the paper's step sizes per distance, N-PGPE with none; optimal "
         "gradient baseline everywhere. Absolute returns are not comparable with the paper's "
         "(our model, reference and controller are our own); the ordering and the size of the "
-        "improvement are. Master seed %llu, %u threads, wall time %s.\n\n",
+        "improvement are. Master seed %llu, %u threads, %s.\n\n",
         b.iterations, b.batch, b.batch / 2, b.batch - b.batch / 2, (unsigned long long)cli.seed,
-        cli.threads, wall_text);
+        cli.threads, times);
     paper_emit(cli.out, "table2.md", out.data);
     paper_text_free(&out);
     paper_table_free(&t);
