@@ -163,8 +163,9 @@ NPGPE_API const char *npgpe_lqr_last_error(const npgpe_lqr *q);
  * position error (default 10 m) from the reference, or the integrator fails.
  * Each remaining step then scores the worst in-envelope reward,
  * -d(e_max (1, 1, 1)) (30 m for L1, 300 m^2 for L2 squared, at 10 m), with its
- * discount. The return stays finite and ranks a flight that diverged below
- * one that stayed in the envelope, and earlier divergence below later.
+ * discount. The return stays finite, and diverging never pays: a diverged
+ * flight scores at most what it would have scored staying anywhere inside the
+ * envelope for its remaining steps.
  */
 typedef struct npgpe_quadrotor npgpe_quadrotor; /* opaque */
 
