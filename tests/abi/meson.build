@@ -2,6 +2,7 @@
 # libabigail baseline. Every check reads the API from include/*.h.
 abi_py = find_program('/usr/bin/python3', 'python3')
 abi_env = {
+  'PYTHONDONTWRITEBYTECODE' : '1',
   'NM' : find_program('nm').full_path(),
   'READELF' : find_program('readelf').full_path(),
 }

@@ -1,0 +1,454 @@
+"""
+    NPGPE
+
+Julia binding of libnpgpe (Newton policy gradients with parameter
+exploration) through `ccall`. The search distribution N(μ, diag(σ²)) lives in
+an [`Optimizer`](@ref) that owns the C handle; the host drives it with
+[`ask!`](@ref), [`tell!`](@ref) and [`step!`](@ref).
+
+The library is `libnpgpe.so.1` found by the dynamic loader, or the file named
+by `ENV["NPGPE_LIBRARY"]` when the package is loaded.
+
+Every `ccall` below is checked against `include/npgpe.h` by
+`bindings/julia/check_ccalls.py` (run by `meson test`): keep them in the
+plain form `ccall((:name, libnpgpe), Ret, (Args...,), args...)`.
+"""
+module NPGPE
+
+using Libdl
+import Statistics: mean
+
+export Optimizer, NPGPEError, ask!, tell!, step!, ask_batch!, tell_batch!, discard_batch!,
+       optimize!, mean, sigma, gradient, hessian, baselines, hessian_modified, step_flags,
+       step_length, iteration, dim, batch_size, pending, asks_left, last_error, checkpoint,
+       validate_checkpoint, library_version, hessian_sample_bound,
+       PGPEMethod, PGPE, NATURAL, NEWTON, Baseline, BASELINE_NONE, BASELINE_OPTIMAL,
+       Estimator, ESTIMATOR_SCORE, ESTIMATOR_REGRESSION,
+       StepControl, STEP_UNIT, STEP_LINE_SEARCH, STEP_TRUST_REGION, Status
+
+const ABI_MAJOR = 1
+# The SONAME: ABI 1 whatever the release. When NPGPE_LIBRARY names a file,
+# __init__ loads it first and the loader then resolves this name to it.
+const libnpgpe = Sys.isapple() ? "libnpgpe.1.dylib" : Sys.iswindows() ? "libnpgpe-1.dll" :
+                 "libnpgpe.so.1"
+
+# ---- enums of npgpe.h (values are the ABI's; never renumbered) ----------------
+
+@enum Status::Cint begin
+    OK = 0
+    EINVAL = -1
+    ESTATE = -2
+    ENOMEM = -3
+    ENUMERIC = -4
+    EUNKNOWN_ID = -5
+    ECORRUPT = -6
+    EINTERNAL = -99
+end
+# npgpe_method (not `Method`, which Base exports)
+@enum PGPEMethod::Cint PGPE = 0 NATURAL = 1 NEWTON = 2
+@enum Baseline::Cint BASELINE_NONE = 0 BASELINE_OPTIMAL = 1
+@enum Estimator::Cint ESTIMATOR_SCORE = 0 ESTIMATOR_REGRESSION = 1
+@enum StepControl::Cint STEP_UNIT = 0 STEP_LINE_SEARCH = 1 STEP_TRUST_REGION = 2
+
+# NPGPE_FLAG_* bits of step_flags
+const FLAG_HESSIAN_MODIFIED = Cuint(1)
+const FLAG_SCORE_FALLBACK = Cuint(2)
+const FLAG_STEP_SHORTENED = Cuint(4)
+const FLAG_STEP_EXTENDED = Cuint(8)
+const FLAG_STEP_REJECTED = Cuint(16)
+
+function __init__()
+    path = get(ENV, "NPGPE_LIBRARY", "")
+    isempty(path) || Libdl.dlopen(path, Libdl.RTLD_LAZY | Libdl.RTLD_GLOBAL)
+    v = library_version()
+    v.major == ABI_MAJOR ||
+        error("libnpgpe $(v) is loaded; NPGPE.jl needs $(ABI_MAJOR).x")
+end
+
+# ---- errors ---------------------------------------------------------------------
+
+"""
+    NPGPEError(code, message, func)
+
+A libnpgpe call failed: `code` is the C status (`Status(code)` when known),
+`message` the handle's `npgpe_last_error` (or the status text), `func` the C
+function.
+"""
+struct NPGPEError <: Exception
+    code::Cint
+    message::String
+    func::Symbol
+end
+
+function status_string(code::Integer)
+    unsafe_string(ccall((:npgpe_status_string, libnpgpe), Cstring, (Cint,), code))
+end
+
+function Base.showerror(io::IO, e::NPGPEError)
+    name = e.code in Integer.(instances(Status)) ? string(Status(e.code)) : string(e.code)
+    print(io, "NPGPEError: ", e.func, ": ", e.message, " (", name, ")")
+end
+
+"""
+    library_version() -> VersionNumber
+
+The version of the loaded libnpgpe (`npgpe_version`).
+"""
+function library_version()
+    major, minor, patch = Ref{Cint}(0), Ref{Cint}(0), Ref{Cint}(0)
+    ccall((:npgpe_version, libnpgpe), Cvoid, (Ref{Cint}, Ref{Cint}, Ref{Cint}),
+          major, minor, patch)
+    VersionNumber(major[], minor[], patch[])
+end
+
+version_string() = unsafe_string(ccall((:npgpe_version_string, libnpgpe), Cstring, ()))
+
+# ---- the optimizer ------------------------------------------------------------
+
+"""
+    Optimizer(mean0, sigma, batch_size; method=NEWTON, seed=0, options...)
+    Optimizer(f, mean0, sigma, batch_size; ...)   # do-block: closed afterwards
+    Optimizer(blob::Vector{UInt8})                # from checkpoint(opt)
+
+Owns an `npgpe *` handle, released by `close(opt)` or the finalizer.
+Options (before the first ask of a batch): `step_size`, `gradient_baseline`,
+`hessian_baseline`, `double_sampling`, `antithetic`, `max_pending`,
+`eigen_floor`, `estimator`, `step_control`, `candidate_evaluations`,
+`sigma_adaptation`; each is also a `set_<name>!(opt, value)` function.
+"""
+mutable struct Optimizer
+    ptr::Ptr{Cvoid}
+    dim::Int
+
+    function Optimizer(ptr::Ptr{Cvoid})
+        ptr == C_NULL && throw(ArgumentError("NULL npgpe handle"))
+        opt = new(ptr, Int(ccall((:npgpe_dim, libnpgpe), Csize_t, (Ptr{Cvoid},), ptr)))
+        finalizer(close, opt)
+    end
+end
+
+function Optimizer(mean0::AbstractVector{<:Real}, sigma::AbstractVector{<:Real},
+                   batch_size::Integer; method::PGPEMethod=NEWTON, seed::Integer=0, options...)
+    length(mean0) == length(sigma) ||
+        throw(DimensionMismatch("mean0 has $(length(mean0)) values, sigma $(length(sigma))"))
+    out = Ref{Ptr{Cvoid}}(C_NULL)
+    s = ccall((:npgpe_create, libnpgpe), Cint,
+              (Ref{Ptr{Cvoid}}, Cint, Csize_t, Ptr{Cdouble}, Ptr{Cdouble}, Csize_t, UInt64),
+              out, Cint(method), length(mean0), Vector{Cdouble}(mean0), Vector{Cdouble}(sigma),
+              batch_size, UInt64(seed))
+    s == 0 || throw(NPGPEError(s, "npgpe_create refused its arguments (method $(method), " *
+                                  "dim $(length(mean0)), batch_size $(batch_size)): " *
+                                  status_string(s), :npgpe_create))
+    opt = Optimizer(out[])
+    try
+        for (name, value) in options
+            setter = get(SETTERS, name, nothing)
+            setter === nothing && throw(ArgumentError("unknown option $(name)"))
+            setter(opt, value)
+        end
+    catch
+        close(opt)
+        rethrow()
+    end
+    opt
+end
+
+function Optimizer(f::Function, args...; kwargs...)
+    opt = Optimizer(args...; kwargs...)
+    try
+        f(opt)
+    finally
+        close(opt)
+    end
+end
+
+function Optimizer(blob::AbstractVector{UInt8})
+    data = Vector{UInt8}(blob)
+    out = Ref{Ptr{Cvoid}}(C_NULL)
+    s = ccall((:npgpe_load, libnpgpe), Cint, (Ref{Ptr{Cvoid}}, Ptr{Cvoid}, Csize_t),
+              out, data, length(data))
+    s == 0 || throw(NPGPEError(s, checkpoint_problem(data), :npgpe_load))
+    Optimizer(out[])
+end
+
+"""Releases the handle; further calls throw. Safe to call twice."""
+function Base.close(opt::Optimizer)
+    if opt.ptr != C_NULL
+        ccall((:npgpe_destroy, libnpgpe), Cvoid, (Ptr{Cvoid},), opt.ptr)
+        opt.ptr = C_NULL
+    end
+    nothing
+end
+
+Base.isopen(opt::Optimizer) = opt.ptr != C_NULL
+
+# Passing `opt` where a ccall wants Ptr{Cvoid} keeps it alive for the call.
+function Base.unsafe_convert(::Type{Ptr{Cvoid}}, opt::Optimizer)
+    opt.ptr == C_NULL && throw(NPGPEError(Cint(ESTATE), "the optimizer is closed", :closed))
+    opt.ptr
+end
+
+"""The message of the handle's last failure (`npgpe_last_error`), "" after a success."""
+last_error(opt::Optimizer) =
+    unsafe_string(ccall((:npgpe_last_error, libnpgpe), Cstring, (Ptr{Cvoid},), opt))
+
+function check(opt::Optimizer, s::Cint, func::Symbol)
+    s == 0 || throw(NPGPEError(s, last_error(opt), func))
+    nothing
+end
+
+# ---- options ------------------------------------------------------------------
+
+set_step_size!(opt::Optimizer, alpha::Real) = check(opt,
+    ccall((:npgpe_set_step_size, libnpgpe), Cint, (Ptr{Cvoid}, Cdouble), opt, alpha),
+    :npgpe_set_step_size)
+set_gradient_baseline!(opt::Optimizer, b::Baseline) = check(opt,
+    ccall((:npgpe_set_gradient_baseline, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, Cint(b)),
+    :npgpe_set_gradient_baseline)
+set_hessian_baseline!(opt::Optimizer, b::Baseline) = check(opt,
+    ccall((:npgpe_set_hessian_baseline, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, Cint(b)),
+    :npgpe_set_hessian_baseline)
+set_double_sampling!(opt::Optimizer, on::Bool) = check(opt,
+    ccall((:npgpe_set_double_sampling, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, on),
+    :npgpe_set_double_sampling)
+set_antithetic!(opt::Optimizer, on::Bool) = check(opt,
+    ccall((:npgpe_set_antithetic, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, on),
+    :npgpe_set_antithetic)
+set_max_pending!(opt::Optimizer, n::Integer) = check(opt,
+    ccall((:npgpe_set_max_pending, libnpgpe), Cint, (Ptr{Cvoid}, Csize_t), opt, n),
+    :npgpe_set_max_pending)
+set_eigen_floor!(opt::Optimizer, delta_rel::Real) = check(opt,
+    ccall((:npgpe_set_eigen_floor, libnpgpe), Cint, (Ptr{Cvoid}, Cdouble), opt, delta_rel),
+    :npgpe_set_eigen_floor)
+set_estimator!(opt::Optimizer, e::Estimator) = check(opt,
+    ccall((:npgpe_set_estimator, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, Cint(e)),
+    :npgpe_set_estimator)
+set_step_control!(opt::Optimizer, c::StepControl) = check(opt,
+    ccall((:npgpe_set_step_control, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, Cint(c)),
+    :npgpe_set_step_control)
+set_candidate_evaluations!(opt::Optimizer, m::Integer) = check(opt,
+    ccall((:npgpe_set_candidate_evaluations, libnpgpe), Cint, (Ptr{Cvoid}, Csize_t), opt, m),
+    :npgpe_set_candidate_evaluations)
+set_sigma_adaptation!(opt::Optimizer, on::Bool) = check(opt,
+    ccall((:npgpe_set_sigma_adaptation, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, on),
+    :npgpe_set_sigma_adaptation)
+
+const SETTERS = Dict{Symbol,Function}(
+    :step_size => set_step_size!, :gradient_baseline => set_gradient_baseline!,
+    :hessian_baseline => set_hessian_baseline!, :double_sampling => set_double_sampling!,
+    :antithetic => set_antithetic!, :max_pending => set_max_pending!,
+    :eigen_floor => set_eigen_floor!, :estimator => set_estimator!,
+    :step_control => set_step_control!, :candidate_evaluations => set_candidate_evaluations!,
+    :sigma_adaptation => set_sigma_adaptation!)
+
+# ---- ask / tell ---------------------------------------------------------------
+
+"""
+    ask!(opt) -> (theta::Vector{Float64}, id::UInt64)
+
+Draws a sample θ ~ N(μ, Σ) and its id.
+"""
+function ask!(opt::Optimizer)
+    theta = Vector{Cdouble}(undef, opt.dim)
+    id = Ref{UInt64}(0)
+    check(opt, ccall((:npgpe_sample, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}, Ref{UInt64}),
+                     opt, theta, id), :npgpe_sample)
+    theta, id[]
+end
+
+"""
+    tell!(opt, id, ret)
+
+Reports the return of sample `id`, in any order.
+"""
+tell!(opt::Optimizer, id::Integer, ret::Real) = check(opt,
+    ccall((:npgpe_report_return, libnpgpe), Cint, (Ptr{Cvoid}, UInt64, Cdouble), opt, id, ret),
+    :npgpe_report_return)
+
+"""
+    ask_batch!(opt, k) -> (thetas::Matrix{Float64} (dim × k), ids::Vector{UInt64})
+
+`k` samples at once, sample `j` in column `j`.
+"""
+function ask_batch!(opt::Optimizer, k::Integer)
+    thetas = Matrix{Cdouble}(undef, opt.dim, k)
+    ids = Vector{UInt64}(undef, k)
+    check(opt, ccall((:npgpe_sample_batch, libnpgpe), Cint,
+                     (Ptr{Cvoid}, Csize_t, Ptr{Cdouble}, Ptr{UInt64}), opt, k, thetas, ids),
+          :npgpe_sample_batch)
+    thetas, ids
+end
+
+"""
+    tell_batch!(opt, ids, returns)
+
+Reports many returns at once, all or nothing.
+"""
+function tell_batch!(opt::Optimizer, ids::AbstractVector{<:Integer},
+                     returns::AbstractVector{<:Real})
+    length(ids) == length(returns) || throw(DimensionMismatch("ids and returns differ in length"))
+    check(opt, ccall((:npgpe_report_batch, libnpgpe), Cint,
+                     (Ptr{Cvoid}, Csize_t, Ptr{UInt64}, Ptr{Cdouble}), opt, length(ids),
+                     Vector{UInt64}(ids), Vector{Cdouble}(returns)), :npgpe_report_batch)
+end
+
+"""
+    step!(opt)
+
+Consumes the batch and moves μ (or, under step control, enters the next phase).
+"""
+step!(opt::Optimizer) =
+    check(opt, ccall((:npgpe_step, libnpgpe), Cint, (Ptr{Cvoid},), opt), :npgpe_step)
+
+discard_batch!(opt::Optimizer) =
+    check(opt, ccall((:npgpe_discard_batch, libnpgpe), Cint, (Ptr{Cvoid},), opt),
+          :npgpe_discard_batch)
+
+asks_left(opt::Optimizer) = Int(ccall((:npgpe_asks_left, libnpgpe), Csize_t, (Ptr{Cvoid},), opt))
+
+"""
+    optimize!(f, opt, iterations) -> mean(opt)
+
+`iterations` rounds of ask!/tell!/step! on the objective `f(theta)::Real`.
+"""
+function optimize!(f, opt::Optimizer, iterations::Integer)
+    for _ in 1:iterations
+        while asks_left(opt) > 0
+            theta, id = ask!(opt)
+            tell!(opt, id, f(theta))
+        end
+        step!(opt)
+    end
+    mean(opt)
+end
+
+# ---- getters ------------------------------------------------------------------
+
+function get_vector(opt::Optimizer, n::Int, f::Symbol)
+    v = Vector{Cdouble}(undef, n)
+    s = if f === :npgpe_get_mean
+        ccall((:npgpe_get_mean, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}), opt, v)
+    elseif f === :npgpe_get_sigma
+        ccall((:npgpe_get_sigma, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}), opt, v)
+    elseif f === :npgpe_get_gradient
+        ccall((:npgpe_get_gradient, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}), opt, v)
+    else
+        ccall((:npgpe_get_hessian, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}), opt, v)
+    end
+    check(opt, s, f)
+    v
+end
+
+"""The mean μ of the search distribution."""
+mean(opt::Optimizer) = get_vector(opt, opt.dim, :npgpe_get_mean)
+"""The standard deviations σ."""
+sigma(opt::Optimizer) = get_vector(opt, opt.dim, :npgpe_get_sigma)
+"""The last step's gradient estimate."""
+gradient(opt::Optimizer) = get_vector(opt, opt.dim, :npgpe_get_gradient)
+"""The last step's raw Hessian estimate (Newton only), dim × dim."""
+function hessian(opt::Optimizer)
+    # C fills it row-major; the estimate is symmetric, the transpose is for honesty.
+    permutedims(reshape(get_vector(opt, opt.dim^2, :npgpe_get_hessian), opt.dim, opt.dim))
+end
+
+"""(b_grad, b_hess) used by the last step."""
+function baselines(opt::Optimizer)
+    g, h = Ref{Cdouble}(0), Ref{Cdouble}(0)
+    check(opt, ccall((:npgpe_get_baselines, libnpgpe), Cint,
+                     (Ptr{Cvoid}, Ref{Cdouble}, Ref{Cdouble}), opt, g, h), :npgpe_get_baselines)
+    (g[], h[])
+end
+
+function hessian_modified(opt::Optimizer)
+    m = Ref{Cint}(0)
+    check(opt, ccall((:npgpe_get_hessian_modified, libnpgpe), Cint, (Ptr{Cvoid}, Ref{Cint}),
+                     opt, m), :npgpe_get_hessian_modified)
+    m[] != 0
+end
+
+"""The NPGPE_FLAG_* bits (FLAG_HESSIAN_MODIFIED, ...) of the last iteration."""
+function step_flags(opt::Optimizer)
+    f = Ref{Cuint}(0)
+    check(opt, ccall((:npgpe_get_step_flags, libnpgpe), Cint, (Ptr{Cvoid}, Ref{Cuint}), opt, f),
+          :npgpe_get_step_flags)
+    f[]
+end
+
+function step_length(opt::Optimizer)
+    t = Ref{Cdouble}(0)
+    check(opt, ccall((:npgpe_get_step_length, libnpgpe), Cint, (Ptr{Cvoid}, Ref{Cdouble}),
+                     opt, t), :npgpe_get_step_length)
+    t[]
+end
+
+iteration(opt::Optimizer) = Int(ccall((:npgpe_iteration, libnpgpe), Csize_t, (Ptr{Cvoid},), opt))
+dim(opt::Optimizer) = Int(ccall((:npgpe_dim, libnpgpe), Csize_t, (Ptr{Cvoid},), opt))
+batch_size(opt::Optimizer) =
+    Int(ccall((:npgpe_batch_size, libnpgpe), Csize_t, (Ptr{Cvoid},), opt))
+pending(opt::Optimizer) = Int(ccall((:npgpe_pending, libnpgpe), Csize_t, (Ptr{Cvoid},), opt))
+
+function Base.show(io::IO, opt::Optimizer)
+    if isopen(opt)
+        print(io, "NPGPE.Optimizer(dim=", opt.dim, ", batch_size=", batch_size(opt),
+              ", iteration=", iteration(opt), ")")
+    else
+        print(io, "NPGPE.Optimizer(closed)")
+    end
+end
+
+# ---- checkpoint ---------------------------------------------------------------
+
+"""
+    checkpoint(opt) -> Vector{UInt8}
+
+The whole state (`npgpe_save`); `Optimizer(blob)` continues bit-identically.
+"""
+function checkpoint(opt::Optimizer)
+    needed = Ref{Csize_t}(0)
+    check(opt, ccall((:npgpe_save, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cvoid}, Csize_t, Ref{Csize_t}),
+                     opt, C_NULL, 0, needed), :npgpe_save)
+    blob = Vector{UInt8}(undef, needed[])
+    check(opt, ccall((:npgpe_save, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cvoid}, Csize_t, Ref{Csize_t}),
+                     opt, blob, length(blob), needed), :npgpe_save)
+    resize!(blob, needed[])
+end
+
+function checkpoint_problem(data::Vector{UInt8})
+    msg = Vector{UInt8}(undef, 512)
+    s = ccall((:npgpe_validate_checkpoint, libnpgpe), Cint,
+              (Ptr{Cvoid}, Csize_t, Ptr{UInt8}, Csize_t), data, length(data), msg, length(msg))
+    text = unsafe_string(pointer(msg))
+    s == 0 ? "" : (isempty(text) ? status_string(s) : text)
+end
+
+"""
+    validate_checkpoint(blob)
+
+Throws an `NPGPEError` (ECORRUPT, with the reason) unless `blob` would load.
+"""
+function validate_checkpoint(blob::AbstractVector{UInt8})
+    data = Vector{UInt8}(blob)
+    problem = checkpoint_problem(data)
+    isempty(problem) || throw(NPGPEError(Cint(ECORRUPT), problem, :npgpe_validate_checkpoint))
+    nothing
+end
+
+# ---- theory -------------------------------------------------------------------
+
+"""
+    hessian_sample_bound(sigma, gamma, horizon, r_min, r_max, eps, delta)
+
+Theorem IV.4: samples for an eps-accurate Hessian with probability 1 - delta.
+Throws `ArgumentError` where the C function returns NaN.
+"""
+function hessian_sample_bound(sigma::AbstractVector{<:Real}, gamma::Real, horizon::Integer,
+                              r_min::Real, r_max::Real, eps::Real, delta::Real)
+    s = Vector{Cdouble}(sigma)
+    n = ccall((:npgpe_hessian_sample_bound, libnpgpe), Cdouble,
+              (Csize_t, Ptr{Cdouble}, Cdouble, Csize_t, Cdouble, Cdouble, Cdouble, Cdouble),
+              length(s), s, gamma, horizon, r_min, r_max, eps, delta)
+    isnan(n) && throw(ArgumentError("an argument is outside its domain (see npgpe.h)"))
+    n
+end
+
+end # module

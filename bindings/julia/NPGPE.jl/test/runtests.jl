@@ -1,0 +1,69 @@
+# Run with `julia --project=. -e 'using Pkg; Pkg.test()'` and libnpgpe.so.1
+# on the loader path (or NPGPE_LIBRARY=/path/to/libnpgpe.so.1).
+# Not run by meson test: no Julia runtime on the build machines. meson runs
+# bindings/julia/check_ccalls.py, which checks every ccall against npgpe.h.
+using NPGPE
+using Test
+
+const M = [3.0 0.5 0.0; 0.5 2.0 0.3; 0.0 0.3 1.0]
+const T = [1.0, -2.0, 0.5]
+quadratic(theta) = 5.0 - 0.5 * (theta - T)' * M * (theta - T)
+
+@testset "NPGPE.jl" begin
+    @test NPGPE.library_version().major == 1
+
+    @testset "Newton PGPE converges on a quadratic" begin
+        Optimizer(zeros(3), fill(0.5, 3), 2000; seed=11, antithetic=true) do opt
+            for _ in 1:6
+                thetas, ids = ask_batch!(opt, batch_size(opt))
+                tell_batch!(opt, ids, [quadratic(thetas[:, j]) for j in 1:length(ids)])
+                step!(opt)
+            end
+            @test iteration(opt) == 6
+            @test maximum(abs.(mean(opt) .- T)) < 0.05
+        end
+    end
+
+    @testset "errors carry npgpe_last_error" begin
+        opt = Optimizer([0.0, 0.0], [1.0, 1.0], 4; seed=1)
+        err = try
+            tell!(opt, 987654321, 1.0)
+            nothing
+        catch e
+            e
+        end
+        @test err isa NPGPEError
+        @test err.code == Cint(NPGPE.EUNKNOWN_ID)
+        @test !isempty(err.message) && err.message == last_error(opt)
+        @test_throws NPGPEError step!(opt)
+        theta, id = ask!(opt)
+        @test_throws NPGPEError tell!(opt, id, NaN)
+        @test pending(opt) == 1
+        tell!(opt, id, 1.0)
+        @test last_error(opt) == ""
+        @test_throws NPGPEError Optimizer([0.0], [-1.0], 4)
+        close(opt)
+        @test !isopen(opt)
+        @test_throws NPGPEError ask!(opt)
+        close(opt)  # twice is harmless
+    end
+
+    @testset "checkpoint continues identically" begin
+        a = Optimizer(zeros(3), fill(0.5, 3), 8; seed=9)
+        theta, id = ask!(a)
+        tell!(a, id, quadratic(theta))
+        b = Optimizer(checkpoint(a))
+        @test ask!(a) == ask!(b)
+        blob = checkpoint(a)
+        blob[div(length(blob), 2)] ⊻= 0xff
+        @test_throws NPGPEError validate_checkpoint(blob)
+        @test_throws NPGPEError Optimizer(blob)
+    end
+
+    @testset "Theorem IV.4" begin
+        sigma = [0.5, 2.0]
+        s = sum(1 / (sigma[i]^2 * sigma[j]^2) for i in 1:2 for j in i:2)
+        expected = (1 - 0.9^10)^2 / (0.1^2 * 0.05 * (1 - 0.9)^2) * (1.0^2 - 0.1^2) * s
+        @test hessian_sample_bound(sigma, 0.9, 10, 0.1, 1.0, 0.1, 0.05) ≈ expected rtol = 1e-12
+    end
+end
