@@ -4,3 +4,8 @@ test('test_no_alloc',
   executable('test_no_alloc', 'test_no_alloc.c', 'alloc_counter.cpp',
     dependencies : [npgpe_dep, cmocka]),
   suite : ['reliability', 'c'], timeout : 300)
+
+test('test_checkpoint',
+  executable('test_checkpoint', 'test_checkpoint.c',
+    dependencies : [npgpe_dep, cmocka, m_dep]),
+  suite : ['reliability', 'c'], timeout : 600)

@@ -1,0 +1,691 @@
+/* Checkpoints: a run saved at any point (mid-batch with samples pending, with
+ * half-told antithetic pairs, inside a step-length phase, at a boundary) and
+ * loaded in a new process (this executable re-executed with --resume)
+ * continues bit-identically: the same ids, the same theta sequence, the same
+ * statuses and the same mu and sigma trajectory as the uninterrupted run, for
+ * every method and option. And every damaged, truncated, extended,
+ * wrong-version, foreign or inconsistent blob is NPGPE_ECORRUPT with a message
+ * and no handle. */
+#define _POSIX_C_SOURCE 200809L
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include <npgpe.h>
+
+#include "blob_layout.h"
+
+#define MAXD 3
+#define MAXFLIGHT 64
+#define FOLLOWING_PHASES 30
+
+typedef struct {
+    const char *name;
+    npgpe_method method;
+    size_t dim, batch, max_pending;
+    npgpe_baseline grad_baseline, hess_baseline;
+    int double_sampling, antithetic, sigma_adaptation;
+    npgpe_estimator estimator;
+    npgpe_step_control step_control;
+    size_t candidate_evaluations;
+    size_t phases_before;  /* whole phases run before the save */
+    size_t asked_at_save;  /* then this many asked (at most what the phase has left) */
+    unsigned told_at_save; /* bit k: the k-th of those told before the save */
+} config;
+
+typedef struct {
+    uint64_t id;
+    double theta[MAXD];
+} flight;
+
+typedef struct {
+    flight f[MAXFLIGHT];
+    size_t n;
+} in_flight;
+
+static const config configs[] = {
+    {"PGPE", NPGPE_PGPE, 3, 12, 0, NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 0, 0,
+     NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 1, 2, 7, 0x1e},
+    {"PGPE antithetic, sigma adaptation", NPGPE_PGPE, 3, 12, 0, NPGPE_BASELINE_OPTIMAL,
+     NPGPE_BASELINE_OPTIMAL, 1, 1, 1, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 1, 2, 7, 0x1e},
+    {"PGPE saved before anything", NPGPE_PGPE, 2, 6, 0, NPGPE_BASELINE_NONE, NPGPE_BASELINE_OPTIMAL,
+     1, 0, 0, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 1, 0, 0, 0},
+    {"natural, no baseline", NPGPE_NATURAL, 3, 12, 0, NPGPE_BASELINE_NONE, NPGPE_BASELINE_OPTIMAL, 1,
+     0, 0, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 1, 3, 5, 0x0b},
+    {"natural antithetic, max_pending 8", NPGPE_NATURAL, 3, 12, 8, NPGPE_BASELINE_OPTIMAL,
+     NPGPE_BASELINE_OPTIMAL, 1, 1, 0, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 1, 1, 7, 0x1e},
+    {"Newton", NPGPE_NEWTON, 3, 12, 0, NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 0, 0,
+     NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 1, 2, 7, 0x1e},
+    {"Newton antithetic", NPGPE_NEWTON, 3, 12, 0, NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 1,
+     0, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 1, 2, 7, 0x1e},
+    {"Newton single sampling, no Hessian baseline", NPGPE_NEWTON, 2, 10, 0, NPGPE_BASELINE_OPTIMAL,
+     NPGPE_BASELINE_NONE, 0, 0, 0, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 1, 4, 9, 0x155},
+    {"Newton saved at a batch boundary", NPGPE_NEWTON, 3, 12, 0, NPGPE_BASELINE_OPTIMAL,
+     NPGPE_BASELINE_OPTIMAL, 1, 0, 0, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 1, 3, 0, 0},
+    {"Newton regression", NPGPE_NEWTON, 2, 12, 0, NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 0,
+     0, NPGPE_ESTIMATOR_REGRESSION, NPGPE_STEP_UNIT, 1, 2, 7, 0x1e},
+    {"Newton regression antithetic", NPGPE_NEWTON, 2, 12, 0, NPGPE_BASELINE_OPTIMAL,
+     NPGPE_BASELINE_OPTIMAL, 1, 1, 0, NPGPE_ESTIMATOR_REGRESSION, NPGPE_STEP_UNIT, 1, 2, 7, 0x1e},
+    {"Newton line search, saved in a candidate phase", NPGPE_NEWTON, 3, 12, 0, NPGPE_BASELINE_OPTIMAL,
+     NPGPE_BASELINE_OPTIMAL, 1, 0, 0, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_LINE_SEARCH, 3, 3, 4, 0x5},
+    {"Newton line search, saved in a batch", NPGPE_NEWTON, 3, 12, 0, NPGPE_BASELINE_OPTIMAL,
+     NPGPE_BASELINE_OPTIMAL, 1, 0, 0, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_LINE_SEARCH, 1, 4, 7, 0x1e},
+    {"Newton trust region antithetic, sigma adaptation, saved in a candidate phase", NPGPE_NEWTON, 3,
+     12, 0, NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 1, 1, NPGPE_ESTIMATOR_SCORE,
+     NPGPE_STEP_TRUST_REGION, 2, 1, 3, 0x2},
+    {"Newton trust region, saved in a batch", NPGPE_NEWTON, 3, 12, 0, NPGPE_BASELINE_OPTIMAL,
+     NPGPE_BASELINE_OPTIMAL, 1, 0, 1, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_TRUST_REGION, 1, 6, 7, 0x1e},
+};
+#define N_CONFIGS (sizeof configs / sizeof configs[0])
+
+static const char *self_path = "/proc/self/exe";
+
+/* 5 - q / (1 + q / 100), q = sum (i+1) (theta_i - 1)^2: bounded, so every
+ * return is finite however far a step throws the mean. */
+static double objective(const double *theta, size_t dim)
+{
+    double q = 0.0;
+    for (size_t i = 0; i < dim; ++i)
+        q += (double)(i + 1) * (theta[i] - 1.0) * (theta[i] - 1.0);
+    return 5.0 - q / (1.0 + q / 100.0);
+}
+
+static void log_bytes(FILE *log, const void *p, size_t n)
+{
+    if (log)
+        assert_int_equal(fwrite(p, 1, n, log), n);
+}
+
+static void log_status(FILE *log, npgpe_status s)
+{
+    const int32_t v = (int32_t)s;
+    log_bytes(log, &v, sizeof v);
+}
+
+static npgpe *make(const config *c)
+{
+    const double mean0[MAXD] = {0.2, -0.4, 0.9}, sigma[MAXD] = {0.3, 0.2, 0.5};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create(&h, c->method, c->dim, mean0, sigma, c->batch, 777), NPGPE_OK);
+    if (c->method != NPGPE_NEWTON)
+        assert_int_equal(npgpe_set_step_size(h, c->method == NPGPE_PGPE ? 0.05 : 0.5), NPGPE_OK);
+    assert_int_equal(npgpe_set_gradient_baseline(h, c->grad_baseline), NPGPE_OK);
+    if (c->method == NPGPE_NEWTON) {
+        assert_int_equal(npgpe_set_hessian_baseline(h, c->hess_baseline), NPGPE_OK);
+        assert_int_equal(npgpe_set_double_sampling(h, c->double_sampling), NPGPE_OK);
+        assert_int_equal(npgpe_set_estimator(h, c->estimator), NPGPE_OK);
+        assert_int_equal(npgpe_set_step_control(h, c->step_control), NPGPE_OK);
+        assert_int_equal(npgpe_set_candidate_evaluations(h, c->candidate_evaluations), NPGPE_OK);
+    }
+    if (c->max_pending)
+        assert_int_equal(npgpe_set_max_pending(h, c->max_pending), NPGPE_OK);
+    assert_int_equal(npgpe_set_antithetic(h, c->antithetic), NPGPE_OK);
+    assert_int_equal(npgpe_set_sigma_adaptation(h, c->sigma_adaptation), NPGPE_OK);
+    return h;
+}
+
+static size_t window(const npgpe *h, const config *c)
+{
+    const size_t free_slots = (c->max_pending ? c->max_pending : c->batch) - npgpe_pending(h);
+    const size_t left = npgpe_asks_left(h);
+    return left < free_slots ? left : free_slots;
+}
+
+static void ask(npgpe *h, const config *c, in_flight *fl, size_t k, FILE *log)
+{
+    for (size_t n = 0; n < k; ++n) {
+        flight *f = &fl->f[fl->n++];
+        assert_true(fl->n <= MAXFLIGHT);
+        assert_int_equal(npgpe_sample(h, f->theta, &f->id), NPGPE_OK);
+        log_bytes(log, &f->id, sizeof f->id);
+        log_bytes(log, f->theta, c->dim * sizeof(double));
+    }
+}
+
+static void tell(npgpe *h, const config *c, in_flight *fl, size_t k, FILE *log)
+{
+    const npgpe_status s = npgpe_report_return(h, fl->f[k].id, objective(fl->f[k].theta, c->dim));
+    log_status(log, s);
+    assert_int_equal(s, NPGPE_OK);
+    fl->f[k] = fl->f[--fl->n];
+}
+
+/* Finishes the current phase: asks what it has left (in windows of the free
+ * pending slots), tells everything in flight in a scrambled order, steps, and
+ * logs the new mean, sigma and what the step used. */
+static void finish_phase(npgpe *h, const config *c, in_flight *fl, FILE *log)
+{
+    for (;;) {
+        ask(h, c, fl, window(h, c), log);
+        if (fl->n == 0)
+            break;
+        while (fl->n > 0)
+            tell(h, c, fl, (fl->n * 7 + 3) % fl->n, log);
+        if (npgpe_asks_left(h) == 0)
+            break;
+    }
+    npgpe_status s = npgpe_step(h);
+    log_status(log, s);
+    if (s != NPGPE_OK) {
+        assert_int_equal(s, NPGPE_ENUMERIC);
+        assert_int_equal(npgpe_discard_batch(h), NPGPE_OK);
+    }
+    double v[MAXD * MAXD], b[2];
+    unsigned flags = 0;
+    assert_int_equal(npgpe_get_mean(h, v), NPGPE_OK);
+    log_bytes(log, v, c->dim * sizeof(double));
+    assert_int_equal(npgpe_get_sigma(h, v), NPGPE_OK);
+    log_bytes(log, v, c->dim * sizeof(double));
+    assert_int_equal(npgpe_get_gradient(h, v), NPGPE_OK);
+    log_bytes(log, v, c->dim * sizeof(double));
+    if (c->method == NPGPE_NEWTON) {
+        assert_int_equal(npgpe_get_hessian(h, v), NPGPE_OK);
+        log_bytes(log, v, c->dim * c->dim * sizeof(double));
+    }
+    assert_int_equal(npgpe_get_baselines(h, &b[0], &b[1]), NPGPE_OK);
+    log_bytes(log, b, sizeof b);
+    assert_int_equal(npgpe_get_step_flags(h, &flags), NPGPE_OK);
+    log_bytes(log, &flags, sizeof flags);
+    const uint64_t it = npgpe_iteration(h), left = npgpe_asks_left(h);
+    log_bytes(log, &it, sizeof it);
+    log_bytes(log, &left, sizeof left);
+}
+
+/* Runs to the save point: whole phases, then a part of one. */
+static void run_to_save_point(npgpe *h, const config *c, in_flight *fl)
+{
+    fl->n = 0;
+    for (size_t p = 0; p < c->phases_before; ++p)
+        finish_phase(h, c, fl, NULL);
+    size_t a = c->asked_at_save, w = window(h, c);
+    ask(h, c, fl, a < w ? a : w, NULL);
+    if (strstr(c->name, "candidate phase")) /* its size is not the batch's */
+        assert_int_not_equal(npgpe_asks_left(h) + fl->n, c->batch);
+    /* Tell the chosen ones; in_flight keeps the others in ask order. */
+    in_flight keep = {.n = 0};
+    for (size_t k = 0; k < fl->n; ++k) {
+        if (c->told_at_save & (1u << k))
+            assert_int_equal(npgpe_report_return(h, fl->f[k].id, objective(fl->f[k].theta, c->dim)),
+                             NPGPE_OK);
+        else
+            keep.f[keep.n++] = fl->f[k];
+    }
+    *fl = keep;
+}
+
+static void run_after(npgpe *h, const config *c, in_flight *fl, FILE *log)
+{
+    finish_phase(h, c, fl, log);
+    for (size_t p = 0; p < FOLLOWING_PHASES; ++p)
+        finish_phase(h, c, fl, log);
+}
+
+static unsigned char *read_file(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    const long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    unsigned char *buf = malloc(n > 0 ? (size_t)n : 1);
+    if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) {
+        free(buf);
+        buf = NULL;
+    }
+    fclose(f);
+    *len = (size_t)n;
+    return buf;
+}
+
+static void write_file(const char *path, const void *p, size_t n)
+{
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(p, 1, n, f), n);
+    assert_int_equal(fclose(f), 0);
+}
+
+static unsigned char *save(const npgpe *h, size_t *len)
+{
+    size_t n = 0;
+    assert_int_equal(npgpe_save(h, NULL, 0, &n), NPGPE_OK);
+    unsigned char *buf = malloc(n);
+    assert_non_null(buf);
+    assert_int_equal(npgpe_save(h, buf, n, len), NPGPE_OK);
+    assert_int_equal(*len, n);
+    return buf;
+}
+
+/* The second process: --resume CONFIG BLOB FLIGHTS LOG. What the host kept
+ * across the restart: the blob and its own record of the samples in flight. */
+static int resume_main(int argc, char **argv)
+{
+    if (argc != 6)
+        return 2;
+    const config *c = &configs[atoi(argv[2])];
+    size_t len = 0, flen = 0;
+    unsigned char *blob = read_file(argv[3], &len);
+    unsigned char *flights = read_file(argv[4], &flen);
+    if (!blob || !flights || flen % sizeof(flight) != 0)
+        return 3;
+    in_flight fl;
+    fl.n = flen / sizeof(flight);
+    memcpy(fl.f, flights, flen);
+    npgpe *h = NULL;
+    if (npgpe_load(&h, blob, len) != NPGPE_OK)
+        return 4;
+    FILE *log = fopen(argv[5], "wb");
+    if (!log)
+        return 5;
+    run_after(h, c, &fl, log);
+    fclose(log);
+    npgpe_destroy(h);
+    free(blob);
+    free(flights);
+    return 0;
+}
+
+static void test_resumed_run_continues_bit_identically_in_a_new_process(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/npgpe-checkpoint-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char blob_path[96], flight_path[96], ref_path[96], resumed_path[96];
+    snprintf(blob_path, sizeof blob_path, "%s/blob", dir);
+    snprintf(flight_path, sizeof flight_path, "%s/flights", dir);
+    snprintf(ref_path, sizeof ref_path, "%s/reference", dir);
+    snprintf(resumed_path, sizeof resumed_path, "%s/resumed", dir);
+    for (size_t i = 0; i < N_CONFIGS; ++i) {
+        const config *c = &configs[i];
+        in_flight fl;
+
+        /* The uninterrupted run. */
+        npgpe *h = make(c);
+        run_to_save_point(h, c, &fl);
+        FILE *ref = fopen(ref_path, "wb");
+        assert_non_null(ref);
+        double mu_before[MAXD], mu_after[MAXD];
+        assert_int_equal(npgpe_get_mean(h, mu_before), NPGPE_OK);
+        run_after(h, c, &fl, ref);
+        assert_int_equal(fclose(ref), 0);
+        assert_int_equal(npgpe_get_mean(h, mu_after), NPGPE_OK);
+        assert_memory_not_equal(mu_before, mu_after, c->dim * sizeof(double)); /* it moved */
+        npgpe_destroy(h);
+
+        /* The same run, saved, and resumed by another process. */
+        h = make(c);
+        run_to_save_point(h, c, &fl);
+        size_t len = 0;
+        unsigned char *blob = save(h, &len);
+        npgpe_destroy(h);
+        write_file(blob_path, blob, len);
+        write_file(flight_path, fl.f, fl.n * sizeof(flight));
+        free(blob);
+        char index[16];
+        snprintf(index, sizeof index, "%zu", i);
+        const pid_t pid = fork();
+        assert_true(pid >= 0);
+        if (pid == 0) {
+            char *args[] = {"test_checkpoint", "--resume", index, blob_path, flight_path, resumed_path, NULL};
+            execv(self_path, args);
+            _exit(127);
+        }
+        int status = 0;
+        assert_int_equal(waitpid(pid, &status, 0), pid);
+        if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+            fail_msg("%s: the resuming process failed (status %d)", c->name, status);
+
+        size_t n_ref = 0, n_res = 0;
+        unsigned char *a = read_file(ref_path, &n_ref), *b = read_file(resumed_path, &n_res);
+        assert_non_null(a);
+        assert_non_null(b);
+        if (n_ref != n_res || memcmp(a, b, n_ref) != 0)
+            fail_msg("%s: the resumed run differs from the uninterrupted one (%zu vs %zu log bytes)",
+                     c->name, n_ref, n_res);
+        free(a);
+        free(b);
+    }
+    remove(blob_path);
+    remove(flight_path);
+    remove(ref_path);
+    remove(resumed_path);
+    rmdir(dir);
+}
+
+static void test_load_then_save_gives_the_same_blob(void **state)
+{
+    (void)state;
+    for (size_t i = 0; i < N_CONFIGS; ++i) {
+        in_flight fl;
+        npgpe *h = make(&configs[i]);
+        run_to_save_point(h, &configs[i], &fl);
+        size_t len = 0, len2 = 0;
+        unsigned char *blob = save(h, &len);
+        npgpe *g = NULL;
+        assert_int_equal(npgpe_load(&g, blob, len), NPGPE_OK);
+        unsigned char *again = save(g, &len2);
+        assert_int_equal(len, len2);
+        assert_memory_equal(blob, again, len);
+        assert_int_equal(npgpe_pending(g), npgpe_pending(h));
+        assert_int_equal(npgpe_iteration(g), npgpe_iteration(h));
+        assert_int_equal(npgpe_asks_left(g), npgpe_asks_left(h));
+        char msg[256] = "x";
+        assert_int_equal(npgpe_validate_checkpoint(blob, len, msg, sizeof msg), NPGPE_OK);
+        assert_string_equal(msg, "");
+        free(blob);
+        free(again);
+        npgpe_destroy(g);
+        npgpe_destroy(h);
+    }
+}
+
+/* ---- refusals ------------------------------------------------------------ */
+
+/* A blob mid-batch, with a told half of an antithetic pair and an open pair. */
+static unsigned char *rich_blob(size_t *len, size_t config_index)
+{
+    in_flight fl;
+    npgpe *h = make(&configs[config_index]);
+    run_to_save_point(h, &configs[config_index], &fl);
+    unsigned char *blob = save(h, len);
+    npgpe_destroy(h);
+    return blob;
+}
+
+static void expect_corrupt(const unsigned char *buf, size_t len, const char *what, const char *needle)
+{
+    npgpe *h = (npgpe *)&len; /* load must set it to NULL */
+    const npgpe_status s = npgpe_load(&h, buf, len);
+    if (s != NPGPE_ECORRUPT || h != NULL)
+        fail_msg("%s: load gave %d (%s), handle %p", what, (int)s, npgpe_status_string(s), (void *)h);
+    char msg[256] = "";
+    assert_int_equal(npgpe_validate_checkpoint(buf, len, msg, sizeof msg), NPGPE_ECORRUPT);
+    if (msg[0] == '\0')
+        fail_msg("%s: no message", what);
+    if (needle && !strstr(msg, needle))
+        fail_msg("%s: message \"%s\" does not mention \"%s\"", what, msg, needle);
+}
+
+static void test_every_single_bit_flip_is_corrupt(void **state)
+{
+    (void)state;
+    const size_t picks[] = {6, 10}; /* Newton antithetic; regression antithetic */
+    for (size_t k = 0; k < 2; ++k) {
+        size_t len = 0;
+        unsigned char *blob = rich_blob(&len, picks[k]);
+        char what[64];
+        for (size_t bit = 0; bit < len * 8; ++bit) {
+            blob[bit / 8] ^= (unsigned char)(1u << (bit % 8));
+            snprintf(what, sizeof what, "bit %zu flipped", bit);
+            expect_corrupt(blob, len, what, NULL);
+            blob[bit / 8] ^= (unsigned char)(1u << (bit % 8));
+        }
+        free(blob);
+    }
+}
+
+static void test_every_truncation_and_extension_is_corrupt(void **state)
+{
+    (void)state;
+    size_t len = 0;
+    unsigned char *blob = rich_blob(&len, 6);
+    char what[64];
+    for (size_t n = 0; n < len; ++n) {
+        snprintf(what, sizeof what, "truncated to %zu bytes", n);
+        expect_corrupt(blob, n, what, NULL);
+    }
+    unsigned char *longer = malloc(len + 8);
+    assert_non_null(longer);
+    memcpy(longer, blob, len);
+    memset(longer + len, 0, 8);
+    for (size_t extra = 1; extra <= 8; ++extra)
+        expect_corrupt(longer, len + extra, "extended", "truncated or extended");
+    free(longer);
+    free(blob);
+}
+
+static void test_wrong_version_is_corrupt(void **state)
+{
+    (void)state;
+    size_t len = 0;
+    unsigned char *blob = rich_blob(&len, 5);
+    const uint32_t versions[] = {0, 2, 3, 0x7fffffffu, 0xffffffffu};
+    for (size_t k = 0; k < 5; ++k) {
+        put_u32(blob + BLOB_VERSION, versions[k]);
+        fix_crc(blob, len);
+        expect_corrupt(blob, len, "wrong version", "version");
+    }
+    free(blob);
+}
+
+static void test_foreign_blobs_are_corrupt(void **state)
+{
+    (void)state;
+    unsigned char buf[4096];
+    memset(buf, 0, sizeof buf);
+    expect_corrupt(buf, sizeof buf, "zeros", "magic");
+    expect_corrupt(buf, 0, "empty", NULL);
+    for (size_t i = 0; i < sizeof buf; ++i)
+        buf[i] = (unsigned char)(i * 2654435761u >> 13);
+    expect_corrupt(buf, sizeof buf, "noise", "magic");
+    const char text[] = "NPGPE is a library; this is not its checkpoint.";
+    expect_corrupt((const unsigned char *)text, sizeof text, "text", NULL);
+    const unsigned char png[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R',
+                                 0, 0, 0, 1, 0, 0, 0, 1, 8, 6, 0, 0, 0};
+    expect_corrupt(png, sizeof png, "png", "magic");
+    /* The magic alone, with a valid checksum over nothing meaningful. */
+    memset(buf, 0, 64);
+    memcpy(buf, "NPGPE\r\n\x1a", 8);
+    put_u32(buf + BLOB_VERSION, 1);
+    put_u64(buf + BLOB_PAYLOAD_LEN, 64 - BLOB_HEADER - 4);
+    fix_crc(buf, 64);
+    expect_corrupt(buf, 64, "empty payload", NULL);
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_load(&h, NULL, 10), NPGPE_EINVAL);
+    assert_null(h);
+    assert_int_equal(npgpe_load(NULL, buf, 64), NPGPE_EINVAL);
+    char msg[8];
+    assert_int_equal(npgpe_validate_checkpoint(NULL, 1, msg, sizeof msg), NPGPE_EINVAL);
+    assert_true(msg[0] != '\0' && strlen(msg) < sizeof msg); /* truncated, terminated */
+    assert_int_equal(npgpe_validate_checkpoint(NULL, 1, NULL, 0), NPGPE_EINVAL);
+}
+
+/* Fields each valid on its own, checksum recomputed: refused for being
+ * inconsistent with the others or outside their domain. */
+static void test_consistent_checksum_but_inconsistent_fields_are_corrupt(void **state)
+{
+    (void)state;
+    size_t len = 0;
+    unsigned char *orig = rich_blob(&len, 6); /* Newton, antithetic, dim 3, batch 12 */
+    unsigned char *b = malloc(len);
+    assert_non_null(b);
+    blob_layout L;
+    assert_int_equal(blob_layout_parse(orig, len, &L), 0);
+    assert_int_equal(L.dim, 3);
+    assert_true(L.in_use >= 3);
+
+#define MUTATE(what, needle, stmt)                                                                 \
+    do {                                                                                           \
+        memcpy(b, orig, len);                                                                      \
+        stmt;                                                                                      \
+        fix_crc(b, len);                                                                           \
+        expect_corrupt(b, len, what, needle);                                                      \
+    } while (0)
+
+    MUTATE("method 3", "method", put_u32(b + L.method, 3));
+    MUTATE("method PGPE with Newton options", NULL, put_u32(b + L.method, NPGPE_PGPE));
+    MUTATE("dim 0", "dim", put_u64(b + L.dim_at, 0));
+    MUTATE("dim 2^40", "dim", put_u64(b + L.dim_at, (uint64_t)1 << 40));
+    MUTATE("dim 4", NULL, put_u64(b + L.dim_at, 4));
+    MUTATE("batch 1", NULL, put_u64(b + L.batch_at, 1));
+    MUTATE("batch 13 (odd, antithetic)", "even", put_u64(b + L.batch_at, 13));
+    MUTATE("batch 6 (fewer than asked)", NULL, put_u64(b + L.batch_at, 6));
+    MUTATE("max_pending 0", "max_pending", put_u64(b + L.max_pending_at, 0));
+    MUTATE("max_pending 2^25", "max_pending", put_u64(b + L.max_pending_at, (uint64_t)1 << 25));
+    MUTATE("Newton step size 2", "step size", put_f64(b + L.step_size, 2.0));
+    MUTATE("step size NaN", "step size", put_f64(b + L.step_size, NAN));
+    MUTATE("baseline 2", "baseline", b[L.grad_baseline] = 2);
+    MUTATE("flag 2", "flag", b[L.double_sampling] = 2);
+    MUTATE("eigen floor 0", "floor", put_f64(b + L.eigen_floor, 0.0));
+    MUTATE("eigen floor 2", "floor", put_f64(b + L.eigen_floor, 2.0));
+    MUTATE("estimator 2", NULL, b[L.estimator] = 2);
+    MUTATE("step control 3", NULL, b[L.step_control] = 3);
+    MUTATE("candidate evaluations 0", "candidate", put_u64(b + L.candidate_evaluations, 0));
+    MUTATE("mu NaN", "mean0", put_f64(b + L.mu, NAN));
+    MUTATE("mu inf", "mean0", put_f64(b + L.mu + 8, INFINITY));
+    MUTATE("mu 1e301", "mean0", put_f64(b + L.mu, 1e301));
+    MUTATE("sigma 0", "sigma", put_f64(b + L.sigma, 0.0));
+    MUTATE("sigma -1", "sigma", put_f64(b + L.sigma + 16, -1.0));
+    MUTATE("sigma0 NaN", "sigma", put_f64(b + L.sigma0, NAN));
+    MUTATE("asked beyond batch", NULL, put_u64(b + L.asked, 13));
+    MUTATE("asked one more", NULL, put_u64(b + L.asked, get_u64(orig + L.asked) + 1));
+    MUTATE("told one more", "told", put_u64(b + L.told, get_u64(orig + L.told) + 1));
+    MUTATE("told one less", "told", put_u64(b + L.told, get_u64(orig + L.told) - 1));
+    MUTATE("seq 0", "sequence", put_u64(b + L.seq, 0));
+    MUTATE("seq one more", NULL, put_u64(b + L.seq, get_u64(orig + L.seq) + 1));
+    MUTATE("seq 2^41", "sequence", put_u64(b + L.seq, (uint64_t)1 << 41));
+    MUTATE("open pair beyond the table", NULL, put_u32(b + L.open_pair, 5000));
+    MUTATE("open pair none with an open sample", "open", put_u32(b + L.open_pair, 0xffffffffu));
+    MUTATE("phase 2", NULL, b[L.phase] = 2);
+    MUTATE("phase 1 without step control", "step-length", b[L.phase] = 1);
+    MUTATE("generator position 625", "generator", put_u32(b + L.mti, 625));
+    MUTATE("generator state zero", "generator", memset(b + L.mt, 0, 624 * 4));
+    MUTATE("in_use one more", NULL, put_u64(b + L.in_use_at, L.in_use + 1));
+    MUTATE("in_use one less", NULL, put_u64(b + L.in_use_at, L.in_use - 1));
+    MUTATE("pending slot out of order", "order", put_u32(b + L.entry[1], get_u32(orig + L.entry[0])));
+    MUTATE("pending slot beyond capacity", NULL, put_u32(b + L.entry[0], 12));
+    MUTATE("pending id 0", "id", put_u64(b + L.entry[0] + 4, 0));
+    MUTATE("pending id of another slot", "id", put_u64(b + L.entry[0] + 4, get_u64(orig + L.entry[1] + 4)));
+    MUTATE("pending id of a later sample", "id",
+           put_u64(b + L.entry[0] + 4, get_u64(orig + L.entry[0] + 4) + ((uint64_t)100 << 24)));
+    MUTATE("pending index changed", NULL, put_u64(b + L.entry[0] + 12, get_u64(orig + L.entry[0] + 12) ^ 1));
+    MUTATE("told flag flipped", NULL, b[L.entry[0] + 20] ^= 1);
+    MUTATE("told return NaN", NULL, {
+        for (size_t k = 0; k < L.in_use; ++k)
+            if (b[L.entry[k] + 20])
+                put_f64(b + L.entry[k] + 21, NAN);
+    });
+    MUTATE("partner changed", "partner", put_u32(b + L.entry[0] + 29, get_u32(orig + L.entry[0] + 29) ^ 1));
+    MUTATE("perturbation NaN", "perturbation", put_f64(b + L.entry[0] + 33, NAN));
+    MUTATE("mirror not mirrored", NULL, put_f64(b + L.entry[1] + 33, get_f64(orig + L.entry[1] + 33) * 0.5));
+    MUTATE("free list run too long", "free", put_u64(b + L.free_run, get_u64(orig + L.free_run) + 1));
+    MUTATE("gradient count changed", "sums", put_u64(b + L.grad_n, get_u64(orig + L.grad_n) + 1));
+    MUTATE("gradient exponent negative", "sums", put_u32(b + L.grad_n + 8, 0xffffffffu));
+    MUTATE("Hessian count changed", "sums", put_u64(b + L.hess_n, get_u64(orig + L.hess_n) ^ 1));
+    MUTATE("Hessian sum inf", "sums", put_f64(b + L.hess_n + 36, INFINITY));
+#undef MUTATE
+    free(b);
+    free(orig);
+}
+
+/* Every byte set to 0x00, 0xff and incremented, checksum recomputed: load
+ * refuses it or builds a handle that works, saves and loads again. */
+static void test_mutated_blobs_with_valid_checksums_never_break_a_handle(void **state)
+{
+    (void)state;
+    const size_t picks[] = {6, 11, 13};
+    for (size_t k = 0; k < 3; ++k) {
+        size_t len = 0;
+        unsigned char *orig = rich_blob(&len, picks[k]);
+        unsigned char *b = malloc(len);
+        assert_non_null(b);
+        blob_layout L;
+        assert_int_equal(blob_layout_parse(orig, len, &L), 0);
+        for (size_t i = BLOB_HEADER; i + 4 < len; ++i) {
+            if (i >= L.mt && i < L.mt + 624 * 4 && i % 29 != 0)
+                continue; /* the generator words: a sample of them */
+            for (int m = 0; m < 3; ++m) {
+                memcpy(b, orig, len);
+                b[i] = m == 0 ? 0x00 : m == 1 ? 0xff : (unsigned char)(b[i] + 1);
+                if (b[i] == orig[i])
+                    continue;
+                fix_crc(b, len);
+                npgpe *h = NULL;
+                const npgpe_status s = npgpe_load(&h, b, len);
+                if (s != NPGPE_OK) {
+                    assert_int_equal(s, NPGPE_ECORRUPT);
+                    assert_null(h);
+                    continue;
+                }
+                /* Accepted: a state the engine can be in. It must run. */
+                size_t n = 0;
+                unsigned char *again = save(h, &n);
+                npgpe *g = NULL;
+                assert_int_equal(npgpe_load(&g, again, n), NPGPE_OK);
+                double theta[MAXD];
+                uint64_t id;
+                for (int asks = 0; asks < 64 && npgpe_asks_left(g) > 0; ++asks) {
+                    if (npgpe_sample(g, theta, &id) != NPGPE_OK)
+                        break; /* e.g. a table full of samples never told */
+                    assert_int_equal(npgpe_report_return(g, id, 1.0 + theta[0]), NPGPE_OK);
+                }
+                const npgpe_status st = npgpe_step(g);
+                assert_true(st == NPGPE_OK || st == NPGPE_ENUMERIC || st == NPGPE_ESTATE);
+                free(again);
+                npgpe_destroy(g);
+                npgpe_destroy(h);
+            }
+        }
+        free(b);
+        free(orig);
+    }
+}
+
+static void test_save_size_query_and_small_buffers(void **state)
+{
+    (void)state;
+    size_t len = 0;
+    unsigned char *blob = rich_blob(&len, 0);
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_load(&h, blob, len), NPGPE_OK);
+    size_t needed = 0;
+    assert_int_equal(npgpe_save(h, NULL, 0, &needed), NPGPE_OK);
+    assert_int_equal(needed, len);
+    assert_int_equal(npgpe_save(h, NULL, 12345, NULL), NPGPE_EINVAL);
+    assert_true(npgpe_last_error(h)[0] != '\0');
+    unsigned char *small = malloc(len);
+    assert_non_null(small);
+    memset(small, 0xa5, len);
+    needed = 0;
+    assert_int_equal(npgpe_save(h, small, len - 1, &needed), NPGPE_EINVAL);
+    assert_int_equal(needed, len); /* still told what it needs */
+    assert_true(strstr(npgpe_last_error(h), "too small") != NULL);
+    for (size_t i = 0; i < len; ++i)
+        assert_int_equal(small[i], 0xa5); /* untouched */
+    assert_int_equal(npgpe_save(h, small, len, NULL), NPGPE_OK);
+    assert_string_equal(npgpe_last_error(h), "");
+    assert_memory_equal(small, blob, len);
+    assert_int_equal(npgpe_save(NULL, small, len, &needed), NPGPE_EINVAL);
+    free(small);
+    free(blob);
+    npgpe_destroy(h);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc > 1 && strcmp(argv[1], "--resume") == 0)
+        return resume_main(argc, argv);
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_resumed_run_continues_bit_identically_in_a_new_process),
+        cmocka_unit_test(test_load_then_save_gives_the_same_blob),
+        cmocka_unit_test(test_save_size_query_and_small_buffers),
+        cmocka_unit_test(test_every_single_bit_flip_is_corrupt),
+        cmocka_unit_test(test_every_truncation_and_extension_is_corrupt),
+        cmocka_unit_test(test_wrong_version_is_corrupt),
+        cmocka_unit_test(test_foreign_blobs_are_corrupt),
+        cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),
+        cmocka_unit_test(test_mutated_blobs_with_valid_checksums_never_break_a_handle),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
