@@ -166,9 +166,9 @@ npgpe_status npgpe_quadrotor_integrate(npgpe_quadrotor *q, double state[12], con
             return err.fail(NPGPE_EINVAL, "state[%zu] is not finite", bad);
         if (!all_finite(omega, 4, &bad))
             return err.fail(NPGPE_EINVAL, "omega[%zu] is not finite", bad);
-        if (!(std::fabs(state[7]) < 1.5))
-            return err.fail(NPGPE_EINVAL, "|theta| = %g is not below 1.5 rad",
-                            std::fabs(state[7]));
+        if (!(std::fabs(state[7]) < libnpgpe::models::ZohIntegrator::theta_limit))
+            return err.fail(NPGPE_EINVAL, "|theta| = %g is not below %g rad", std::fabs(state[7]),
+                            libnpgpe::models::ZohIntegrator::theta_limit);
         if (!(duration > 0.0 && duration <= Quadrotor::max_duration))
             return err.fail(NPGPE_EINVAL, "duration %g is not in (0, 3600] s", duration);
         if (!m.integrate(state, omega, duration))
@@ -256,13 +256,9 @@ npgpe_status npgpe_quadrotor_get_reference(const npgpe_quadrotor *q, double *t, 
 npgpe_status npgpe_quadrotor_set_initial_state(npgpe_quadrotor *q, const double state[12])
 {
     return with_handle(q, [&](Quadrotor &m, libnpgpe::Error &err) {
-        if (state) {
-            std::size_t bad;
-            if (!all_finite(state, 12, &bad))
-                return err.fail(NPGPE_EINVAL, "state[%zu] is not finite", bad);
-            if (std::fabs(state[6]) > 1.4 || std::fabs(state[7]) > 1.4)
-                return err.fail(NPGPE_EINVAL, "|phi| and |theta| must not exceed 1.4 rad");
-        }
+        if (state)
+            if (const char *why = m.check_initial_state(state))
+                return err.fail(NPGPE_EINVAL, "%s", why);
         m.set_initial_state(state);
         return NPGPE_OK;
     });

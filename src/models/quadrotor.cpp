@@ -139,6 +139,17 @@ void Quadrotor::place_default_start()
         setup_.initial_state[c] = xyz[c];
 }
 
+const char *Quadrotor::check_initial_state(const double *state) const
+{
+    for (int i = 0; i < STATE_DIM; ++i)
+        if (!std::isfinite(state[i]))
+            return "a state value is not finite";
+    if (std::fabs(state[PHI]) > setup_.settings.max_tilt ||
+        std::fabs(state[THETA]) > setup_.settings.max_tilt)
+        return "|phi| and |theta| must not exceed 1.4 rad";
+    return nullptr;
+}
+
 void Quadrotor::set_initial_state(const double *state)
 {
     default_start_ = state == nullptr;

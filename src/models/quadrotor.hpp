@@ -35,6 +35,8 @@ public:
     void set_reference(std::size_t n, const double *t, const double *xyz); // throws bad_alloc
     const ReferenceTrajectory &reference() const { return setup_.reference; }
 
+    // nullptr if state (12 doubles) can start a flight, else why not.
+    const char *check_initial_state(const double *state) const;
     // state NULL restores the default start.
     void set_initial_state(const double *state);
 

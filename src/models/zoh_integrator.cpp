@@ -48,7 +48,7 @@ int ZohIntegrator::rhs(double, const double y[], double dydt[], void *self) noex
 {
     const auto *me = static_cast<const ZohIntegrator *>(self);
     // Past |theta| = pi/2 the Euler kinematics are singular: let the step shrink or fail.
-    if (!(std::fabs(y[THETA]) < 1.5))
+    if (!(std::fabs(y[THETA]) < theta_limit))
         return GSL_EBADFUNC;
     quadrotor_derivative(*me->par_, y, me->omega_, dydt);
     for (int i = 0; i < STATE_DIM; ++i)

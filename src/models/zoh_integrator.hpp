@@ -17,6 +17,8 @@ public:
     static constexpr double default_rel_tol = 1e-9;
     // Steps (accepted or rejected) allowed in one interval before giving up.
     static constexpr unsigned long max_steps = 100000;
+    // |theta| at which integration stops, short of the Euler singularity at pi/2.
+    static constexpr double theta_limit = 1.5;
 
     ZohIntegrator(); // throws std::bad_alloc
     ~ZohIntegrator();
