@@ -97,25 +97,34 @@ typedef struct {
     uint64_t *seeds;
     /* progress */
     pthread_mutex_t lock;
-    double done_weight, total_weight;
     size_t done_runs, not_converged;
+    size_t cell_runs[N_SIZES_MAX * 8];        /* finished runs per (size, method) */
+    double cell_episodes[N_SIZES_MAX * 8];    /* their episodes */
     paper_progress progress;
-    const char *cell; /* label of the cell being worked on */
+    size_t last_size, last_method; /* cell of the last finished run */
+    int any_done;
     /* the sweep */
     const paper_lqr_method *sweep;
     size_t n_sweep;
 } experiment;
 
-/* Rough iterations per run, for the remaining-time estimate only. */
-static double prior_iterations(int m)
+/* Iterations per run expected before any run of a cell has finished, for the
+ * remaining-time estimate only: the paper's numbers, or the exact-derivative
+ * limits. */
+static double prior_iterations(int m, size_t n)
 {
-    return m == M_B0 ? 80.0 : m == M_PGPE ? 30.0 : 15.0;
+    const int pi = n == 100 ? 0 : n == 500 ? 1 : n == 1000 ? 2 : n == 5000 ? 3 : n == 10000 ? 4 : 5;
+    switch (m) {
+    case M_BH: return paper_bh[pi][0];
+    case M_B0: return paper_b0[pi][0];
+    case M_BH_ANTI: return 6.0;
+    default: return 23.0;
+    }
 }
 
-static size_t task_count(const experiment *e)
-{
-    return e->n_sizes * (e->sweep ? e->n_sweep : N_METHODS) * e->runs;
-}
+static size_t task_methods(const experiment *e) { return e->sweep ? e->n_sweep : N_METHODS; }
+
+static size_t task_count(const experiment *e) { return e->n_sizes * task_methods(e) * e->runs; }
 
 static void task_split(const experiment *e, size_t task, size_t *si, size_t *mi, size_t *run)
 {
@@ -128,13 +137,6 @@ static void task_split(const experiment *e, size_t task, size_t *si, size_t *mi,
 static const paper_lqr_method *task_method(const experiment *e, size_t mi)
 {
     return e->sweep ? &e->sweep[mi] : &methods[mi];
-}
-
-static double task_weight(const experiment *e, size_t si, size_t mi)
-{
-    const paper_lqr_method *m = task_method(e, mi);
-    return (double)(m->batch_per_estimate * e->sizes[si]) *
-           (e->sweep ? 30.0 : prior_iterations((int)mi));
 }
 
 static int run_task(void *ctx, size_t task, unsigned thread)
@@ -156,10 +158,13 @@ static int run_task(void *ctx, size_t task, unsigned thread)
                       r, NULL))
         return -1;
     pthread_mutex_lock(&e->lock);
-    e->done_weight += task_weight(e, si, mi);
+    e->cell_runs[si * task_methods(e) + mi]++;
+    e->cell_episodes[si * task_methods(e) + mi] += (double)(r->iterations * m->batch_per_estimate * n);
     e->done_runs++;
     e->not_converged += r->outcome != PAPER_RUN_CONVERGED;
-    e->cell = m->label;
+    e->last_size = n;
+    e->last_method = mi;
+    e->any_done = 1;
     pthread_mutex_unlock(&e->lock);
     return 0;
 }
@@ -169,9 +174,23 @@ static void monitor(void *ctx, size_t done, int final)
     experiment *e = ctx;
     (void)done;
     pthread_mutex_lock(&e->lock);
-    const double frac = e->total_weight > 0 ? e->done_weight / e->total_weight : 0;
+    /* Episodes done, and those left: finished runs' mean per cell, else a prior. */
+    double done_ep = 0, left_ep = 0;
+    for (size_t si = 0; si < e->n_sizes; ++si)
+        for (size_t mi = 0; mi < task_methods(e); ++mi) {
+            const size_t c = si * task_methods(e) + mi;
+            const double batch = (double)(task_method(e, mi)->batch_per_estimate * e->sizes[si]);
+            const double per_run = e->cell_runs[c] ? e->cell_episodes[c] / (double)e->cell_runs[c]
+                                   : batch * (e->sweep ? 100.0 : prior_iterations((int)mi, e->sizes[si]));
+            done_ep += e->cell_episodes[c];
+            if (e->sweep || e->method_on[mi])
+                left_ep += per_run * (double)(e->runs - e->cell_runs[c]);
+        }
+    const double frac = done_ep + left_ep > 0 ? done_ep / (done_ep + left_ep) : 0;
     const size_t runs = e->done_runs, bad = e->not_converged;
-    const char *cell = e->cell ? e->cell : "-";
+    char cell[96] = "-";
+    if (e->any_done)
+        snprintf(cell, sizeof cell, "N=%zu %s", e->last_size, task_method(e, e->last_method)->label);
     pthread_mutex_unlock(&e->lock);
     paper_progress_print(&e->progress, frac, final, "runs %zu/%zu (%.0f%% of the work), last: %s, "
                          "not converged so far %zu", runs, task_count(e), 100 * frac, cell, bad);
@@ -272,8 +291,6 @@ static int tune_pgpe(experiment *e, const paper_cli *cli)
     e->cap = 1000;
     e->results = calloc(task_count(e), sizeof *e->results);
     e->seeds = calloc(task_count(e), sizeof *e->seeds);
-    for (size_t i = 0; i < N_GRID; ++i)
-        e->total_weight += task_weight(e, 0, i) * (double)e->runs;
     if (paper_parallel_for(task_count(e), 1, cli->threads, run_task, e, monitor, e))
         return 1;
     paper_progress_done(&e->progress);
@@ -373,9 +390,6 @@ int main(int argc, char **argv)
         fprintf(stderr, "out of memory\n");
         return 1;
     }
-    for (size_t si = 0; si < e.n_sizes; ++si)
-        for (size_t mi = 0; mi < N_METHODS; ++mi)
-            e.total_weight += task_weight(&e, si, mi) * (double)e.runs;
     if (paper_parallel_for(n_tasks, 1, cli.threads, run_task, &e, monitor, &e))
         return 1;
     paper_progress_done(&e.progress);
