@@ -19,7 +19,6 @@ that they say what the library does. --selftest plants known mistakes and
 expects each to be caught. Exit 0 pass, 1 fail.
 """
 
-import os
 import re
 import sys
 

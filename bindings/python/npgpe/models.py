@@ -6,7 +6,7 @@ import enum
 import numpy as np
 
 from . import _lib
-from ._lib import NPGPEError, P, Status, c_double, c_size_t, call, lib
+from ._lib import P, Status, c_double, c_size_t, call, lib
 
 TRAJECTORY_COLUMNS = 16  # NPGPE_QUADROTOR_TRAJECTORY_COLUMNS
 STATE_DIM = 12

@@ -414,7 +414,7 @@ function checkpoint(opt::Optimizer)
 end
 
 function checkpoint_problem(data::Vector{UInt8})
-    msg = Vector{UInt8}(undef, 512)
+    msg = zeros(UInt8, 512)
     s = ccall((:npgpe_validate_checkpoint, libnpgpe), Cint,
               (Ptr{Cvoid}, Csize_t, Ptr{UInt8}, Csize_t), data, length(data), msg, length(msg))
     text = unsafe_string(pointer(msg))
