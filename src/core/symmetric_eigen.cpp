@@ -9,10 +9,18 @@ bool SymmetricEigen::compute(const Eigen::MatrixXd &A) noexcept
 {
     const Eigen::Index n = a_.rows();
     for (Eigen::Index j = 0; j < n; ++j)
-        for (Eigen::Index i = 0; i <= j; ++i)
-            a_(i, j) = a_(j, i) = 0.5 * (A(i, j) + A(j, i));
+        for (Eigen::Index i = 0; i <= j; ++i) // halves first: no overflow near DBL_MAX
+            a_(i, j) = a_(j, i) = 0.5 * A(i, j) + 0.5 * A(j, i);
     if (!a_.allFinite())
         return false;
+    // Work at unit scale: the squares in the norms below would overflow for
+    // entries above ~1e154 and vanish below ~1e-154, stopping the sweeps
+    // before any rotation. A power of two is exact, so the decomposition of
+    // 2^k A is exactly that of A with its eigenvalues times 2^k.
+    const double largest = n > 0 ? a_.cwiseAbs().maxCoeff() : 0.0;
+    const int shift = largest > 0.0 ? std::ilogb(largest) : 0;
+    if (shift != 0)
+        a_ = a_.unaryExpr([shift](double x) { return std::ldexp(x, -shift); });
     v_.setIdentity();
     const double scale = a_.norm();
     const double tol = std::numeric_limits<double>::epsilon() * scale;
@@ -27,7 +35,7 @@ bool SymmetricEigen::compute(const Eigen::MatrixXd &A) noexcept
                 if (a_(p, q) != 0.0)
                     rotate(p, q);
     }
-    lambda_ = a_.diagonal();
+    lambda_ = a_.diagonal().unaryExpr([shift](double x) { return std::ldexp(x, shift); });
     return true;
 }
 
