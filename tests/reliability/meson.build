@@ -9,3 +9,8 @@ test('test_checkpoint',
   executable('test_checkpoint', 'test_checkpoint.c',
     dependencies : [npgpe_dep, cmocka, m_dep]),
   suite : ['reliability', 'c'], timeout : 600)
+
+foreach t : ['test_misuse', 'test_return_magnitudes']
+  test(t, executable(t, t + '.c', dependencies : [npgpe_dep, cmocka, m_dep]),
+    suite : ['reliability', 'c'], timeout : 300)
+endforeach
