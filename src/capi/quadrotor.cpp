@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <new>
+#include <type_traits>
 
 #include "capi/guard.hpp"
 #include "models/quadrotor.hpp"
@@ -28,6 +29,16 @@ npgpe_status with_handle(H *q, F &&body) noexcept
     if (!q)
         return NPGPE_EINVAL;
     return libnpgpe::guarded(q->err, [&] { return body(q->model, q->err); });
+}
+
+// The integer a C caller passed as an enum, read without loading an
+// out-of-range value as the C++ enum type (which would be undefined).
+template <class E>
+long raw_enum(const E *e) noexcept
+{
+    std::underlying_type_t<E> raw;
+    std::memcpy(&raw, e, sizeof raw);
+    return long(raw);
 }
 
 npgpe_status null_argument(libnpgpe::Error &err, const char *name) noexcept
@@ -65,7 +76,7 @@ npgpe_status npgpe_quadrotor_create(npgpe_quadrotor **out, npgpe_distance d)
     if (!out)
         return NPGPE_EINVAL;
     *out = nullptr;
-    if (!Quadrotor::valid_distance(d))
+    if (!Quadrotor::valid_distance(raw_enum(&d)))
         return NPGPE_EINVAL;
     try {
         *out = new npgpe_quadrotor(d);
@@ -183,9 +194,13 @@ npgpe_status npgpe_quadrotor_set_parameter(npgpe_quadrotor *q, npgpe_quadrotor_p
                                            double value)
 {
     return with_handle(q, [&](Quadrotor &m, libnpgpe::Error &err) {
-        if (const char *why = m.check_parameter(which, value))
-            return err.fail(NPGPE_EINVAL, "parameter %d = %g: %s", int(which), value, why);
-        m.set_parameter(which, value);
+        const long raw = raw_enum(&which);
+        if (!Quadrotor::known_parameter(raw))
+            return err.fail(NPGPE_EINVAL, "unknown parameter %ld", raw);
+        const auto known = static_cast<npgpe_quadrotor_parameter>(raw);
+        if (const char *why = m.check_parameter(known, value))
+            return err.fail(NPGPE_EINVAL, "parameter %ld = %g: %s", raw, value, why);
+        m.set_parameter(known, value);
         return NPGPE_OK;
     });
 }
@@ -196,9 +211,10 @@ npgpe_status npgpe_quadrotor_get_parameter(const npgpe_quadrotor *q,
     return with_handle(q, [&](const Quadrotor &m, libnpgpe::Error &err) {
         if (!value)
             return null_argument(err, "value");
-        if (!Quadrotor::known_parameter(which))
-            return err.fail(NPGPE_EINVAL, "unknown parameter %d", int(which));
-        *value = m.parameter(which);
+        const long raw = raw_enum(&which);
+        if (!Quadrotor::known_parameter(raw))
+            return err.fail(NPGPE_EINVAL, "unknown parameter %ld", raw);
+        *value = m.parameter(static_cast<npgpe_quadrotor_parameter>(raw));
         return NPGPE_OK;
     });
 }
@@ -206,9 +222,10 @@ npgpe_status npgpe_quadrotor_get_parameter(const npgpe_quadrotor *q,
 npgpe_status npgpe_quadrotor_set_distance(npgpe_quadrotor *q, npgpe_distance d)
 {
     return with_handle(q, [&](Quadrotor &m, libnpgpe::Error &err) {
-        if (!Quadrotor::valid_distance(d))
-            return err.fail(NPGPE_EINVAL, "unknown distance %d", int(d));
-        m.set_distance(d);
+        const long raw = raw_enum(&d);
+        if (!Quadrotor::valid_distance(raw))
+            return err.fail(NPGPE_EINVAL, "unknown distance %ld", raw);
+        m.set_distance(static_cast<npgpe_distance>(raw));
         return NPGPE_OK;
     });
 }

@@ -12,15 +12,8 @@ Quadrotor::Quadrotor(npgpe_distance d)
     place_default_start();
 }
 
-bool Quadrotor::known_parameter(npgpe_quadrotor_parameter which)
-{
-    return which >= NPGPE_QUADROTOR_MASS && which <= NPGPE_QUADROTOR_MAX_POSITION_ERROR;
-}
-
 const char *Quadrotor::check_parameter(npgpe_quadrotor_parameter which, double v) const
 {
-    if (!known_parameter(which))
-        return "unknown parameter";
     if (!std::isfinite(v))
         return "the value is not finite";
     switch (which) {

@@ -16,17 +16,22 @@ public:
 
     explicit Quadrotor(npgpe_distance d); // throws std::bad_alloc
 
-    static bool valid_distance(npgpe_distance d)
+    // Enum arguments arrive from C as raw integers (any value is a valid C
+    // enum, not a valid C++ one): they are checked as such before conversion.
+    static bool valid_distance(long d)
     {
         return d == NPGPE_DISTANCE_L1 || d == NPGPE_DISTANCE_L2_SQUARED;
     }
+    static bool known_parameter(long which)
+    {
+        return which >= NPGPE_QUADROTOR_MASS && which <= NPGPE_QUADROTOR_MAX_POSITION_ERROR;
+    }
 
-    // nullptr if `value` is acceptable for `which`, else why not.
+    // nullptr if `value` is acceptable for the known parameter `which`, else why not.
     const char *check_parameter(npgpe_quadrotor_parameter which, double value) const;
-    // Both assume check_parameter passed / a known parameter.
+    // Assumes check_parameter passed.
     void set_parameter(npgpe_quadrotor_parameter which, double value);
     double parameter(npgpe_quadrotor_parameter which) const;
-    static bool known_parameter(npgpe_quadrotor_parameter which);
 
     void set_distance(npgpe_distance d);
 
