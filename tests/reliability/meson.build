@@ -14,3 +14,7 @@ foreach t : ['test_misuse', 'test_return_magnitudes']
   test(t, executable(t, t + '.c', dependencies : [npgpe_dep, cmocka, m_dep]),
     suite : ['reliability', 'c'], timeout : 300)
 endforeach
+
+test('test_threads',
+  executable('test_threads', 'test_threads.c', dependencies : [npgpe_dep, cmocka, thread_dep]),
+  suite : ['reliability', 'c', 'threads'], timeout : 300)
