@@ -9,3 +9,8 @@ test('test_flight_no_alloc',
     include_directories : include_directories('../reliability'),
     dependencies : [npgpe_dep, cmocka]),
   suite : 'models', timeout : 120)
+
+test('test_quadrotor_threads',
+  executable('test_quadrotor_threads', 'test_quadrotor_threads.c',
+    dependencies : [npgpe_dep, cmocka, thread_dep]),
+  suite : 'models', timeout : 120)
