@@ -100,6 +100,7 @@ typedef struct {
     double *curve;  /* iterations + 1: return of the mean before each step, and the final */
     double *means;  /* (iterations + 1) x DIM */
     size_t steps;   /* steps taken */
+    size_t modified; /* Newton steps whose Hessian estimate had to be modified */
     int stopped;    /* the library refused a step: the mean would leave the finite range */
     uint64_t seed;
 } config_result;
@@ -136,6 +137,7 @@ static int run_config(batch_ctx *b, int m, int d, uint64_t seed, config_result *
     b->dist = d;
     res->seed = seed;
     res->steps = 0;
+    res->modified = 0;
     res->stopped = 0;
     double best = -INFINITY;
     uint64_t *ids = malloc(b->batch * sizeof *ids);
@@ -167,6 +169,9 @@ static int run_config(batch_ctx *b, int m, int d, uint64_t seed, config_result *
         if (paper_fail(s, "npgpe_step", npgpe_last_error(h)))
             goto done;
         res->steps = it + 1;
+        int modified = 0;
+        npgpe_get_hessian_modified(h, &modified);
+        res->modified += (size_t)modified;
         const double done = work_before + (double)(it + 1);
         paper_progress_print(prog, done / work_total, it + 1 == b->iterations,
                              "%s %-12s it %zu/%zu, return of mean %.4g, best %.4g",
@@ -323,11 +328,11 @@ int main(int argc, char **argv)
 
     /* The table. */
     paper_table t;
-    paper_table_init(&t, 9);
-    const char *head[9] = {"distance", "method", "step size", "R(ρ0)", "R(final mean)",
-                           "improvement", "paper R (ρ0 → final)", "paper improvement",
-                           "final gains [k_x, k_y, k_z, k_φ, k_θ, k_ψ]"};
-    for (int c = 0; c < 9; ++c)
+    paper_table_init(&t, 10);
+    const char *head[10] = {"distance", "method", "step size", "R(ρ0)", "R(final mean)",
+                            "improvement", "paper R (ρ0 → final)", "paper improvement",
+                            "final gains [k_x, k_y, k_z, k_φ, k_θ, k_ψ]", "Ĥ modified"};
+    for (int c = 0; c < 10; ++c)
         paper_table_cell(&t, 0, (size_t)c, "%s", head[c]);
     size_t row = 1;
     int best_m[N_DIST];
@@ -353,6 +358,10 @@ int main(int argc, char **argv)
                              100.0 * (methods[m].paper[d] - paper_rho0[d]) / fabs(paper_rho0[d]));
             paper_table_cell(&t, row, 8, "[%.3g, %.3g, %.3g, %.3g, %.3g, %.3g]", mu[0], mu[1],
                              mu[2], mu[3], mu[4], mu[5]);
+            if (methods[m].method == NPGPE_NEWTON)
+                paper_table_cell(&t, row, 9, "%zu/%zu steps", r->modified, r->steps);
+            else
+                paper_table_cell(&t, row, 9, "–");
             ++row;
         }
     }
@@ -364,7 +373,9 @@ int main(int argc, char **argv)
         "\nReturn R = −Σ_k d(ξ_k, ξ̃_k) of one deterministic 40 s flight of the library's "
         "quadrotor (OS4 parameters, rk8pd, 0.01 s control period, γ = 1) on its default "
         "reference, for ρ0 = [1, −1, 80, 0.8, 0.8, 1.6] and for the mean after the last of "
-        "%zu iterations; improvement = (R_final − R(ρ0)) / |R(ρ0)|. Σ = 0.01² I, %zu flights per "
+        "%zu iterations; improvement = (R_final − R(ρ0)) / |R(ρ0)|; Ĥ modified = Newton steps whose "
+        "Hessian estimate was not negative definite and was modified (eigenvalues flipped and "
+        "floored) to keep an ascent direction. Σ = 0.01² I, %zu flights per "
         "step for every method (N-PGPE: %zu for the gradient, %zu for the Hessian); PGPE "
         "and natural PGPE with the paper's step sizes per distance, N-PGPE with none; optimal "
         "gradient baseline everywhere. Absolute returns are not comparable with the paper's "
