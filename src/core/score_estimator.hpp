@@ -44,15 +44,26 @@ public:
         if (n_ == 0)
             ref_ = ret;
         const double ww = w.squaredNorm();
-        const int k = shift_needed(std::fmax(std::fabs(ret), std::fabs(ref_)), ww > 1.0 ? ww : 1.0);
+        // Both finite, so a comparison does what fmax would, without the libm call.
+        const double size = std::fabs(ret) > std::fabs(ref_) ? std::fabs(ret) : std::fabs(ref_);
+        const int k = shift_needed(size, ww > 1.0 ? ww : 1.0);
         if (k > 0) {
             exponent_ += k;
             sum_wR_ *= std::ldexp(1.0, -k);
             sum_Rww_ = std::ldexp(sum_Rww_, -k);
         }
-        const double r = std::ldexp(ret, -exponent_) - std::ldexp(ref_, -exponent_);
-        sum_wR_.noalias() += r * w;
-        sum_w_ += w;
+        // ldexp(x, 0) is x: skip the two libm calls in the common unscaled case.
+        const double r = exponent_ == 0 ? ret - ref_
+                                        : std::ldexp(ret, -exponent_) - std::ldexp(ref_, -exponent_);
+        // Both sums in one pass over w: per element the same operations as two
+        // Eigen expressions (so the same bits), with one read of w instead of
+        // two and no expression set-up, which is most of a tell at small d.
+        double *__restrict wr = sum_wR_.data(), *__restrict s = sum_w_.data();
+        const double *__restrict x = w.data();
+        for (Eigen::Index i = 0, m = w.size(); i < m; ++i) {
+            wr[i] += r * x[i];
+            s[i] += x[i];
+        }
         sum_Rww_ += r * ww;
         sum_ww_ += ww;
         ++n_;
@@ -81,6 +92,10 @@ private:
     int shift_needed(double size, double weight) const noexcept
     {
         if (size == 0.0)
+            return 0;
+        // Fast exact answer far below the bound: then ilogb(size) + ilogb(weight)
+        // + ilogb(n + 1) + 4 <= 399 + 399 + 64 + 4 < 1000 <= exponent_ + 1000.
+        if (exponent_ >= 0 && size < 0x1p400 && weight < 0x1p400)
             return 0;
         const int bound = std::ilogb(size) + std::ilogb(weight) +
                           std::ilogb(static_cast<double>(n_ + 1)) + 4;
