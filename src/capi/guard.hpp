@@ -2,8 +2,10 @@
 // turned into a status and a message.
 #pragma once
 
+#include <cstring>
 #include <exception>
 #include <new>
+#include <type_traits>
 
 #include "core/error.hpp"
 
@@ -22,6 +24,31 @@ npgpe_status guarded(Error &err, F &&body) noexcept
     } catch (...) {
         return err.fail(NPGPE_EINTERNAL, "internal error: unknown exception");
     }
+}
+
+// Runs body(h->*object, h->err) on a non-NULL handle, error cleared and every
+// exception caught; a NULL handle is NPGPE_EINVAL.
+template <class H, class Object, class F>
+npgpe_status with_handle(H *h, Object std::remove_const_t<H>::*object, F &&body) noexcept
+{
+    if (!h)
+        return NPGPE_EINVAL;
+    return guarded(h->err, [&] { return body(h->*object, h->err); });
+}
+
+inline npgpe_status null_argument(Error &err, const char *name) noexcept
+{
+    return err.fail(NPGPE_EINVAL, "%s is NULL", name);
+}
+
+// The integer a C caller passed as an enum, read without loading an
+// out-of-range value as the C++ enum type (which would be undefined).
+template <class E>
+long raw_enum(const E &e) noexcept
+{
+    std::underlying_type_t<E> raw;
+    std::memcpy(&raw, &e, sizeof raw);
+    return long(raw);
 }
 
 } // namespace libnpgpe

@@ -21,23 +21,12 @@ struct npgpe_lqr {
 
 namespace {
 
+using libnpgpe::null_argument;
+using libnpgpe::with_handle;
 using libnpgpe::models::LqrProblem;
 using libnpgpe::models::Matrix;
 
 const char null_handle_message[] = "the LQR handle is NULL";
-
-template <class F>
-npgpe_status with_handle(const npgpe_lqr *q, F &&body) noexcept
-{
-    if (!q)
-        return NPGPE_EINVAL;
-    return libnpgpe::guarded(q->err, [&] { return body(q->problem, q->err); });
-}
-
-npgpe_status null_argument(libnpgpe::Error &err, const char *name) noexcept
-{
-    return err.fail(NPGPE_EINVAL, "%s is NULL", name);
-}
 
 // The gain K (m x n) from theta, row-major; NPGPE_OK when it is finite.
 npgpe_status read_gain(const LqrProblem &p, libnpgpe::Error &err, const double *theta, Matrix &K)
@@ -62,7 +51,7 @@ void write_row_major(const Matrix &M, double *out)
 template <class Eval>
 npgpe_status evaluate(const npgpe_lqr *q, const double *theta, double *ret, Eval &&eval)
 {
-    return with_handle(q, [&](const LqrProblem &p, libnpgpe::Error &err) {
+    return with_handle(q, &npgpe_lqr::problem, [&](const LqrProblem &p, libnpgpe::Error &err) {
         Matrix K;
         if (const npgpe_status s = read_gain(p, err, theta, K))
             return s;
@@ -112,7 +101,7 @@ npgpe_status npgpe_lqr_closed_form_return(const npgpe_lqr *q, const double *thet
 
 npgpe_status npgpe_lqr_optimal_gain(const npgpe_lqr *q, double *theta_star)
 {
-    return with_handle(q, [&](const LqrProblem &p, libnpgpe::Error &err) {
+    return with_handle(q, &npgpe_lqr::problem, [&](const LqrProblem &p, libnpgpe::Error &err) {
         if (!theta_star)
             return null_argument(err, "theta_star");
         const libnpgpe::models::RiccatiSolution ric = libnpgpe::models::discounted_riccati(p);
@@ -131,7 +120,7 @@ npgpe_status npgpe_lqr_optimal_gain(const npgpe_lqr *q, double *theta_star)
 
 npgpe_status npgpe_lqr_infinite_horizon_gain(const npgpe_lqr *q, double *theta, double *P)
 {
-    return with_handle(q, [&](const LqrProblem &p, libnpgpe::Error &err) {
+    return with_handle(q, &npgpe_lqr::problem, [&](const LqrProblem &p, libnpgpe::Error &err) {
         if (!theta)
             return null_argument(err, "theta");
         const libnpgpe::models::RiccatiSolution ric = libnpgpe::models::discounted_riccati(p);

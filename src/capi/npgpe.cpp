@@ -15,20 +15,25 @@ namespace {
 #define NPGPE_STRINGIFY2(x) #x
 #define NPGPE_STRINGIFY(x) NPGPE_STRINGIFY2(x)
 
+using libnpgpe::null_argument;
+using libnpgpe::raw_enum;
+using libnpgpe::with_handle;
+
 const char null_handle_message[] = "the handle is NULL";
 
-// Runs `body` on a non-NULL handle with its error cleared and every exception caught.
-template <class H, class F>
-npgpe_status with_handle(H *h, F &&body) noexcept
+// Whether an enum argument holds one of its values lo..hi, read as the raw
+// integer the C caller passed.
+template <class E>
+bool known(const E &e, long lo, long hi) noexcept
 {
-    if (!h)
-        return NPGPE_EINVAL;
-    return libnpgpe::guarded(h->err, [&] { return body(h->engine, h->err); });
+    const long raw = raw_enum(e);
+    return raw >= lo && raw <= hi;
 }
 
-npgpe_status null_argument(libnpgpe::Error &err, const char *name) noexcept
+template <class E>
+npgpe_status unknown_value(libnpgpe::Error &err, const char *what, const E &e) noexcept
 {
-    return err.fail(NPGPE_EINVAL, "%s is NULL", name);
+    return err.fail(NPGPE_EINVAL, "unknown %s %ld", what, raw_enum(e));
 }
 
 } // namespace
@@ -41,7 +46,7 @@ npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim, const do
     if (!out)
         return NPGPE_EINVAL;
     *out = nullptr;
-    if (!mean0 || !sigma)
+    if (!mean0 || !sigma || !known(method, NPGPE_PGPE, NPGPE_NEWTON))
         return NPGPE_EINVAL;
     libnpgpe::Error scratch;
     if (libnpgpe::Engine::validate(method, dim, mean0, sigma, batch_size, scratch) != NPGPE_OK)
@@ -60,64 +65,80 @@ void npgpe_destroy(npgpe *h) { delete h; }
 
 npgpe_status npgpe_set_step_size(npgpe *h, double alpha)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_step_size(alpha, err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_step_size(alpha, err); });
 }
 
 npgpe_status npgpe_set_gradient_baseline(npgpe *h, npgpe_baseline b)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_gradient_baseline(b, err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!known(b, NPGPE_BASELINE_NONE, NPGPE_BASELINE_OPTIMAL))
+            return unknown_value(err, "baseline", b);
+        return e.set_gradient_baseline(b, err);
+    });
 }
 
 npgpe_status npgpe_set_hessian_baseline(npgpe *h, npgpe_baseline b)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_hessian_baseline(b, err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!known(b, NPGPE_BASELINE_NONE, NPGPE_BASELINE_OPTIMAL))
+            return unknown_value(err, "baseline", b);
+        return e.set_hessian_baseline(b, err);
+    });
 }
 
 npgpe_status npgpe_set_double_sampling(npgpe *h, int on)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_double_sampling(on != 0, err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_double_sampling(on != 0, err); });
 }
 
 npgpe_status npgpe_set_antithetic(npgpe *h, int on)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_antithetic(on != 0, err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_antithetic(on != 0, err); });
 }
 
 npgpe_status npgpe_set_max_pending(npgpe *h, size_t max_pending)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_max_pending(max_pending, err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_max_pending(max_pending, err); });
 }
 
 npgpe_status npgpe_set_eigen_floor(npgpe *h, double delta_rel)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_eigen_floor(delta_rel, err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_eigen_floor(delta_rel, err); });
 }
 
 npgpe_status npgpe_set_estimator(npgpe *h, npgpe_estimator e)
 {
-    return with_handle(h, [&](libnpgpe::Engine &en, libnpgpe::Error &err) { return en.set_estimator(e, err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &en, libnpgpe::Error &err) {
+        if (!known(e, NPGPE_ESTIMATOR_SCORE, NPGPE_ESTIMATOR_REGRESSION))
+            return unknown_value(err, "estimator", e);
+        return en.set_estimator(e, err);
+    });
 }
 
 npgpe_status npgpe_set_step_control(npgpe *h, npgpe_step_control c)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_step_control(c, err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!known(c, NPGPE_STEP_UNIT, NPGPE_STEP_TRUST_REGION))
+            return unknown_value(err, "step control", c);
+        return e.set_step_control(c, err);
+    });
 }
 
 npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_candidate_evaluations(m, err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_candidate_evaluations(m, err); });
 }
 
 npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_sigma_adaptation(on != 0, err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_sigma_adaptation(on != 0, err); });
 }
 
 size_t npgpe_asks_left(const npgpe *h) { return h ? h->engine.asks_left() : 0; }
 
 npgpe_status npgpe_sample(npgpe *h, double *theta, uint64_t *id)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (!theta)
             return null_argument(err, "theta");
         if (!id)
@@ -128,7 +149,7 @@ npgpe_status npgpe_sample(npgpe *h, double *theta, uint64_t *id)
 
 npgpe_status npgpe_sample_batch(npgpe *h, size_t k, double *thetas, uint64_t *ids)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (k > 0 && !thetas)
             return null_argument(err, "thetas");
         if (k > 0 && !ids)
@@ -139,7 +160,7 @@ npgpe_status npgpe_sample_batch(npgpe *h, size_t k, double *thetas, uint64_t *id
 
 npgpe_status npgpe_report_batch(npgpe *h, size_t k, const uint64_t *ids, const double *returns)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (k > 0 && !ids)
             return null_argument(err, "ids");
         if (k > 0 && !returns)
@@ -150,17 +171,17 @@ npgpe_status npgpe_report_batch(npgpe *h, size_t k, const uint64_t *ids, const d
 
 npgpe_status npgpe_report_return(npgpe *h, uint64_t id, double ret)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.tell(id, ret, err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.tell(id, ret, err); });
 }
 
 npgpe_status npgpe_step(npgpe *h)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.step(err); });
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.step(err); });
 }
 
 npgpe_status npgpe_discard_batch(npgpe *h)
 {
-    return with_handle(h, [&](libnpgpe::Engine &e, libnpgpe::Error &) {
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &) {
         e.discard_batch();
         return NPGPE_OK;
     });
@@ -168,7 +189,7 @@ npgpe_status npgpe_discard_batch(npgpe *h)
 
 npgpe_status npgpe_get_mean(const npgpe *h, double *mean)
 {
-    return with_handle(h, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (!mean)
             return null_argument(err, "mean");
         std::memcpy(mean, e.distribution().mu.data(), e.dim() * sizeof(double));
@@ -178,7 +199,7 @@ npgpe_status npgpe_get_mean(const npgpe *h, double *mean)
 
 npgpe_status npgpe_get_sigma(const npgpe *h, double *sigma)
 {
-    return with_handle(h, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (!sigma)
             return null_argument(err, "sigma");
         std::memcpy(sigma, e.distribution().sigma.data(), e.dim() * sizeof(double));
@@ -188,7 +209,7 @@ npgpe_status npgpe_get_sigma(const npgpe *h, double *sigma)
 
 npgpe_status npgpe_get_gradient(const npgpe *h, double *g)
 {
-    return with_handle(h, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (!g)
             return null_argument(err, "g");
         std::memcpy(g, e.last_gradient().data(), e.dim() * sizeof(double));
@@ -198,7 +219,7 @@ npgpe_status npgpe_get_gradient(const npgpe *h, double *g)
 
 npgpe_status npgpe_get_hessian(const npgpe *h, double *H)
 {
-    return with_handle(h, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (!H)
             return null_argument(err, "H");
         if (e.options().method != NPGPE_NEWTON)
@@ -213,7 +234,7 @@ npgpe_status npgpe_get_hessian(const npgpe *h, double *H)
 
 npgpe_status npgpe_get_baselines(const npgpe *h, double *b_grad, double *b_hess)
 {
-    return with_handle(h, [&](const libnpgpe::Engine &e, libnpgpe::Error &) {
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &) {
         if (b_grad)
             *b_grad = e.last_gradient_baseline();
         if (b_hess)
@@ -224,7 +245,7 @@ npgpe_status npgpe_get_baselines(const npgpe *h, double *b_grad, double *b_hess)
 
 npgpe_status npgpe_get_hessian_modified(const npgpe *h, int *modified)
 {
-    return with_handle(h, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (!modified)
             return null_argument(err, "modified");
         *modified = e.last_hessian_modified() ? 1 : 0;
@@ -234,7 +255,7 @@ npgpe_status npgpe_get_hessian_modified(const npgpe *h, int *modified)
 
 npgpe_status npgpe_get_step_flags(const npgpe *h, unsigned *flags)
 {
-    return with_handle(h, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (!flags)
             return null_argument(err, "flags");
         *flags = e.last_flags();
@@ -244,7 +265,7 @@ npgpe_status npgpe_get_step_flags(const npgpe *h, unsigned *flags)
 
 npgpe_status npgpe_get_step_length(const npgpe *h, double *t)
 {
-    return with_handle(h, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (!t)
             return null_argument(err, "t");
         *t = e.last_step_length();
@@ -259,7 +280,7 @@ size_t npgpe_pending(const npgpe *h) { return h ? h->engine.pending() : 0; }
 
 const char *npgpe_status_string(npgpe_status s)
 {
-    switch (s) {
+    switch (raw_enum(s)) {
     case NPGPE_OK: return "success";
     case NPGPE_EINVAL: return "invalid argument";
     case NPGPE_ESTATE: return "call not valid in the current state";

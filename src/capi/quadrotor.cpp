@@ -19,32 +19,12 @@ struct npgpe_quadrotor {
 
 namespace {
 
+using libnpgpe::null_argument;
+using libnpgpe::raw_enum;
+using libnpgpe::with_handle;
 using libnpgpe::models::Quadrotor;
 
 const char null_handle_message[] = "the quadrotor handle is NULL";
-
-template <class H, class F>
-npgpe_status with_handle(H *q, F &&body) noexcept
-{
-    if (!q)
-        return NPGPE_EINVAL;
-    return libnpgpe::guarded(q->err, [&] { return body(q->model, q->err); });
-}
-
-// The integer a C caller passed as an enum, read without loading an
-// out-of-range value as the C++ enum type (which would be undefined).
-template <class E>
-long raw_enum(const E *e) noexcept
-{
-    std::underlying_type_t<E> raw;
-    std::memcpy(&raw, e, sizeof raw);
-    return long(raw);
-}
-
-npgpe_status null_argument(libnpgpe::Error &err, const char *name) noexcept
-{
-    return err.fail(NPGPE_EINVAL, "%s is NULL", name);
-}
 
 // Whether all n values are finite; if not, *bad is the first that is not.
 bool all_finite(const double *v, std::size_t n, std::size_t *bad) noexcept
@@ -76,7 +56,7 @@ npgpe_status npgpe_quadrotor_create(npgpe_quadrotor **out, npgpe_distance d)
     if (!out)
         return NPGPE_EINVAL;
     *out = nullptr;
-    if (!Quadrotor::valid_distance(raw_enum(&d)))
+    if (!Quadrotor::valid_distance(raw_enum(d)))
         return NPGPE_EINVAL;
     try {
         *out = new npgpe_quadrotor(d);
@@ -92,7 +72,7 @@ void npgpe_quadrotor_destroy(npgpe_quadrotor *q) { delete q; }
 
 npgpe_status npgpe_quadrotor_return(npgpe_quadrotor *q, const double gains[6], double *ret)
 {
-    return with_handle(q, [&](Quadrotor &m, libnpgpe::Error &err) {
+    return with_handle(q, &npgpe_quadrotor::model, [&](Quadrotor &m, libnpgpe::Error &err) {
         if (const npgpe_status s = check_gains(err, gains))
             return s;
         if (!ret)
@@ -105,7 +85,7 @@ npgpe_status npgpe_quadrotor_return(npgpe_quadrotor *q, const double gains[6], d
 npgpe_status npgpe_quadrotor_trajectory(npgpe_quadrotor *q, const double gains[6], double *buf,
                                         size_t capacity, size_t *rows, double *ret)
 {
-    return with_handle(q, [&](Quadrotor &m, libnpgpe::Error &err) {
+    return with_handle(q, &npgpe_quadrotor::model, [&](Quadrotor &m, libnpgpe::Error &err) {
         if (!rows)
             return null_argument(err, "rows");
         const std::size_t needed = m.steps() + 1;
@@ -129,7 +109,7 @@ npgpe_status npgpe_quadrotor_trajectory(npgpe_quadrotor *q, const double gains[6
 npgpe_status npgpe_quadrotor_last_flight(const npgpe_quadrotor *q, npgpe_flight_outcome *outcome,
                                          double *time_flown)
 {
-    return with_handle(q, [&](const Quadrotor &m, libnpgpe::Error &) {
+    return with_handle(q, &npgpe_quadrotor::model, [&](const Quadrotor &m, libnpgpe::Error &) {
         if (outcome)
             *outcome = m.last_flight().outcome;
         if (time_flown)
@@ -141,7 +121,7 @@ npgpe_status npgpe_quadrotor_last_flight(const npgpe_quadrotor *q, npgpe_flight_
 npgpe_status npgpe_quadrotor_derivative(const npgpe_quadrotor *q, const double state[12],
                                         const double omega[4], double dstate[12])
 {
-    return with_handle(q, [&](const Quadrotor &m, libnpgpe::Error &err) {
+    return with_handle(q, &npgpe_quadrotor::model, [&](const Quadrotor &m, libnpgpe::Error &err) {
         if (!state)
             return null_argument(err, "state");
         if (!omega)
@@ -167,7 +147,7 @@ npgpe_status npgpe_quadrotor_derivative(const npgpe_quadrotor *q, const double s
 npgpe_status npgpe_quadrotor_integrate(npgpe_quadrotor *q, double state[12], const double omega[4],
                                        double duration)
 {
-    return with_handle(q, [&](Quadrotor &m, libnpgpe::Error &err) {
+    return with_handle(q, &npgpe_quadrotor::model, [&](Quadrotor &m, libnpgpe::Error &err) {
         if (!state)
             return null_argument(err, "state");
         if (!omega)
@@ -193,8 +173,8 @@ npgpe_status npgpe_quadrotor_integrate(npgpe_quadrotor *q, double state[12], con
 npgpe_status npgpe_quadrotor_set_parameter(npgpe_quadrotor *q, npgpe_quadrotor_parameter which,
                                            double value)
 {
-    return with_handle(q, [&](Quadrotor &m, libnpgpe::Error &err) {
-        const long raw = raw_enum(&which);
+    return with_handle(q, &npgpe_quadrotor::model, [&](Quadrotor &m, libnpgpe::Error &err) {
+        const long raw = raw_enum(which);
         if (!Quadrotor::known_parameter(raw))
             return err.fail(NPGPE_EINVAL, "unknown parameter %ld", raw);
         const auto known = static_cast<npgpe_quadrotor_parameter>(raw);
@@ -208,10 +188,10 @@ npgpe_status npgpe_quadrotor_set_parameter(npgpe_quadrotor *q, npgpe_quadrotor_p
 npgpe_status npgpe_quadrotor_get_parameter(const npgpe_quadrotor *q,
                                            npgpe_quadrotor_parameter which, double *value)
 {
-    return with_handle(q, [&](const Quadrotor &m, libnpgpe::Error &err) {
+    return with_handle(q, &npgpe_quadrotor::model, [&](const Quadrotor &m, libnpgpe::Error &err) {
         if (!value)
             return null_argument(err, "value");
-        const long raw = raw_enum(&which);
+        const long raw = raw_enum(which);
         if (!Quadrotor::known_parameter(raw))
             return err.fail(NPGPE_EINVAL, "unknown parameter %ld", raw);
         *value = m.parameter(static_cast<npgpe_quadrotor_parameter>(raw));
@@ -221,8 +201,8 @@ npgpe_status npgpe_quadrotor_get_parameter(const npgpe_quadrotor *q,
 
 npgpe_status npgpe_quadrotor_set_distance(npgpe_quadrotor *q, npgpe_distance d)
 {
-    return with_handle(q, [&](Quadrotor &m, libnpgpe::Error &err) {
-        const long raw = raw_enum(&d);
+    return with_handle(q, &npgpe_quadrotor::model, [&](Quadrotor &m, libnpgpe::Error &err) {
+        const long raw = raw_enum(d);
         if (!Quadrotor::valid_distance(raw))
             return err.fail(NPGPE_EINVAL, "unknown distance %ld", raw);
         m.set_distance(static_cast<npgpe_distance>(raw));
@@ -233,7 +213,7 @@ npgpe_status npgpe_quadrotor_set_distance(npgpe_quadrotor *q, npgpe_distance d)
 npgpe_status npgpe_quadrotor_set_reference(npgpe_quadrotor *q, size_t n, const double *t,
                                            const double *xyz)
 {
-    return with_handle(q, [&](Quadrotor &m, libnpgpe::Error &err) {
+    return with_handle(q, &npgpe_quadrotor::model, [&](Quadrotor &m, libnpgpe::Error &err) {
         if (!t)
             return null_argument(err, "t");
         if (!xyz)
@@ -248,7 +228,7 @@ npgpe_status npgpe_quadrotor_set_reference(npgpe_quadrotor *q, size_t n, const d
 npgpe_status npgpe_quadrotor_get_reference(const npgpe_quadrotor *q, double *t, double *xyz,
                                            size_t capacity, size_t *n)
 {
-    return with_handle(q, [&](const Quadrotor &m, libnpgpe::Error &err) {
+    return with_handle(q, &npgpe_quadrotor::model, [&](const Quadrotor &m, libnpgpe::Error &err) {
         if (!n)
             return null_argument(err, "n");
         const libnpgpe::models::ReferenceTrajectory &ref = m.reference();
@@ -272,7 +252,7 @@ npgpe_status npgpe_quadrotor_get_reference(const npgpe_quadrotor *q, double *t, 
 
 npgpe_status npgpe_quadrotor_set_initial_state(npgpe_quadrotor *q, const double state[12])
 {
-    return with_handle(q, [&](Quadrotor &m, libnpgpe::Error &err) {
+    return with_handle(q, &npgpe_quadrotor::model, [&](Quadrotor &m, libnpgpe::Error &err) {
         if (state)
             if (const char *why = m.check_initial_state(state))
                 return err.fail(NPGPE_EINVAL, "%s", why);
