@@ -18,3 +18,12 @@ endforeach
 test('test_threads',
   executable('test_threads', 'test_threads.c', dependencies : [npgpe_dep, cmocka, thread_dep]),
   suite : ['reliability', 'c', 'threads'], timeout : 300)
+
+# The fuzzers' seed corpus and kept reproducers, replayed without libFuzzer.
+foreach t : ['api', 'load']
+  test('fuzz_replay_' + t,
+    executable('fuzz_replay_' + t, '../fuzz/fuzz_' + t + '.c', '../fuzz/replay.c',
+      dependencies : [npgpe_dep, m_dep]),
+    args : [meson.current_source_dir() / '../fuzz/corpus' / t],
+    suite : ['reliability', 'c', 'fuzz'], timeout : 300)
+endforeach
