@@ -248,6 +248,8 @@ int main(int argc, char **argv)
     const int same = memcmp(trace1, traceK, iterations * DIM * sizeof *trace1) == 0 && r1 == rK;
     printf("  mu trajectory with %u threads %s the 1-thread one\n", (unsigned)threads,
            same ? "is bit-identical to" : "DIFFERS from");
+    printf("summary\t%u\t%.3f\t%.3f\t%.3f\t%.3f\t%d\t%.2f\n", (unsigned)threads, t1, tK, t1 / tK,
+           cpu1[0] / busiest, same, load_average());
     for (unsigned t = 0; t < threads; ++t)
         npgpe_quadrotor_destroy(models[t]);
     free(trace1);

@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "core/symmetric_eigen.hpp"
+#include "tridiagonal_ql.hpp"
 
 namespace {
 
@@ -30,11 +31,12 @@ struct bench_floor {
     Eigen::MatrixXd H;       // matrix to decompose
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> saes;
     libnpgpe::SymmetricEigen jacobi;
+    TridiagonalQL ql;
 
     bench_floor(Eigen::Index dim, Eigen::Index pool)
         : d(dim), z(dim, pool), r(pool), sum_G(Eigen::MatrixXd::Zero(dim, dim)),
           sum_g(Eigen::VectorXd::Zero(dim)), H(Eigen::MatrixXd::Identity(dim, dim)), saes(dim),
-          jacobi(dim)
+          jacobi(dim), ql(dim)
     {
     }
 };
@@ -125,17 +127,35 @@ double bench_floor_eigen_jacobi(bench_floor *f, size_t count)
     return bench_now() - t0;
 }
 
-// Largest difference between the two solvers' sorted eigenvalues, relative to
-// the largest magnitude: both must decompose the same matrix.
+// The allocation-free tridiagonal QL proposed for the library (tridiagonal_ql.hpp).
+double bench_floor_eigen_ql(bench_floor *f, size_t count)
+{
+    const double t0 = bench_now();
+    for (size_t n = 0; n < count; ++n) {
+        f->ql.compute(f->H);
+        sink = f->ql.eigenvalues()[0];
+    }
+    return bench_now() - t0;
+}
+
+// Largest difference between Eigen's sorted eigenvalues and the Jacobi and QL
+// ones, and the QL reconstruction error |V diag(l) V^T - H|, all relative to
+// the largest magnitude: every solver must decompose the same matrix.
 double bench_floor_eigen_agreement(bench_floor *f)
 {
     f->saes.compute(f->H);
     f->jacobi.compute(f->H);
-    Eigen::VectorXd a = f->saes.eigenvalues(), b = f->jacobi.eigenvalues();
+    if (!f->ql.compute(f->H))
+        return 1.0;
+    Eigen::VectorXd a = f->saes.eigenvalues(), b = f->jacobi.eigenvalues(), c = f->ql.eigenvalues();
     std::sort(a.data(), a.data() + a.size());
     std::sort(b.data(), b.data() + b.size());
+    std::sort(c.data(), c.data() + c.size());
     const double scale = std::max(a.cwiseAbs().maxCoeff(), 1e-300);
-    return (a - b).cwiseAbs().maxCoeff() / scale;
+    const Eigen::MatrixXd &V = f->ql.eigenvectors();
+    const double back = (V * f->ql.eigenvalues().asDiagonal() * V.transpose() - f->H).norm();
+    return std::max({(a - b).cwiseAbs().maxCoeff() / scale, (a - c).cwiseAbs().maxCoeff() / scale,
+                     back / (scale * double(f->d))});
 }
 
 } // extern "C"

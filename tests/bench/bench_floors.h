@@ -29,6 +29,7 @@ double bench_floor_axpy(bench_floor *f, size_t count);  /* s += r z, d multiply-
 void bench_floor_set_matrix(bench_floor *f, const double *H);
 double bench_floor_eigen_saes(bench_floor *f, size_t count);   /* Eigen::SelfAdjointEigenSolver */
 double bench_floor_eigen_jacobi(bench_floor *f, size_t count); /* libnpgpe's SymmetricEigen */
+double bench_floor_eigen_ql(bench_floor *f, size_t count);     /* tridiagonal_ql.hpp, allocation-free */
 double bench_floor_eigen_agreement(bench_floor *f);
 
 #ifdef __cplusplus

@@ -174,6 +174,7 @@ typedef struct {
     double tell_ns, tell_floor_ns, tell_ratio;
     double step_us, step_floor_us, step_ratio;   /* floor: SAES (Newton) or axpy */
     double jacobi_us, jacobi_ratio;               /* Newton only */
+    double ql_us, ql_ratio;                       /* Newton only: the proposed solver */
     double agreement;                             /* Newton: SAES vs Jacobi eigenvalues */
 } op_costs;
 
@@ -203,7 +204,7 @@ static op_costs measure_ops(npgpe_method m, size_t d, size_t batch, double budge
     /* Newton under double sampling: half the tells feed the gradient (d), half the Hessian (d^2). */
     const int newton = m == NPGPE_NEWTON;
 
-    static double v[11][MAX_ROUNDS];
+    static double v[13][MAX_ROUNDS];
     size_t rounds = 0;
     const double start = bench_now();
     while (rounds < MAX_ROUNDS && (rounds < min_rounds || bench_now() - start < budget)) {
@@ -227,7 +228,7 @@ static op_costs measure_ops(npgpe_method m, size_t d, size_t batch, double budge
         t0 = bench_now();
         check(npgpe_step(h), h, "npgpe_step");
         const double t_step = fmax(bench_now() - t0 - clk, 1e-9);
-        double t_step_floor, t_jacobi = 0.0;
+        double t_step_floor, t_jacobi = 0.0, t_ql = 0.0;
         if (newton) {
             check(npgpe_get_hessian(h, H), h, "npgpe_get_hessian");
             bench_floor_set_matrix(f, H);
@@ -239,6 +240,7 @@ static op_costs measure_ops(npgpe_method m, size_t d, size_t batch, double budge
                 reps *= 2;
             t_step_floor = bench_floor_eigen_saes(f, reps) / (double)reps;
             t_jacobi = bench_floor_eigen_jacobi(f, reps) / (double)reps;
+            t_ql = bench_floor_eigen_ql(f, reps) / (double)reps;
         } else {
             /* mu += alpha g: d multiply-adds. */
             size_t reps = 64;
@@ -255,6 +257,8 @@ static op_costs measure_ops(npgpe_method m, size_t d, size_t batch, double budge
         v[8][rounds] = t_step / t_step_floor;
         v[9][rounds] = 1e6 * t_jacobi;
         v[10][rounds] = newton ? t_step / t_jacobi : 0.0;
+        v[11][rounds] = 1e6 * t_ql;
+        v[12][rounds] = newton ? t_step / t_ql : 0.0;
         ++rounds;
     }
     op_costs c;
@@ -269,6 +273,8 @@ static op_costs measure_ops(npgpe_method m, size_t d, size_t batch, double budge
     c.step_ratio = median(v[8], rounds);
     c.jacobi_us = median(v[9], rounds);
     c.jacobi_ratio = median(v[10], rounds);
+    c.ql_us = median(v[11], rounds);
+    c.ql_ratio = median(v[12], rounds);
     c.agreement = newton ? bench_floor_eigen_agreement(f) : 0.0;
     bench_floor_destroy(f);
     npgpe_destroy(h);
@@ -287,7 +293,7 @@ static void section_ops(void)
 {
     static const size_t dims[] = {1, 6, 20, 100};
     static const npgpe_method methods[] = {NPGPE_PGPE, NPGPE_NATURAL, NPGPE_NEWTON};
-    char a[96], b[96], c[64], m[96];
+    char a[96], b[160], c[64], m[96];
     for (size_t i = 0; i < sizeof dims / sizeof dims[0]; ++i)
         for (size_t j = 0; j < 3; ++j) {
             const size_t d = dims[i];
@@ -313,8 +319,9 @@ static void section_ops(void)
             snprintf(m, sizeof m, "step, d=%zu, %s (us)", d, method_name(me));
             snprintf(a, sizeof a, "%.3f", k.step_us);
             if (me == NPGPE_NEWTON) {
-                snprintf(b, sizeof b, "%.3f Eigen SAES / %.3f Jacobi", k.step_floor_us, k.jacobi_us);
-                snprintf(c, sizeof c, "%.2f / %.2f", k.step_ratio, k.jacobi_ratio);
+                snprintf(b, sizeof b, "%.3f Eigen SAES / %.3f Jacobi (the library's) / %.3f QL (proposed)",
+                         k.step_floor_us, k.jacobi_us, k.ql_us);
+                snprintf(c, sizeof c, "%.2f / %.2f / %.2f", k.step_ratio, k.jacobi_ratio, k.ql_ratio);
                 if (k.agreement > 1e-9) {
                     fprintf(stderr, "bench_optimizer: the eigensolvers disagree by %g at d = %zu\n",
                             k.agreement, d);

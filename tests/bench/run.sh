@@ -1,8 +1,9 @@
 #!/bin/sh
 # The whole libnpgpe benchmark: builds what is missing, runs bench_optimizer
-# (the optimizer against its floors, peak RSS, the models) and
+# (the optimizer against its floors, peak RSS, the models),
 # python_alternative.py (SciPy's quadrotor and a vectorized numpy Table I),
-# and prints one Markdown table. See tests/bench/RESULTS.md.
+# examples/parallel_quadrotor (threads) and examples/mpi (1 and 2 ranks), and
+# prints one Markdown table. See tests/bench/RESULTS.md.
 #
 #   tests/bench/run.sh [--quick | --full] [BUILD_DIR]     (BUILD_DIR default: build)
 #
@@ -36,7 +37,11 @@ py=/usr/bin/python3 # Debian's, with numpy and scipy (a pyenv python3 on PATH ma
 if [ ! -f "$build/build.ninja" ]; then
     meson setup "$build" "$root" >&2
 fi
-meson compile -C "$build" bench_optimizer >&2
+meson compile -C "$build" bench_optimizer parallel_quadrotor >&2
+mpi_exe=$build/examples/mpi/mpi_quadrotor
+if grep -q mpi_quadrotor "$build/build.ninja"; then
+    meson compile -C "$build" mpi_quadrotor >&2
+fi
 
 lib=$build/src/libnpgpe.so.1
 bench=$build/tests/bench/bench_optimizer
@@ -81,3 +86,18 @@ EOF
 # shellcheck disable=SC2086
 env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 \
     "$py" "$here/python_alternative.py" --lib "$lib" --bench "$bench" $py_args
+
+# Quadrotor batches on all cores, and over MPI ranks (wall time: the machine's
+# other load counts here, see the load average).
+threads=$(nproc)
+"$build/examples/parallel_quadrotor" --threads "$threads" --batch 64 --iterations 2 | awk -F '\t' '/^summary/ {
+    printf "| quadrotor batch of 64 flown on %d threads vs 1 (parallel_quadrotor), wall s; load average %s | %.3f | %.3f on 1 thread | %.2fx speed-up (CPU split %.2fx) | %s |\n", $2, $8, $4, $3, $5, $6, $7 ? "same mu trajectory" : "TRAJECTORY DIFFERS" }'
+if [ -x "$mpi_exe" ] && command -v mpirun >/dev/null 2>&1; then
+    export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    for np in 1 2; do
+        mpirun --oversubscribe -np $np "$mpi_exe" --batch 64 --iterations 2 | awk '/^summary/'
+    done | awk -F '\t' '
+        { wall[$2] = $5; opt[$2] = $6; sc[$2] = $7; ga[$2] = $8; fmax[$2] = $9; fmean[$2] = $10; b = $3 }
+        END {
+            printf "| MPI: N-PGPE iteration, batch %d, 1 vs 2 ranks, wall s (rank 0 at 2 ranks: optimizer %.6f, scatter %.6f, gather+wait %.4f; flying max %.4f mean %.4f) | %.4f | %.4f at 1 rank | %.2fx speed-up | |\n", b, opt[2], sc[2], ga[2], fmax[2], fmean[2], wall[2], wall[1], wall[1] / wall[2] }'
+fi
