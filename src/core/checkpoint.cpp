@@ -754,14 +754,33 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
     // Step-length control.
     const LineSearch &ls = e.line_search_;
     const TrustRegion &tr = e.trust_region_;
-    if (!e.direction_.allFinite() || !std::isfinite(e.slope_) || !std::isfinite(e.tried_fraction_) ||
-        !std::isfinite(e.predicted_) || !std::isfinite(e.f0_) || !std::isfinite(e.candidate_mean_[0]) ||
-        !std::isfinite(e.candidate_mean_[1]) || !std::isfinite(ls.slope_) || !std::isfinite(ls.f0_) ||
-        !std::isfinite(ls.t_[0]) || !std::isfinite(ls.t_[1]) || ls.count_ > 2 ||
-        !std::isfinite(ls.best_t_) || !std::isfinite(ls.best_f_) || !(tr.radius_ > 0.0) ||
-        !std::isfinite(tr.tried_) || !std::isfinite(tr.length_) || !(e.last_t_ >= 0.0) ||
-        !std::isfinite(e.last_t_))
-        return bad("step-length control state out of range");
+    // Step lengths: t in [0, 2 max_t] for a candidate, [0, max_t] once taken;
+    // the trust region tries a fraction in (0, 1].
+    const auto in = [](double x, double lo, double hi) { return x >= lo && x <= hi; };
+    const double t_hi = 2.0 * LineSearch::max_t;
+    if (!std::isfinite(e.slope_) || !std::isfinite(e.predicted_) || !std::isfinite(e.f0_) ||
+        !std::isfinite(e.candidate_mean_[0]) || !std::isfinite(e.candidate_mean_[1]))
+        return bad("step-length control values not finite");
+    // The trust region measures the step with a plain 2-norm, which
+    // overflows for |Delta ./ sigma| > ~1e154: a tried fraction of 0 and a
+    // length of +inf or NaN (0 * inf) are then reachable, and harmless (the
+    // step is rejected and the radius restarts). A zero Newton step makes a
+    // zero radius until the phase ends.
+    if (!in(e.tried_fraction_, 0.0, 1.0) || !(tr.radius_ >= 0.0) || !in(tr.tried_, 0.0, 1.0) ||
+        tr.length_ < 0.0)
+        return bad("trust region state out of range");
+    if (!std::isfinite(ls.slope_) || !std::isfinite(ls.f0_) || !std::isfinite(ls.best_f_) ||
+        !in(ls.t_[0], 0.0, t_hi) || !in(ls.t_[1], 0.0, t_hi) || ls.count_ > 2 ||
+        !in(ls.best_t_, 0.0, LineSearch::max_t))
+        return bad("line search state out of range");
+    if (!in(e.last_t_, 0.0, LineSearch::max_t))
+        return bad("last step length out of range");
+    // Every candidate mean mu + t direction, t <= 2 max_t, and its
+    // perturbation t direction ./ sigma stay finite.
+    for (Eigen::Index i = 0; i < e.direction_.size(); ++i)
+        if (!(std::fabs(e.direction_[i]) <= 1e300 &&
+              std::fabs(e.direction_[i]) <= 1e300 * e.dist_.sigma[i]))
+            return bad("search direction out of range");
     if (searching && o.step_control == NPGPE_STEP_LINE_SEARCH && ls.count_ < 1)
         return bad("a line-search phase with no candidate");
     if (!searching && (e.candidate_mean_[0] != 0.0 || e.candidate_mean_[1] != 0.0))

@@ -106,7 +106,7 @@ static double objective(const double *theta, size_t dim)
     double q = 0.0;
     for (size_t i = 0; i < dim; ++i)
         q += (theta[i] - 0.5 * (double)i) * (theta[i] - 0.5 * (double)i);
-    return 4.0 - q / (1.0 + q / 100.0);
+    return q < 1e300 ? 4.0 - q / (1.0 + q / 100.0) : -96.0; /* bounded, whatever theta */
 }
 
 static void check_handle(const slot *s)
@@ -141,7 +141,7 @@ static void create(slot *s, input *in)
         m = (npgpe_method)-1;
     size_t dim = pick(in, dims, sizeof dims / sizeof *dims);
     if (dim == 4097 && m != NPGPE_NEWTON)
-        dim = 7; /* PGPE would take it, and then every sample costs 4097 draws */
+        dim = MAXD; /* PGPE would take it, and then every sample costs 4097 draws */
     const size_t batch = pick(in, batches, sizeof batches / sizeof *batches);
     const uint8_t mode = u8(in);
     double *mu = big_mu, *sigma = big_sigma;
@@ -245,13 +245,13 @@ static npgpe_status call(slot *s, input *in, uint8_t op)
     case 18: return npgpe_discard_batch(h);
     case 19: {
         const uint8_t mode = u8(in);
-        npgpe_status st = NPGPE_OK, t;
+        npgpe_status t;
+        /* Each getter: a valid status, and a message exactly when it fails. */
 #define GET(x)                                                                                     \
         do {                                                                                       \
             t = (x);                                                                               \
             CHECK(valid_status(t) && t != NPGPE_EINTERNAL);                                        \
-            if (t != NPGPE_OK)                                                                     \
-                st = t;                                                                            \
+            CHECK((t != NPGPE_OK) == (npgpe_last_error(h)[0] != '\0'));                            \
         } while (0)
         GET(npgpe_get_mean(h, mode & 1 ? NULL : v));
         GET(npgpe_get_sigma(h, mode & 2 ? NULL : v));
@@ -266,7 +266,7 @@ static npgpe_status call(slot *s, input *in, uint8_t op)
         (void)npgpe_batch_size(h);
         (void)npgpe_pending(h);
         (void)npgpe_asks_left(h);
-        return st;
+        return NPGPE_OK; /* the last getter succeeded */
     }
     case 23: {
         n = 0;

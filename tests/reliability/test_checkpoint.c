@@ -88,6 +88,8 @@ static const config configs[] = {
 };
 #define N_CONFIGS (sizeof configs / sizeof configs[0])
 
+/* This executable, as it was started: under valgrind /proc/self/exe would be
+ * valgrind itself. */
 static const char *self_path = "/proc/self/exe";
 
 /* 5 - q / (1 + q / 100), q = sum (i+1) (theta_i - 1)^2: bounded, so every
@@ -676,6 +678,8 @@ int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "--resume") == 0)
         return resume_main(argc, argv);
+    if (argv[0] && strchr(argv[0], '/'))
+        self_path = argv[0];
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_resumed_run_continues_bit_identically_in_a_new_process),
         cmocka_unit_test(test_load_then_save_gives_the_same_blob),
