@@ -149,7 +149,7 @@ NPGPE_API const char *npgpe_lqr_last_error(const npgpe_lqr *q);
  * reward of step k is r_k = -d(xi(t_{k+1}), xi_ref(t_{k+1})), d the chosen
  * distance between position and reference position, and the return is
  * sum_k gamma^k r_k over the reference's duration. The controller, reference
- * and defaults are documented in src/models/README.md; in short:
+ * and defaults are documented in README.md ("Bundled models"); in short:
  *   theta_set = 0.5 tanh(k_x (e_x + 0.5 edot_x) / 0.5),   (heading frame)
  *   phi_set   = 0.5 tanh(k_y (e_y + 0.5 edot_y) / 0.5),
  *   U = (m g + k_z (e_z + 0.2 edot_z)) / (cos phi cos theta),

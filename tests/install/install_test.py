@@ -159,7 +159,7 @@ def main(argv):
             run([exe], env=dict(env, LD_LIBRARY_PATH=libdir), cwd=work, timeout=600)
 
         # ---- 4. static libnpgpe, system libraries shared --------------------
-        # a. with the shared library beside it, as documented in bindings/README.md
+        # a. with the shared library beside it, as documented in README.md ("Installing and linking")
         bstatic = "$(pkg-config --static --libs npgpe | sed 's/-lnpgpe/-Wl,-Bstatic -lnpgpe -Wl,-Bdynamic/')"
         for p in programs:
             exe = os.path.join(work, os.path.splitext(os.path.basename(p))[0] + '-bstatic')
