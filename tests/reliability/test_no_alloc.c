@@ -115,6 +115,28 @@ static void one_batch(npgpe *h, const config *c, unsigned it)
     read_everything(h, d);
 }
 
+/* Under valgrind, whose allocator replaces every malloc and operator new of
+ * the process, the counter sees nothing: the tests skip there (and run in the
+ * plain and sanitizer builds). */
+static int library_calls_are_counted(void)
+{
+    const double mu = 0.0, sigma = 1.0;
+    npgpe *h = NULL;
+    alloc_counter_start();
+    const npgpe_status s = npgpe_create(&h, NPGPE_NEWTON, 1, &mu, &sigma, 4, 1);
+    npgpe_destroy(h);
+    const alloc_counts n = alloc_counter_stop();
+    return s == NPGPE_OK && n.allocations > 0;
+}
+
+static void skip_unless_counting(void)
+{
+    if (!alloc_counter_works() || !library_calls_are_counted()) {
+        print_message("the allocation counter sees nothing here (valgrind?): skipped\n");
+        skip();
+    }
+}
+
 static npgpe *make(const config *c)
 {
     const double mean0[MAX_DIM] = {0.2, -0.4, 0.9, 1.7};
@@ -136,12 +158,14 @@ static npgpe *make(const config *c)
 
 static void check_config(const config *c)
 {
+    /* Under valgrind the loop still runs, for memcheck; only the count is moot. */
+    const int counting = alloc_counter_works() && library_calls_are_counted();
     npgpe *h = make(c);
     alloc_counter_start();
     for (unsigned it = 0; it < ITERATIONS; ++it)
         one_batch(h, c, it);
     const alloc_counts n = alloc_counter_stop();
-    if (n.allocations || n.frees || n.news || n.deletes)
+    if (counting && (n.allocations || n.frees || n.news || n.deletes))
         fail_msg("method %d dim %zu batch %zu max_pending %zu baselines %d/%d double %d antithetic %d: "
                  "%lu allocations, %lu frees, %lu new, %lu delete in %d iterations",
                  (int)c->method, c->dim, c->batch, c->max_pending, (int)c->grad_baseline,
@@ -154,7 +178,7 @@ static void check_config(const config *c)
 static void test_counter_sees_allocations(void **state)
 {
     (void)state;
-    assert_true(alloc_counter_works());
+    skip_unless_counting();
     /* ... and the library's, through libnpgpe.so's PLT. */
     const double mu = 0.0, sigma = 1.0;
     npgpe *h = NULL;
@@ -198,6 +222,7 @@ static void test_loop_allocates_nothing_with_a_small_pending_window(void **state
 
 static int skip_without_injection(void)
 {
+    skip_unless_counting();
     if (!alloc_counter_fail_nth(0)) {
         print_message("allocation failures cannot be injected under a sanitizer\n");
         return 1;
