@@ -458,8 +458,8 @@ template <class Io, class S>
 void Checkpoint::estimator_fields(Io &io, S &est)
 {
     io.count(est.n_);
-    io.i32(est.exponent_);
-    io.f64(est.ref_);
+    io.i32(est.scale_.exponent_);
+    io.f64(est.scale_.ref_);
     io.f64(est.sum_Rww_);
     io.f64(est.sum_ww_);
     io.f64s(est.sum_wR_);
@@ -731,7 +731,7 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
         return std::isfinite(ref) && exponent >= 0 && exponent <= 4096 && (n > 0 || (ref == 0.0 && exponent == 0));
     };
     const auto estimator_ok = [&scale_ok](const auto &est, std::size_t n) {
-        if (est.n_ != n || !scale_ok(est.ref_, est.exponent_, n) || !std::isfinite(est.sum_Rww_) ||
+        if (est.n_ != n || !scale_ok(est.scale_.ref_, est.scale_.exponent_, n) || !std::isfinite(est.sum_Rww_) ||
             !(est.sum_ww_ >= 0.0) || !std::isfinite(est.sum_ww_) || !est.sum_wR_.allFinite() ||
             !est.sum_w_.allFinite())
             return false;

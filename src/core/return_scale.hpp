@@ -23,8 +23,13 @@ public:
     {
         if (n == 0)
             ref_ = ret;
-        const double size = std::fmax(std::fabs(ret), std::fabs(ref_));
+        // Both finite, so a comparison does what fmax would, without the libm call.
+        const double size = std::fabs(ret) > std::fabs(ref_) ? std::fabs(ret) : std::fabs(ref_);
         if (size == 0.0)
+            return 0;
+        // Far below the bound the answer is 0 without ilogb: ilogb(size) +
+        // ilogb(weight) + ilogb(n + 1) + 4 <= 399 + 399 + 63 + 4 < 1000.
+        if (exponent_ >= 0 && size < 0x1p400 && weight < 0x1p400)
             return 0;
         const int bound = std::ilogb(size) + std::ilogb(weight) + std::ilogb(static_cast<double>(n + 1)) + 4;
         const int excess = bound - exponent_ - 1000;
@@ -35,7 +40,10 @@ public:
     }
 
     // (R - R_0) * 2^-exponent
-    double scaled(double ret) const noexcept { return std::ldexp(ret, -exponent_) - std::ldexp(ref_, -exponent_); }
+    double scaled(double ret) const noexcept
+    {
+        return exponent_ == 0 ? ret - ref_ : std::ldexp(ret, -exponent_) - std::ldexp(ref_, -exponent_);
+    }
     double reference() const noexcept { return ref_; }
     int exponent() const noexcept { return exponent_; }
 

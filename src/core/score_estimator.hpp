@@ -4,12 +4,9 @@
 // b = b_H*, Theorem IV.1). Only running sums are kept: O(size of w) memory
 // whatever N.
 //
-// Returns enter as R - R_0, R_0 the first return of the batch: the optimal
-// baseline makes the estimate invariant to that shift, and centring keeps the
-// sums exact when returns are equal (identical returns give exactly zero).
-// Sums weighted by R are stored multiplied by 2^-exponent; the exponent grows
-// (and those sums are rescaled exactly, by a power of two) whenever a return
-// could otherwise overflow them, so any finite return is accepted.
+// Returns enter centred and scaled as ReturnScale keeps them (R - R_0, times
+// 2^-exponent), so identical returns sum to exactly zero and no finite return
+// can overflow the sums.
 #pragma once
 
 #include <cmath>
@@ -18,6 +15,8 @@
 #include <Eigen/Core>
 
 #include "npgpe.h"
+
+#include "core/return_scale.hpp"
 
 namespace libnpgpe {
 
@@ -34,27 +33,18 @@ public:
         sum_wR_.setZero();
         sum_w_.setZero();
         sum_Rww_ = sum_ww_ = 0.0;
-        ref_ = 0.0;
+        scale_.reset();
         n_ = 0;
-        exponent_ = 0;
     }
 
     void add(const Block &w, double ret) noexcept
     {
-        if (n_ == 0)
-            ref_ = ret;
         const double ww = w.squaredNorm();
-        // Both finite, so a comparison does what fmax would, without the libm call.
-        const double size = std::fabs(ret) > std::fabs(ref_) ? std::fabs(ret) : std::fabs(ref_);
-        const int k = shift_needed(size, ww > 1.0 ? ww : 1.0);
-        if (k > 0) {
-            exponent_ += k;
+        if (const int k = scale_.admit(ret, ww > 1.0 ? ww : 1.0, n_)) {
             sum_wR_ *= std::ldexp(1.0, -k);
             sum_Rww_ = std::ldexp(sum_Rww_, -k);
         }
-        // ldexp(x, 0) is x: skip the two libm calls in the common unscaled case.
-        const double r = exponent_ == 0 ? ret - ref_
-                                        : std::ldexp(ret, -exponent_) - std::ldexp(ref_, -exponent_);
+        const double r = scale_.scaled(ret);
         // Both sums in one pass over w: per element the same operations as two
         // Eigen expressions (so the same bits), with one read of w instead of
         // two and no expression set-up, which is most of a tell at small d.
@@ -71,7 +61,7 @@ public:
 
     std::size_t count() const noexcept { return n_; }
     // The estimate is in units of 2^exponent().
-    int exponent() const noexcept { return exponent_; }
+    int exponent() const noexcept { return scale_.exponent(); }
 
     // Writes (1/N) sum w (R - b), scaled by 2^-exponent, to out and returns
     // the baseline b itself.
@@ -79,35 +69,17 @@ public:
     {
         const bool optimal = baseline == NPGPE_BASELINE_OPTIMAL && sum_ww_ > 0.0;
         // b - R_0 in scaled units: without a baseline R_0 is put back.
-        const double b = optimal ? sum_Rww_ / sum_ww_ : -std::ldexp(ref_, -exponent_);
+        const double b = optimal ? sum_Rww_ / sum_ww_ : -std::ldexp(scale_.reference(), -scale_.exponent());
         const double inv_n = n_ ? 1.0 / static_cast<double>(n_) : 0.0;
         out = (sum_wR_ - b * sum_w_) * inv_n;
-        return optimal ? std::ldexp(b, exponent_) + ref_ : 0.0;
+        return optimal ? std::ldexp(b, scale_.exponent()) + scale_.reference() : 0.0;
     }
 
 private:
-    // The power of two by which the R-weighted sums must shrink so that adding
-    // a centred return of magnitude <= 2 * size, times weight (>= 1), as one
-    // more sample stays below 2^1000.
-    int shift_needed(double size, double weight) const noexcept
-    {
-        if (size == 0.0)
-            return 0;
-        // Fast exact answer far below the bound: then ilogb(size) + ilogb(weight)
-        // + ilogb(n + 1) + 4 <= 399 + 399 + 64 + 4 < 1000 <= exponent_ + 1000.
-        if (exponent_ >= 0 && size < 0x1p400 && weight < 0x1p400)
-            return 0;
-        const int bound = std::ilogb(size) + std::ilogb(weight) +
-                          std::ilogb(static_cast<double>(n_ + 1)) + 4;
-        const int excess = bound - exponent_ - 1000;
-        return excess > 0 ? excess : 0;
-    }
-
     Block sum_wR_, sum_w_;
     double sum_Rww_, sum_ww_;
-    double ref_; // R_0
+    ReturnScale scale_;
     std::size_t n_;
-    int exponent_;
 };
 
 using GradientEstimator = ScoreEstimator<Eigen::VectorXd>;
