@@ -9,7 +9,7 @@
  * which tests/bench/sample_efficiency.sh merges with CMA-ES's.
  *
  *   bench_sample_efficiency [--seeds N] [--problems lqr1,lqr2,quad] [--only TEXT]
- *                           [--quad-target R] [--quad-budget E]
+ *                           [--noisy both|no|only] [--quad-target R] [--quad-budget E]
  * --only runs the methods whose name contains TEXT.
  */
 #include <math.h>
@@ -174,7 +174,7 @@ int main(int argc, char **argv)
     size_t seeds = 30, quad_budget = 40000;
     const char *which = "lqr1,lqr2,quad";
     double quad_target = NAN;
-    const char *only = NULL;
+    const char *only = NULL, *noisy_runs = "both";
     for (int i = 1; i < argc; ++i) {
         if (!strcmp(argv[i], "--seeds") && i + 1 < argc)
             seeds = strtoul(argv[++i], NULL, 10);
@@ -182,12 +182,14 @@ int main(int argc, char **argv)
             which = argv[++i];
         else if (!strcmp(argv[i], "--quad-target") && i + 1 < argc)
             quad_target = strtod(argv[++i], NULL);
+        else if (!strcmp(argv[i], "--noisy") && i + 1 < argc)
+            noisy_runs = argv[++i];
         else if (!strcmp(argv[i], "--only") && i + 1 < argc)
             only = argv[++i];
         else if (!strcmp(argv[i], "--quad-budget") && i + 1 < argc)
             quad_budget = strtoul(argv[++i], NULL, 10);
         else {
-            fprintf(stderr, "usage: %s [--seeds N] [--problems lqr1,lqr2,quad] [--only TEXT] [--quad-target R] [--quad-budget E]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--seeds N] [--problems lqr1,lqr2,quad] [--only TEXT] [--noisy both|no|only] [--quad-target R] [--quad-budget E]\n", argv[0]);
             return 2;
         }
     }
@@ -222,6 +224,8 @@ int main(int argc, char **argv)
             continue;
         problem *p = all[pi];
         for (int noisy = 0; noisy <= 1; ++noisy) {
+            if ((noisy && !strcmp(noisy_runs, "no")) || (!noisy && !strcmp(noisy_runs, "only")))
+                continue;
             /* Noise: sd 1.0 on the LQRs (|J*| ~ 160), 1 % of |R(rho0)| on the
              * quadrotor; with it every method explores with sigma0 = 0.05,
              * since at 0.01 the curvature signal (~ J'' sigma^2) is far below it. */

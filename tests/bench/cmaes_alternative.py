@@ -104,6 +104,8 @@ def main():
     ap.add_argument("--problems", default="lqr1,lqr2,quad")
     ap.add_argument("--quad-target", type=float, default=math.nan)
     ap.add_argument("--quad-budget", type=int, default=40000)
+    ap.add_argument("--noisy", choices=("both", "no", "only"), default="both",
+                    help="deterministic problems, noisy ones, or both")
     a = ap.parse_args()
     lib = load(a.lib)
     problems = []
@@ -115,7 +117,7 @@ def main():
         q.noise = 0.01 * abs(q.value(q.mu0))
         problems.append(q)
     for p in problems:
-        for noisy in (False, True):
+        for noisy in {"both": (False, True), "no": (False,), "only": (True,)}[a.noisy]:
             noise = (getattr(p, "noise", 1.0)) if noisy else 0.0
             report(p, p.name + (" noisy" if noisy else ""), 0.05 if noisy else 0.01, noise, a.seeds)
 
