@@ -60,12 +60,14 @@ static const char usage[] =
     "\n"
     "Settings (flights per step, iterations):\n"
     "  --quick   200 flights, 10 iterations\n"
-    "  --medium  1000 flights, 30 iterations\n"
+    "  --medium  1000 flights, 30 iterations, 3 seeds per method\n"
     "  --full    4000 flights, 100 iterations (the paper's)\n"
-    "Program flags: --batch B, --iterations I override the setting.\n"
+    "Program flags: --batch B, --iterations I, --repeats K (seeds per method) override\n"
+    "the setting.\n"
     "The reported return is that of the mean rho after the last step (one flight; the\n"
-    "flight is deterministic). Seeds: method m on distance k has seed\n"
-    "splitmix(seed, 300 + m, k, 0).\n"
+    "flight is deterministic). Seed 0 is the paper's single run; with K > 1 the table adds\n"
+    "the median and range over K seeds. Seeds: repeat r of method m on distance k has seed\n"
+    "splitmix(seed, 300 + m, k, r).\n"
     "Output (in --out, default out/table2): table2.md, table2.csv (learning curves: the\n"
     "return of the mean and the mean gains per iteration), table2_flight_d1.csv and\n"
     "table2_flight_d2.csv (rho0 and the best final gains flown: time, state, reference,\n"
@@ -238,12 +240,22 @@ static int write_flights(const paper_cli *cli, npgpe_quadrotor *q, int d, const 
     return fclose(f) == 0 ? 0 : -1;
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double final_return(const config_result *r) { return r->curve[r->steps]; }
+
 int main(int argc, char **argv)
 {
-    const char *batch_text = NULL, *iter_text = NULL;
-    const paper_option extra[] = {{"--batch", &batch_text, NULL}, {"--iterations", &iter_text, NULL}};
+    const char *batch_text = NULL, *iter_text = NULL, *rep_text = NULL;
+    const paper_option extra[] = {{"--batch", &batch_text, NULL},
+                                  {"--iterations", &iter_text, NULL},
+                                  {"--repeats", &rep_text, NULL}};
     paper_cli cli;
-    int rc = paper_parse_cli(argc, argv, usage, "out/table2", extra, 2, &cli);
+    int rc = paper_parse_cli(argc, argv, usage, "out/table2", extra, 3, &cli);
     if (rc)
         return rc > 0 ? 0 : 2;
     batch_ctx b;
@@ -251,16 +263,21 @@ int main(int argc, char **argv)
     b.threads = cli.threads;
     b.batch = cli.setting == PAPER_FULL ? 4000 : cli.setting == PAPER_MEDIUM ? 1000 : 200;
     b.iterations = cli.setting == PAPER_FULL ? 100 : cli.setting == PAPER_MEDIUM ? 30 : 10;
+    size_t repeats = cli.setting == PAPER_MEDIUM ? 3 : 1;
     if (batch_text && paper_parse_size("--batch", batch_text, 4, 1000000, &b.batch))
         return 2;
     if (iter_text && paper_parse_size("--iterations", iter_text, 1, 100000, &b.iterations))
+        return 2;
+    if (rep_text && paper_parse_size("--repeats", rep_text, 1, 1000, &repeats))
         return 2;
     if (paper_mkdir_p(cli.out))
         return 1;
     b.quad = calloc((size_t)cli.threads * N_DIST, sizeof *b.quad);
     b.theta = malloc((b.batch + 1) * DIM * sizeof *b.theta);
     b.ret = malloc((b.batch + 1) * sizeof *b.ret);
-    if (!b.quad || !b.theta || !b.ret) {
+    const size_t n_res = (size_t)N_DIST * N_METHODS * repeats;
+    config_result *res = calloc(n_res, sizeof *res);
+    if (!b.quad || !b.theta || !b.ret || !res) {
         fprintf(stderr, "out of memory\n");
         return 1;
     }
@@ -272,21 +289,23 @@ int main(int argc, char **argv)
                 return 1;
             }
         }
-
-    config_result res[N_DIST][N_METHODS];
-    for (int d = 0; d < N_DIST; ++d)
-        for (int m = 0; m < N_METHODS; ++m) {
-            res[d][m].curve = malloc((b.iterations + 1) * sizeof(double));
-            res[d][m].means = malloc((b.iterations + 1) * DIM * sizeof(double));
-            for (size_t i = 0; i <= b.iterations; ++i)
-                res[d][m].curve[i] = NAN;
+#define RES(d, m, k) (&res[((size_t)(d) * N_METHODS + (size_t)(m)) * repeats + (k)])
+    for (size_t i = 0; i < n_res; ++i) {
+        res[i].curve = malloc((b.iterations + 1) * sizeof(double));
+        res[i].means = malloc((b.iterations + 1) * DIM * sizeof(double));
+        if (!res[i].curve || !res[i].means) {
+            fprintf(stderr, "out of memory\n");
+            return 1;
         }
+        for (size_t it = 0; it <= b.iterations; ++it)
+            res[i].curve[it] = NAN;
+    }
 
     paper_progress prog;
     paper_progress_init(&prog, "npgpe-table2");
     fprintf(stderr, "[npgpe-table2] setting %s, master seed %llu, %u threads, %zu flights per "
-            "step, %zu iterations\n", paper_setting_name(cli.setting),
-            (unsigned long long)cli.seed, cli.threads, b.batch, b.iterations);
+            "step, %zu iterations, %zu seed(s) per method\n", paper_setting_name(cli.setting),
+            (unsigned long long)cli.seed, cli.threads, b.batch, b.iterations, repeats);
     const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
     double J0[N_DIST];
     for (int d = 0; d < N_DIST; ++d) {
@@ -295,14 +314,17 @@ int main(int argc, char **argv)
         if (!isfinite(J0[d]))
             return 1;
     }
-    const double total = (double)(N_DIST * N_METHODS) * (double)b.iterations;
+    const double total = (double)n_res * (double)b.iterations;
     for (int d = 0; d < N_DIST; ++d)
-        for (int m = 0; m < N_METHODS; ++m) {
-            const uint64_t seed = paper_derive_seed(cli.seed, SEED_LABEL + (uint64_t)m, (uint64_t)d, 0);
-            const double before = (double)(d * N_METHODS + m) * (double)b.iterations;
-            if (run_config(&b, m, d, seed, &res[d][m], &prog, before, total))
-                return 1;
-        }
+        for (int m = 0; m < N_METHODS; ++m)
+            for (size_t k = 0; k < repeats; ++k) {
+                const uint64_t seed =
+                    paper_derive_seed(cli.seed, SEED_LABEL + (uint64_t)m, (uint64_t)d, k);
+                const double before = (double)(((size_t)d * N_METHODS + (size_t)m) * repeats + k) *
+                                      (double)b.iterations;
+                if (run_config(&b, m, d, seed, RES(d, m, k), &prog, before, total))
+                    return 1;
+            }
     paper_progress_done(&prog);
     char times[96];
     paper_format_times(t0, cpu0, times, sizeof times);
@@ -311,60 +333,95 @@ int main(int argc, char **argv)
     FILE *f = paper_open_out(cli.out, "table2.csv");
     if (!f)
         return 1;
-    fprintf(f, "distance,method,label,alpha,seed,iteration,return_of_mean,k_x,k_y,k_z,k_phi,"
-            "k_theta,k_psi\n");
+    fprintf(f, "distance,method,label,alpha,repeat,seed,iteration,return_of_mean,k_x,k_y,k_z,"
+            "k_phi,k_theta,k_psi\n");
     for (int d = 0; d < N_DIST; ++d)
         for (int m = 0; m < N_METHODS; ++m)
-            for (size_t it = 0; it <= res[d][m].steps; ++it) {
-                const double *mu = &res[d][m].means[it * DIM];
-                fprintf(f, "%s,%s,\"%s\",%g,%llu,%zu,%.10g", distance_key[d], methods[m].key,
-                        methods[m].label, methods[m].alpha[d], (unsigned long long)res[d][m].seed,
-                        it, res[d][m].curve[it]);
-                for (int i = 0; i < DIM; ++i)
-                    fprintf(f, ",%.8g", mu[i]);
-                fprintf(f, "\n");
+            for (size_t k = 0; k < repeats; ++k) {
+                const config_result *r = RES(d, m, k);
+                for (size_t it = 0; it <= r->steps; ++it) {
+                    const double *mu = &r->means[it * DIM];
+                    fprintf(f, "%s,%s,\"%s\",%g,%zu,%llu,%zu,%.10g", distance_key[d],
+                            methods[m].key, methods[m].label, methods[m].alpha[d], k,
+                            (unsigned long long)r->seed, it, r->curve[it]);
+                    for (int i = 0; i < DIM; ++i)
+                        fprintf(f, ",%.8g", mu[i]);
+                    fprintf(f, "\n");
+                }
             }
     fclose(f);
 
-    /* The table. */
+    /* The table: seed 0 as the paper's single run, and the spread over the seeds. */
+    const int spread = repeats > 1;
+    const size_t cols = spread ? 11 : 10;
     paper_table t;
-    paper_table_init(&t, 10);
-    const char *head[10] = {"distance", "method", "step size", "R(ρ0)", "R(final mean)",
-                            "improvement", "paper R (ρ0 → final)", "paper improvement",
-                            "final gains [k_x, k_y, k_z, k_φ, k_θ, k_ψ]", "Ĥ modified"};
-    for (int c = 0; c < 10; ++c)
-        paper_table_cell(&t, 0, (size_t)c, "%s", head[c]);
+    paper_table_init(&t, cols);
+    char spread_head[64];
+    snprintf(spread_head, sizeof spread_head, "R(final), %zu seeds: median [min, max]", repeats);
+    const char *head[11] = {"distance", "method", "step size", "R(ρ0)", "R(final mean)",
+                            "improvement", spread_head, "paper R (ρ0 → final)",
+                            "paper improvement", "final gains [k_x, k_y, k_z, k_φ, k_θ, k_ψ]",
+                            "Ĥ modified"};
+    for (size_t c = 0, o = 0; c < 11; ++c) {
+        if (c == 6 && !spread)
+            continue;
+        paper_table_cell(&t, 0, o++, "%s", head[c]);
+    }
     size_t row = 1;
+    const config_result *best[N_DIST];
     int best_m[N_DIST];
+    size_t best_k[N_DIST];
+    double *finals = malloc(repeats * sizeof *finals);
     for (int d = 0; d < N_DIST; ++d) {
+        best[d] = RES(d, 0, 0);
         best_m[d] = 0;
+        best_k[d] = 0;
         for (int m = 0; m < N_METHODS; ++m) {
-            const config_result *r = &res[d][m];
-            const double Jf = r->curve[r->steps];
-            if (Jf > res[d][best_m[d]].curve[res[d][best_m[d]].steps])
-                best_m[d] = m;
+            const config_result *r = RES(d, m, 0);
+            size_t modified = 0, steps = 0;
+            for (size_t k = 0; k < repeats; ++k) {
+                const config_result *rk = RES(d, m, k);
+                finals[k] = final_return(rk);
+                modified += rk->modified;
+                steps += rk->steps;
+                if (finals[k] > final_return(best[d])) {
+                    best[d] = rk;
+                    best_m[d] = m;
+                    best_k[d] = k;
+                }
+            }
+            qsort(finals, repeats, sizeof *finals, cmp_double);
+            const double Jf = final_return(r);
             const double *mu = &r->means[r->steps * DIM];
-            paper_table_cell(&t, row, 0, "%s", distance_text[d]);
-            paper_table_cell(&t, row, 1, "%s", methods[m].label);
+            size_t c = 0;
+            paper_table_cell(&t, row, c++, "%s", distance_text[d]);
+            paper_table_cell(&t, row, c++, "%s", methods[m].label);
             if (methods[m].method == NPGPE_NEWTON)
-                paper_table_cell(&t, row, 2, "none");
+                paper_table_cell(&t, row, c++, "none");
             else
-                paper_table_cell(&t, row, 2, "α = %g", methods[m].alpha[d]);
-            paper_table_cell(&t, row, 3, "%.4g", J0[d]);
-            paper_table_cell(&t, row, 4, "%.4g%s", Jf, r->stopped ? " (stopped)" : "");
-            paper_table_cell(&t, row, 5, "%+.1f%%", 100.0 * (Jf - J0[d]) / fabs(J0[d]));
-            paper_table_cell(&t, row, 6, "%g → %g", paper_rho0[d], methods[m].paper[d]);
-            paper_table_cell(&t, row, 7, "%+.1f%%",
+                paper_table_cell(&t, row, c++, "α = %g", methods[m].alpha[d]);
+            paper_table_cell(&t, row, c++, "%.4g", J0[d]);
+            paper_table_cell(&t, row, c++, "%.4g%s", Jf, r->stopped ? " (stopped)" : "");
+            paper_table_cell(&t, row, c++, "%+.1f%%", 100.0 * (Jf - J0[d]) / fabs(J0[d]));
+            if (spread) {
+                const double med = repeats % 2 ? finals[repeats / 2]
+                                               : 0.5 * (finals[repeats / 2 - 1] + finals[repeats / 2]);
+                paper_table_cell(&t, row, c++, "%.4g (%+.1f%%) [%.4g, %.4g]", med,
+                                 100.0 * (med - J0[d]) / fabs(J0[d]), finals[0], finals[repeats - 1]);
+            }
+            paper_table_cell(&t, row, c++, "%g → %g", paper_rho0[d], methods[m].paper[d]);
+            paper_table_cell(&t, row, c++, "%+.1f%%",
                              100.0 * (methods[m].paper[d] - paper_rho0[d]) / fabs(paper_rho0[d]));
-            paper_table_cell(&t, row, 8, "[%.3g, %.3g, %.3g, %.3g, %.3g, %.3g]", mu[0], mu[1],
+            paper_table_cell(&t, row, c++, "[%.3g, %.3g, %.3g, %.3g, %.3g, %.3g]", mu[0], mu[1],
                              mu[2], mu[3], mu[4], mu[5]);
             if (methods[m].method == NPGPE_NEWTON)
-                paper_table_cell(&t, row, 9, "%zu/%zu steps", r->modified, r->steps);
+                paper_table_cell(&t, row, c++, "%zu/%zu steps", modified, steps);
             else
-                paper_table_cell(&t, row, 9, "–");
+                paper_table_cell(&t, row, c++, "–");
             ++row;
         }
     }
+    free(finals);
     paper_text out = {0};
     paper_text_printf(&out, "### Table II — quadrotor PD gains (%s setting)\n\n",
                       paper_setting_name(cli.setting));
@@ -373,25 +430,28 @@ int main(int argc, char **argv)
         "\nReturn R = −Σ_k d(ξ_k, ξ̃_k) of one deterministic 40 s flight of the library's "
         "quadrotor (OS4 parameters, rk8pd, 0.01 s control period, γ = 1) on its default "
         "reference, for ρ0 = [1, −1, 80, 0.8, 0.8, 1.6] and for the mean after the last of "
-        "%zu iterations; improvement = (R_final − R(ρ0)) / |R(ρ0)|; Ĥ modified = Newton steps whose "
-        "Hessian estimate was not negative definite and was modified (eigenvalues flipped and "
-        "floored) to keep an ascent direction. Σ = 0.01² I, %zu flights per "
-        "step for every method (N-PGPE: %zu for the gradient, %zu for the Hessian); PGPE "
-        "and natural PGPE with the paper's step sizes per distance, N-PGPE with none; optimal "
-        "gradient baseline everywhere. Absolute returns are not comparable with the paper's "
-        "(our model, reference and controller are our own); the ordering and the size of the "
-        "improvement are. Master seed %llu, %u threads, %s.\n\n",
-        b.iterations, b.batch, b.batch / 2, b.batch - b.batch / 2, (unsigned long long)cli.seed,
-        cli.threads, times);
+        "%zu iterations; improvement = (R_final − R(ρ0)) / |R(ρ0)|. R(final mean), its "
+        "improvement and the final gains are those of seed 0, a single run per method as in "
+        "the paper%s. Ĥ modified = Newton steps whose Hessian estimate was not negative definite "
+        "and was modified (eigenvalues flipped and floored) to keep an ascent direction%s. "
+        "Σ = 0.01² I, %zu flights per step for every method (N-PGPE: %zu for the gradient, %zu "
+        "for the Hessian); PGPE and natural PGPE with the paper's step sizes per distance, N-PGPE "
+        "with none; optimal gradient baseline everywhere. Absolute returns are not comparable "
+        "with the paper's (our model, reference and controller are our own); the ordering and "
+        "the size of the improvement are. Master seed %llu, %u threads, %s.\n\n",
+        b.iterations, spread ? "; the next column repeats the run with independent seeds" : "",
+        spread ? " (all seeds)" : "", b.batch, b.batch / 2, b.batch - b.batch / 2,
+        (unsigned long long)cli.seed, cli.threads, times);
     paper_emit(cli.out, "table2.md", out.data);
     paper_text_free(&out);
     paper_table_free(&t);
 
     /* The flights of rho0 and of the best final gains, for Figure 4 and the 3-D plot. */
     for (int d = 0; d < N_DIST; ++d) {
-        const config_result *r = &res[d][best_m[d]];
+        const config_result *r = best[d];
         char label[96];
-        snprintf(label, sizeof label, "%s final mean (%s)", methods[best_m[d]].label, distance_key[d]);
+        snprintf(label, sizeof label, "%s final mean (%s, seed %zu)", methods[best_m[d]].label,
+                 distance_key[d], best_k[d]);
         if (write_flights(&cli, b.quad[d], d, &r->means[r->steps * DIM], label))
             fprintf(stderr, "[npgpe-table2] could not write the %s flight\n", distance_key[d]);
     }
@@ -401,11 +461,11 @@ int main(int argc, char **argv)
                 cli.out);
     for (size_t i = 0; i < (size_t)cli.threads * N_DIST; ++i)
         npgpe_quadrotor_destroy(b.quad[i]);
-    for (int d = 0; d < N_DIST; ++d)
-        for (int m = 0; m < N_METHODS; ++m) {
-            free(res[d][m].curve);
-            free(res[d][m].means);
-        }
+    for (size_t i = 0; i < n_res; ++i) {
+        free(res[i].curve);
+        free(res[i].means);
+    }
+    free(res);
     free(b.quad);
     free(b.theta);
     free(b.ret);

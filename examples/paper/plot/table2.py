@@ -21,11 +21,24 @@ def learning_curves(d, rows):
             j0 = num(mr[0]["return_of_mean"])
             alpha = num(mr[0]["alpha"])
             label = mr[0]["label"] + ("" if alpha == 0 else " α=%g" % alpha)
-            ax.plot([num(r["iteration"]) for r in mr], [num(r["return_of_mean"]) for r in mr],
-                    color=COLORS.get(m), marker=".", ms=3, label=label)
+            repeats = sorted({int(r.get("repeat", 0) or 0) for r in mr})
+            for k in repeats:
+                rr = [r for r in mr if int(r.get("repeat", 0) or 0) == k]
+                ax.plot([num(r["iteration"]) for r in rr], [num(r["return_of_mean"]) for r in rr],
+                        color=COLORS.get(m), marker="." if k == 0 else None, ms=3,
+                        lw=1.4 if k == 0 else 0.7, alpha=1.0 if k == 0 else 0.45,
+                        label=label if k == 0 else None)
         if j0 is not None:
             ax.axhline(j0, color="k", ls="--", lw=0.8, label="R(ρ0)")
-        ax.set_title("return of the mean, %s" % TITLE[dist])
+        ax.set_title("return of the mean, %s (thin: other seeds)" % TITLE[dist]
+                     if any(int(r.get("repeat", 0) or 0) > 0 for r in dr)
+                     else "return of the mean, %s" % TITLE[dist])
+        # A crashed flight scores far below the rest: keep the axis on the flights that fly.
+        vals = sorted(num(r["return_of_mean"]) for r in dr)
+        if vals and j0 is not None and vals[0] < 3 * j0:
+            ax.set_ylim(bottom=1.5 * j0, top=0.02 * abs(j0) + max(vals))
+            ax.text(0.02, 0.02, "runs below the axis crashed (return %.3g)" % vals[0],
+                    transform=ax.transAxes, fontsize=7)
         ax.set_xlabel("iteration")
         ax.set_ylabel("return")
         ax.legend()
