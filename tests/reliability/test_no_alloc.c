@@ -218,6 +218,56 @@ static void test_loop_allocates_nothing_with_a_small_pending_window(void **state
         }
 }
 
+/* Newton's options beyond the paper: the regression estimator, line search
+ * and trust region (whose step-length phases ask for candidate means), sigma
+ * adaptation. Phases are driven by npgpe_asks_left, as a host does. */
+static void check_newton_options(npgpe_estimator est, npgpe_step_control ctl, int sigma_adaptation,
+                                 int antithetic, size_t candidate_evaluations)
+{
+    const int counting = alloc_counter_works() && library_calls_are_counted();
+    config c = {NPGPE_NEWTON, 2, MAX_BATCH, 0, NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, antithetic};
+    npgpe *h = make(&c);
+    assert_int_equal(npgpe_set_estimator(h, est), NPGPE_OK);
+    assert_int_equal(npgpe_set_step_control(h, ctl), NPGPE_OK);
+    assert_int_equal(npgpe_set_candidate_evaluations(h, candidate_evaluations), NPGPE_OK);
+    assert_int_equal(npgpe_set_sigma_adaptation(h, sigma_adaptation), NPGPE_OK);
+    double thetas[64 * MAX_DIM], rets[64];
+    uint64_t ids[64];
+    alloc_counter_start();
+    for (unsigned phase = 0; phase < ITERATIONS; ++phase) {
+        const size_t n = npgpe_asks_left(h);
+        assert_true(n >= 1 && n <= 64);
+        assert_int_equal(npgpe_sample_batch(h, n, thetas, ids), NPGPE_OK);
+        for (size_t k = 0; k < n; ++k)
+            rets[k] = objective(thetas + k * c.dim, c.dim, 1.0);
+        assert_int_equal(npgpe_report_batch(h, n, ids, rets), NPGPE_OK);
+        const npgpe_status s = npgpe_step(h);
+        if (s != NPGPE_OK) {
+            assert_int_equal(s, NPGPE_ENUMERIC);
+            assert_int_equal(npgpe_discard_batch(h), NPGPE_OK);
+        }
+        read_everything(h, c.dim);
+    }
+    const alloc_counts a = alloc_counter_stop();
+    if (counting && (a.allocations || a.frees || a.news || a.deletes))
+        fail_msg("Newton estimator %d step control %d sigma adaptation %d antithetic %d candidates %zu: "
+                 "%lu allocations, %lu frees, %lu new, %lu delete in %d phases",
+                 (int)est, (int)ctl, sigma_adaptation, antithetic, candidate_evaluations, a.allocations,
+                 a.frees, a.news, a.deletes, ITERATIONS);
+    npgpe_destroy(h);
+}
+
+static void test_newton_options_allocate_nothing(void **state)
+{
+    (void)state;
+    for (int est = 0; est < 2; ++est)
+        for (int ctl = 0; ctl < 3; ++ctl)
+            for (int sa = 0; sa < 2; ++sa)
+                for (int anti = 0; anti < 2; ++anti)
+                    for (size_t m = 1; m <= (ctl ? 3u : 1u); m += 2)
+                        check_newton_options((npgpe_estimator)est, (npgpe_step_control)ctl, sa, anti, m);
+}
+
 /* ---- allocation failure -------------------------------------------------- */
 
 static int skip_without_injection(void)
@@ -332,6 +382,7 @@ int main(void)
         cmocka_unit_test(test_counter_sees_allocations),
         cmocka_unit_test(test_loop_allocates_nothing_for_every_method_and_option),
         cmocka_unit_test(test_loop_allocates_nothing_with_a_small_pending_window),
+        cmocka_unit_test(test_newton_options_allocate_nothing),
         cmocka_unit_test(test_failed_allocation_in_create_is_enomem_and_leaks_nothing),
         cmocka_unit_test(test_failed_allocation_in_set_max_pending_changes_nothing),
         cmocka_unit_test(test_failed_allocation_in_load_is_enomem_and_leaks_nothing),
