@@ -10,23 +10,28 @@
  *              mt19937, ziggurat, as the library draws), the multiply-adds of
  *              the g / G accumulation with Eigen (d for a gradient sample, d^2
  *              for a Hessian one), and an eigen-decomposition of the step's
- *              own d x d Hessian estimate by Eigen's SelfAdjointEigenSolver
- *              and by the library's allocation-free Jacobi solver.
+ *              own d x d Hessian estimate by Eigen's SelfAdjointEigenSolver,
+ *              by the library's allocation-free Jacobi solver and by the
+ *              allocation-free tridiagonal QL proposed in tridiagonal_ql.hpp.
  *   amortized  ask + tell + step / batch per sample at d = 6, batch 1000,
  *              single calls and batch calls, against the sum of the floors.
  *   rss        peak RSS (ru_maxrss of a fresh process) of one Newton batch of
  *              10^2, 10^4 and 10^6 samples at d = 6, max_pending 16, told as
- *              they are asked.
+ *              they are asked, and its RSS growth during the batch.
  *   models     one 40 s quadrotor flight and one 30-step scalar LQR episode.
  *   table1 R N1,N2,..  (not in "all") the Table I loop of npgpe-table1 on one
  *              thread, R runs per cell, printing tab-separated
  *              "table1 method N runs steps episodes seconds" lines for
  *              python_alternative.py; the returns from npgpe_lqr_return, or
  *              (--host-lqr, --host-batch) from the host's own scalar loop.
+ *   table1-profile N  (not in "all") per sample, the batch ask, the host's
+ *              rollout, the batch tell and the step of N-PGPE at N.
  *
- * Every ratio is taken within one round (library and floor timed back to back)
- * and the median over rounds is printed: absolute times drift on a shared
- * machine, ratios much less. --quick shortens every section.
+ * Times are CPU seconds of this thread (bench_now: other processes on a shared
+ * machine do not count). Every ratio is taken within one round (library and
+ * floor timed back to back) and the median over rounds is printed: absolute
+ * times drift, ratios much less. --quick shortens every section; --dim and
+ * --method restrict the ops section.
  *
  * A benchmark, not a test: tests/bench/run.sh runs it with the Python
  * alternative and prints the whole table.
