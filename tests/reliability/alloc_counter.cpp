@@ -191,7 +191,10 @@ extern "C" int alloc_counter_fail_nth(unsigned long n)
 
 #else // sanitizer: count through its hooks; no injection
 
-#include <sanitizer/allocator_interface.h>
+// Declared here: gcc does not install clang's sanitizer/allocator_interface.h,
+// though its runtimes export the function.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void *, std::size_t),
+                                                         void (*free_hook)(const volatile void *));
 
 namespace {
 
