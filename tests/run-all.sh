@@ -11,3 +11,8 @@ npgpe_install_missing "${NPGPE_BUILD_PACKAGES[@]}" gfortran abigail-tools python
 if [ -d build ]; then meson setup --reconfigure build >/dev/null; else meson setup build >/dev/null; fi
 ninja -C build
 meson test -C build --print-errorlogs --num-processes 2
+
+# The same suite under ASan+UBSan, the C tests under valgrind memcheck, the
+# thread tests under TSan, then each libFuzzer target for FUZZ_SECONDS (60).
+NPGPE_BUILD=build bash tests/sanitize/run.sh
+bash tests/fuzz/run.sh
