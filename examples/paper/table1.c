@@ -263,6 +263,35 @@ static paper_stats cell_stats(const experiment *e, size_t si, size_t mi, size_t 
     return s;
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Median and 90th percentile (nearest rank) of a cell's iterations, the cap for runs
+ * that did not converge: the typical run, beside a mean that a few long runs pull up. */
+static void cell_quantiles(const experiment *e, size_t si, size_t mi, size_t n_methods,
+                           double *median, double *p90, double *max)
+{
+    double *x = calloc(e->runs, sizeof *x);
+    if (!x) {
+        fprintf(stderr, "out of memory\n");
+        exit(1);
+    }
+    for (size_t r = 0; r < e->runs; ++r) {
+        const paper_run_result *res = &e->results[(si * n_methods + mi) * e->runs + r];
+        x[r] = res->outcome == PAPER_RUN_CONVERGED ? (double)res->iterations : (double)e->cap;
+    }
+    qsort(x, e->runs, sizeof *x, cmp_double);
+    const size_t n = e->runs;
+    *median = n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+    size_t k = (size_t)ceil(0.9 * (double)n);
+    *p90 = x[(k ? k : 1) - 1];
+    *max = x[n - 1];
+    free(x);
+}
+
 static void format_mean(char *buf, size_t len, paper_stats s, size_t bad)
 {
     if (bad)
@@ -426,11 +455,13 @@ int main(int argc, char **argv)
     for (int m = 0; m < N_METHODS; ++m)
         exact[m] = paper_lqr_exact_iterations(&methods[m], e.lqr[0], e.theta_star, e.cap);
 
-    paper_table it, ep;
+    paper_table it, ep, med;
     paper_table_init(&it, 1 + N_METHODS + 3);
     paper_table_init(&ep, 1 + N_METHODS);
+    paper_table_init(&med, 1 + N_METHODS);
     paper_table_cell(&it, 0, 0, "N per estimate");
     paper_table_cell(&ep, 0, 0, "N per estimate");
+    paper_table_cell(&med, 0, 0, "N per estimate");
     const int paper_after[N_METHODS] = {1, 1, 1, 0, 0};
     size_t col = 1;
     for (int m = 0; m < N_METHODS; ++m) {
@@ -438,12 +469,14 @@ int main(int argc, char **argv)
         if (paper_after[m])
             paper_table_cell(&it, 0, col++, "paper");
         paper_table_cell(&ep, 0, (size_t)m + 1, "%s", methods[m].label);
+        paper_table_cell(&med, 0, (size_t)m + 1, "%s", methods[m].label);
     }
     for (size_t si = 0; si < e.n_sizes; ++si) {
         const size_t n = e.sizes[si];
         const int pi = paper_index(n);
         paper_table_cell(&it, si + 1, 0, "%zu", n);
         paper_table_cell(&ep, si + 1, 0, "%zu", n);
+        paper_table_cell(&med, si + 1, 0, "%zu", n);
         col = 1;
         for (int m = 0; m < N_METHODS; ++m) {
             size_t capped, diverged;
@@ -464,6 +497,9 @@ int main(int argc, char **argv)
             format_count(a, sizeof a, s.mean * (double)batch);
             format_count(b, sizeof b, s.ci95 * (double)batch);
             paper_table_cell(&ep, si + 1, (size_t)m + 1, "%s%s ± %s", capped + diverged ? "≥ " : "", a, b);
+            double q50, q90, qmax;
+            cell_quantiles(&e, si, (size_t)m, N_METHODS, &q50, &q90, &qmax);
+            paper_table_cell(&med, si + 1, (size_t)m + 1, "%g [%g, %g]", q50, q90, qmax);
             fprintf(f, "%zu,%s,\"%s\",%zu,%zu,%zu,%zu,%zu,%.6g,%.6g,%.6g,%.6g,%.4f,%ld,", n,
                     methods[m].key, methods[m].label, batch, e.runs, e.runs - capped - diverged,
                     capped, diverged, s.mean, s.ci95, s.mean * (double)batch,
@@ -510,10 +546,16 @@ int main(int argc, char **argv)
     paper_table_render(&ep, &out);
     paper_text_printf(&out, "\nSame runs. Episodes = policies evaluated, one 30-step episode "
                       "each: the fair cost across methods that use N or 2N returns per step.\n\n");
+    paper_text_printf(&out, "### Median iterations [90th percentile, maximum]\n\n");
+    paper_table_render(&med, &out);
+    paper_text_printf(&out, "\nSame runs; a run that did not converge counts as the cap (%zu). "
+                      "The typical run beside the mean, which a few long runs can pull up.\n\n",
+                      e.cap);
     paper_emit(cli.out, "table1.md", out.data);
     paper_text_free(&out);
     paper_table_free(&it);
     paper_table_free(&ep);
+    paper_table_free(&med);
 
     if (paper_plot(&cli, "table1.py") == 0)
         fprintf(stderr, "[npgpe-table1] wrote %s/table1.png\n", cli.out);
