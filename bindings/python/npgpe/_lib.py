@@ -252,3 +252,43 @@ def status_string(s):
 
 def as_str(b):
     return b.decode('utf-8', 'replace') if b is not None else ''
+
+
+class Handle:
+    """Owns one libnpgpe handle: closed by close(), the context manager or the
+    collector. Subclasses name their destroy and last-error functions."""
+
+    _destroy = None
+    _last_error = None
+
+    def close(self):
+        if getattr(self, '_h', None):
+            lib()(self._destroy)(self._h)
+        self._h = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    def _handle(self):
+        if not getattr(self, '_h', None):
+            raise StateError(Status.ESTATE, 'the %s is closed' % type(self).__name__)
+        return self._h
+
+    def _call(self, name, *args):
+        h = self._handle()
+        call(name, h, *args, message=lambda: as_str(lib()(self._last_error)(h)))
+
+    @property
+    def last_error(self):
+        """The message of the handle's last failure, '' after a success."""
+        return as_str(lib()(self._last_error)(self._handle()))

@@ -6,7 +6,7 @@ import enum
 import numpy as np
 
 from . import _lib
-from ._lib import P, Status, c_double, c_size_t, call, lib
+from ._lib import Handle, P, Status, c_double, c_size_t, call, lib
 
 TRAJECTORY_COLUMNS = 16  # NPGPE_QUADROTOR_TRAJECTORY_COLUMNS
 STATE_DIM = 12
@@ -58,43 +58,7 @@ def _dptr(a):
     return a.ctypes.data_as(P(c_double)) if a is not None else None
 
 
-class _Handle:
-    _destroy = None
-    _last_error = None
-
-    def close(self):
-        if getattr(self, '_h', None):
-            lib()(self._destroy)(self._h)
-        self._h = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-        return False
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
-
-    def _handle(self):
-        if not getattr(self, '_h', None):
-            raise _lib.StateError(Status.ESTATE, 'the %s is closed' % type(self).__name__)
-        return self._h
-
-    def _call(self, name, *args):
-        h = self._handle()
-        call(name, h, *args, message=lambda: _lib.as_str(lib()(self._last_error)(h)))
-
-    @property
-    def last_error(self):
-        return _lib.as_str(lib()(self._last_error)(self._handle()))
-
-
-class LQR(_Handle):
+class LQR(Handle):
     """x' = A x + B u, u = K x, r = -(x'Qx + u'Ru), J(K) = sum_t gamma^t r_t from x0.
 
     A (n, n), B (n, m), Q (n, n), R (m, m), x0 (n,); scalars are 1x1.
@@ -156,7 +120,7 @@ class LQR(_Handle):
         return lib()('npgpe_lqr_input_dim')(self._handle())
 
 
-class Quadrotor(_Handle):
+class Quadrotor(Handle):
     """The OS4 quadrotor of Eq. (3) under cascaded PD control (npgpe_models.h).
 
     Gains are rho = [k_x, k_y, k_z, k_phi, k_theta, k_psi]; states are the

@@ -6,7 +6,7 @@ import enum
 import numpy as np
 
 from . import _lib
-from ._lib import NPGPEError, P, Status, c_double, c_int, c_size_t, c_uint, c_uint64, call, lib
+from ._lib import Handle, NPGPEError, P, Status, c_double, c_int, c_size_t, c_uint, c_uint64, call, lib
 
 
 class Method(enum.IntEnum):
@@ -55,7 +55,7 @@ def _dptr(a):
     return a.ctypes.data_as(P(c_double))
 
 
-class Optimizer:
+class Optimizer(Handle):
     """A search distribution N(mu, diag(sigma^2)) driven by ask/tell.
 
         with Optimizer(mean0, sigma, batch_size=200) as opt:   # Newton PGPE
@@ -98,44 +98,11 @@ class Optimizer:
         self._dim = lib()('npgpe_dim')(h)
         return self
 
-    # ---- lifetime ----------------------------------------------------------
-
-    def close(self):
-        """Releases the handle (also done by the context manager and the collector)."""
-        if getattr(self, '_h', None):
-            lib()('npgpe_destroy')(self._h)
-        self._h = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-        return False
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
+    _destroy, _last_error = 'npgpe_destroy', 'npgpe_last_error'
 
     @property
     def closed(self):
         return not self._h
-
-    def _handle(self):
-        if not self._h:
-            raise _lib.StateError(Status.ESTATE, 'the optimizer is closed')
-        return self._h
-
-    def _call(self, name, *args):
-        h = self._handle()
-        call(name, h, *args, message=lambda: _lib.as_str(lib()('npgpe_last_error')(h)))
-
-    @property
-    def last_error(self):
-        """npgpe_last_error: the message of the last failure, '' after a success."""
-        return _lib.as_str(lib()('npgpe_last_error')(self._handle()))
 
     # ---- options -----------------------------------------------------------
 
