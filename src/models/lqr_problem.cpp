@@ -75,6 +75,18 @@ LqrProblem::LqrProblem(std::size_t n, std::size_t m, const double *a, const doub
 double LqrProblem::rollout_return(const Matrix &K) const
 {
     const double root = std::sqrt(gamma);
+    if (n() == 1 && m() == 1) { // the paper's case: the same operations without Eigen's temporaries
+        const double a = A(0, 0), b = B(0, 0), q = Q(0, 0), r = R(0, 0), k = K(0, 0);
+        double z = x0[0], J = 0.0;
+        for (std::size_t t = 0; t < horizon; ++t) {
+            const double u = k * z;
+            J -= z * (q * z) + u * (r * u);
+            if (!std::isfinite(J))
+                return -DBL_MAX;
+            z = root * (a * z + b * u);
+        }
+        return saturate_return(J);
+    }
     Vector z = x0, u(m()), next(n());
     double J = 0.0;
     for (std::size_t t = 0; t < horizon; ++t) {
