@@ -12,19 +12,8 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 out=${1:-out/demo}
 
-packages=(meson ninja-build pkg-config libeigen3-dev libgsl-dev libcmocka-dev gcc g++
-          python3-matplotlib)
-missing=()
-for p in "${packages[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-    echo "run-demo: installing ${missing[*]}" >&2
-    sudo=()
-    if [ "$(id -u)" -ne 0 ]; then sudo=(sudo); fi
-    "${sudo[@]}" apt-get update
-    "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
-fi
+source tests/deps.sh
+npgpe_install_missing "${NPGPE_BUILD_PACKAGES[@]}" python3-matplotlib
 
 if [ ! -f build/build.ninja ]; then
     meson setup build
