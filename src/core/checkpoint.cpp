@@ -793,7 +793,9 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
         return bad("last step's estimates are NaN");
     if (!newton && (e.last_b_hess_ != 0.0 || e.last_flags_ != 0))
         return bad("a Hessian baseline or step flags on a method without a Hessian");
-    if (e.iteration_ == 0 && !searching &&
+    // Under step control an estimate precedes its iteration's end, and a
+    // search abandoned by npgpe_discard_batch leaves it behind at iteration 0.
+    if (e.iteration_ == 0 && !searching && e.opt_.step_control == NPGPE_STEP_UNIT &&
         (!e.last_gradient_.isZero(0.0) || !e.last_hessian_.isZero(0.0) || e.last_b_grad_ != 0.0 ||
          e.last_b_hess_ != 0.0 || e.last_flags_ != 0 || e.last_t_ != 0.0))
         return bad("last step's estimates before any step");
