@@ -6,6 +6,7 @@
 #include <exception>
 #include <new>
 #include <type_traits>
+#include <utility>
 
 #include "core/error.hpp"
 
@@ -23,6 +24,22 @@ npgpe_status guarded(Error &err, F &&body) noexcept
         return err.fail(NPGPE_EINTERNAL, "internal error: %s", e.what());
     } catch (...) {
         return err.fail(NPGPE_EINTERNAL, "internal error: unknown exception");
+    }
+}
+
+// *out = new T(args...) for the create functions, which have no handle to
+// carry a message: allocation failure is NPGPE_ENOMEM, any other exception
+// NPGPE_EINTERNAL, and *out is left as it was.
+template <class T, class... Args>
+npgpe_status create_handle(T **out, Args &&...args) noexcept
+{
+    try {
+        *out = new T(std::forward<Args>(args)...);
+        return NPGPE_OK;
+    } catch (const std::bad_alloc &) {
+        return NPGPE_ENOMEM;
+    } catch (...) {
+        return NPGPE_EINTERNAL;
     }
 }
 

@@ -51,14 +51,7 @@ npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim, const do
     libnpgpe::Error scratch;
     if (libnpgpe::Engine::validate(method, dim, mean0, sigma, batch_size, scratch) != NPGPE_OK)
         return NPGPE_EINVAL;
-    try {
-        *out = new npgpe(method, dim, mean0, sigma, batch_size, seed);
-        return NPGPE_OK;
-    } catch (const std::bad_alloc &) {
-        return NPGPE_ENOMEM;
-    } catch (...) {
-        return NPGPE_EINTERNAL;
-    }
+    return libnpgpe::create_handle(out, method, dim, mean0, sigma, batch_size, seed);
 }
 
 void npgpe_destroy(npgpe *h) { delete h; }

@@ -58,14 +58,7 @@ npgpe_status npgpe_quadrotor_create(npgpe_quadrotor **out, npgpe_distance d)
     *out = nullptr;
     if (!Quadrotor::valid_distance(raw_enum(d)))
         return NPGPE_EINVAL;
-    try {
-        *out = new npgpe_quadrotor(d);
-        return NPGPE_OK;
-    } catch (const std::bad_alloc &) {
-        return NPGPE_ENOMEM;
-    } catch (...) {
-        return NPGPE_EINTERNAL;
-    }
+    return libnpgpe::create_handle(out, d);
 }
 
 void npgpe_quadrotor_destroy(npgpe_quadrotor *q) { delete q; }
