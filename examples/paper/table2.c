@@ -27,19 +27,23 @@ static const char *distance_text[N_DIST] = {"d₁ = ‖·‖₁", "d₂ = ‖·�
 /* The paper's Table II: return of rho0, then PGPE, N-PGPE(b_H*), N-PGPE(0), natural. */
 static const double paper_rho0[N_DIST] = {-225.6, -14.45};
 
-enum { M_PGPE, M_BH, M_B0, M_NAT, N_METHODS };
+enum { M_PGPE, M_BH, M_B0, M_NAT, M_BH_TR, N_METHODS };
 typedef struct {
     const char *label, *key;
     npgpe_method method;
     int hessian_baseline_none;
+    npgpe_step_control step_control;
     double alpha[N_DIST]; /* PGPE and natural: the paper's step size per distance */
     double paper[N_DIST];
 } method_spec;
 static const method_spec methods[N_METHODS] = {
-    {"PGPE", "pgpe", NPGPE_PGPE, 0, {1e-4, 1e-2}, {-187, -13.58}},
-    {"N-PGPE(b_H*)", "npgpe_bh", NPGPE_NEWTON, 0, {0, 0}, {-152, -11.7}},
-    {"N-PGPE(0)", "npgpe_0", NPGPE_NEWTON, 1, {0, 0}, {-204.9, -12.9}},
-    {"natural PGPE", "natural", NPGPE_NATURAL, 0, {1, 5}, {-192, -11.5}},
+    {"PGPE", "pgpe", NPGPE_PGPE, 0, NPGPE_STEP_UNIT, {1e-4, 1e-2}, {-187, -13.58}},
+    {"N-PGPE(b_H*)", "npgpe_bh", NPGPE_NEWTON, 0, NPGPE_STEP_UNIT, {0, 0}, {-152, -11.7}},
+    {"N-PGPE(0)", "npgpe_0", NPGPE_NEWTON, 1, NPGPE_STEP_UNIT, {0, 0}, {-204.9, -12.9}},
+    {"natural PGPE", "natural", NPGPE_NATURAL, 0, NPGPE_STEP_UNIT, {1, 5}, {-192, -11.5}},
+    /* Beyond the paper: the library's trust region on the Newton step. */
+    {"N-PGPE(b_H*) trust region", "npgpe_bh_tr", NPGPE_NEWTON, 0, NPGPE_STEP_TRUST_REGION, {0, 0},
+     {NAN, NAN}},
 };
 
 static const char usage[] =
@@ -55,6 +59,8 @@ static const char usage[] =
     "  natural PGPE  alpha = 1 (d1), 5 (d2)             mu += alpha Sigma grad\n"
     "  N-PGPE(b_H*)  no step size, optimal Hessian baseline, double sampling\n"
     "  N-PGPE(0)     no step size, no Hessian baseline, double sampling\n"
+    "  N-PGPE(b_H*) trust region   beyond the paper: the library's trust-region step\n"
+    "                (NPGPE_STEP_TRUST_REGION), 2 extra flights per iteration\n"
     "The same number of flights per step (the batch) for every method; Newton uses half\n"
     "for the gradient and half for the Hessian.\n"
     "\n"
@@ -63,11 +69,13 @@ static const char usage[] =
     "  --medium  1000 flights, 30 iterations, 3 seeds per method\n"
     "  --full    4000 flights, 100 iterations (the paper's)\n"
     "Program flags: --batch B, --iterations I, --repeats K (seeds per method) override\n"
-    "the setting.\n"
+    "the setting; --methods KEY,... runs only those (pgpe, npgpe_bh, npgpe_0, natural,\n"
+    "npgpe_bh_tr).\n"
     "The reported return is that of the mean rho after the last step (one flight; the\n"
     "flight is deterministic). Seed 0 is the paper's single run; with K > 1 the table adds\n"
     "the median and range over K seeds. Seeds: repeat r of method m on distance k has seed\n"
-    "splitmix(seed, 300 + m, k, r).\n"
+    "splitmix(seed, 300 + m, k, r), m = 0..3 in the order above; the trust region uses\n"
+    "the seeds of N-PGPE(b_H*) (m = 1), so its first batch is the same: a paired comparison.\n"
     "Output (in --out, default out/table2): table2.md, table2.csv (learning curves: the\n"
     "return of the mean and the mean gains per iteration), table2_flight_d1.csv and\n"
     "table2_flight_d2.csv (rho0 and the best final gains flown: time, state, reference,\n"
@@ -102,7 +110,10 @@ typedef struct {
     double *curve;  /* iterations + 1: return of the mean before each step, and the final */
     double *means;  /* (iterations + 1) x DIM */
     size_t steps;   /* steps taken */
-    size_t modified; /* Newton steps whose Hessian estimate had to be modified */
+    size_t modified;  /* Newton steps whose Hessian estimate had to be modified */
+    size_t shortened; /* steps the trust region cut below the Newton step */
+    size_t rejected;  /* steps the trust region rejected (the mean stayed) */
+    size_t flights;   /* flights the optimizer asked for, candidate evaluations included */
     int stopped;    /* the library refused a step: the mean would leave the finite range */
     uint64_t seed;
 } config_result;
@@ -132,6 +143,11 @@ static int run_config(batch_ctx *b, int m, int d, uint64_t seed, config_result *
         s = npgpe_set_step_size(h, ms->alpha[d]);
     if (s == NPGPE_OK && ms->hessian_baseline_none)
         s = npgpe_set_hessian_baseline(h, NPGPE_BASELINE_NONE);
+    if (s == NPGPE_OK && ms->step_control != NPGPE_STEP_UNIT)
+        s = npgpe_set_step_control(h, ms->step_control);
+    /* The whole batch is asked before any return is told. */
+    if (s == NPGPE_OK)
+        s = npgpe_set_max_pending(h, b->batch);
     if (paper_fail(s, ms->label, npgpe_last_error(h))) {
         npgpe_destroy(h);
         return -1;
@@ -139,46 +155,62 @@ static int run_config(batch_ctx *b, int m, int d, uint64_t seed, config_result *
     b->dist = d;
     res->seed = seed;
     res->steps = 0;
-    res->modified = 0;
+    res->modified = res->shortened = res->rejected = res->flights = 0;
     res->stopped = 0;
     double best = -INFINITY;
     uint64_t *ids = malloc(b->batch * sizeof *ids);
     int rc = -1;
     for (size_t it = 0; it < b->iterations; ++it) {
         npgpe_get_mean(h, &res->means[it * DIM]);
-        for (size_t k = 0; k < b->batch; ++k)
-            if (paper_fail(npgpe_sample(h, &b->theta[k * DIM], &ids[k]), "npgpe_sample",
-                           npgpe_last_error(h)))
+        /* One iteration: the batch, then under step control the phases that
+         * evaluate candidate means, until the library completes the iteration. */
+        for (int phase = 0; npgpe_iteration(h) == it; ++phase) {
+            const size_t n = npgpe_asks_left(h);
+            if (n > b->batch) {
+                fprintf(stderr, "npgpe_asks_left: %zu asks exceed the batch buffer\n", n);
                 goto done;
-        /* The batch and the current mean (row `batch`) are flown in parallel. */
-        memcpy(&b->theta[b->batch * DIM], &res->means[it * DIM], DIM * sizeof(double));
-        if (paper_parallel_for(b->batch + 1, 4, b->threads, fly_task, b, NULL, NULL))
-            goto done;
-        res->curve[it] = b->ret[b->batch];
+            }
+            if (n && paper_fail(npgpe_sample_batch(h, n, b->theta, ids), "npgpe_sample_batch",
+                                npgpe_last_error(h)))
+                goto done;
+            /* The asks and, in the first phase, the current mean (row n) fly in parallel. */
+            size_t tasks = n;
+            if (phase == 0) {
+                memcpy(&b->theta[n * DIM], &res->means[it * DIM], DIM * sizeof(double));
+                ++tasks;
+            }
+            if (paper_parallel_for(tasks, 4, b->threads, fly_task, b, NULL, NULL))
+                goto done;
+            if (phase == 0)
+                res->curve[it] = b->ret[n];
+            res->flights += n;
+            if (n && paper_fail(npgpe_report_batch(h, n, ids, b->ret), "npgpe_report_batch",
+                                npgpe_last_error(h)))
+                goto done;
+            s = npgpe_step(h);
+            if (s == NPGPE_ENUMERIC) {
+                fprintf(stderr, "\n[npgpe-table2] %s %s: step %zu refused (%s); the run stops "
+                        "there\n", distance_key[d], ms->label, it + 1, npgpe_last_error(h));
+                res->stopped = 1;
+                goto finish;
+            }
+            if (paper_fail(s, "npgpe_step", npgpe_last_error(h)))
+                goto done;
+        }
         if (res->curve[it] > best)
             best = res->curve[it];
-        for (size_t k = 0; k < b->batch; ++k)
-            if (paper_fail(npgpe_report_return(h, ids[k], b->ret[k]), "npgpe_report_return",
-                           npgpe_last_error(h)))
-                goto done;
-        s = npgpe_step(h);
-        if (s == NPGPE_ENUMERIC) {
-            fprintf(stderr, "\n[npgpe-table2] %s %s: step %zu refused (%s); the run stops there\n",
-                    distance_key[d], ms->label, it + 1, npgpe_last_error(h));
-            res->stopped = 1;
-            break;
-        }
-        if (paper_fail(s, "npgpe_step", npgpe_last_error(h)))
-            goto done;
         res->steps = it + 1;
-        int modified = 0;
-        npgpe_get_hessian_modified(h, &modified);
-        res->modified += (size_t)modified;
+        unsigned flags = 0;
+        npgpe_get_step_flags(h, &flags);
+        res->modified += (flags & NPGPE_FLAG_HESSIAN_MODIFIED) != 0;
+        res->shortened += (flags & NPGPE_FLAG_STEP_SHORTENED) != 0;
+        res->rejected += (flags & NPGPE_FLAG_STEP_REJECTED) != 0;
         const double done = work_before + (double)(it + 1);
         paper_progress_print(prog, done / work_total, it + 1 == b->iterations,
                              "%s %-12s it %zu/%zu, return of mean %.4g, best %.4g",
                              distance_key[d], ms->label, it + 1, b->iterations, res->curve[it], best);
     }
+finish:
     npgpe_get_mean(h, &res->means[res->steps * DIM]);
     res->curve[res->steps] = flight_return(b, &res->means[res->steps * DIM]);
     rc = isfinite(res->curve[res->steps]) ? 0 : -1;
@@ -248,16 +280,47 @@ static int cmp_double(const void *a, const void *b)
 
 static double final_return(const config_result *r) { return r->curve[r->steps]; }
 
+/* --methods KEY,KEY,...: the methods to run (all when text is NULL). */
+static int parse_methods(const char *text, int *on)
+{
+    for (int m = 0; m < N_METHODS; ++m)
+        on[m] = text == NULL;
+    if (!text)
+        return 0;
+    const char *p = text;
+    while (*p) {
+        const char *end = strchr(p, ',');
+        const size_t len = end ? (size_t)(end - p) : strlen(p);
+        int found = 0;
+        for (int m = 0; m < N_METHODS; ++m)
+            if (strlen(methods[m].key) == len && !strncmp(methods[m].key, p, len))
+                on[m] = found = 1;
+        if (!found) {
+            fprintf(stderr, "--methods: unknown method '%.*s'; the keys are", (int)len, p);
+            for (int m = 0; m < N_METHODS; ++m)
+                fprintf(stderr, " %s", methods[m].key);
+            fprintf(stderr, "\n");
+            return -1;
+        }
+        p = end ? end + 1 : p + len;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
-    const char *batch_text = NULL, *iter_text = NULL, *rep_text = NULL;
+    const char *batch_text = NULL, *iter_text = NULL, *rep_text = NULL, *methods_text = NULL;
     const paper_option extra[] = {{"--batch", &batch_text, NULL},
                                   {"--iterations", &iter_text, NULL},
-                                  {"--repeats", &rep_text, NULL}};
+                                  {"--repeats", &rep_text, NULL},
+                                  {"--methods", &methods_text, NULL}};
     paper_cli cli;
-    int rc = paper_parse_cli(argc, argv, usage, "out/table2", extra, 3, &cli);
+    int rc = paper_parse_cli(argc, argv, usage, "out/table2", extra, 4, &cli);
     if (rc)
         return rc > 0 ? 0 : 2;
+    int method_on[N_METHODS];
+    if (parse_methods(methods_text, method_on))
+        return 2;
     batch_ctx b;
     memset(&b, 0, sizeof b);
     b.threads = cli.threads;
@@ -314,14 +377,19 @@ int main(int argc, char **argv)
         if (!isfinite(J0[d]))
             return 1;
     }
-    const double total = (double)n_res * (double)b.iterations;
+    size_t n_on = 0;
+    for (int m = 0; m < N_METHODS; ++m)
+        n_on += (size_t)method_on[m];
+    const double total = (double)(N_DIST * n_on * repeats) * (double)b.iterations;
+    size_t configs_done = 0;
     for (int d = 0; d < N_DIST; ++d)
         for (int m = 0; m < N_METHODS; ++m)
-            for (size_t k = 0; k < repeats; ++k) {
+            for (size_t k = 0; k < repeats && method_on[m]; ++k) {
+                /* The trust region draws the samples of N-PGPE(b_H*): a paired comparison. */
+                const int label = m == M_BH_TR ? M_BH : m;
                 const uint64_t seed =
-                    paper_derive_seed(cli.seed, SEED_LABEL + (uint64_t)m, (uint64_t)d, k);
-                const double before = (double)(((size_t)d * N_METHODS + (size_t)m) * repeats + k) *
-                                      (double)b.iterations;
+                    paper_derive_seed(cli.seed, SEED_LABEL + (uint64_t)label, (uint64_t)d, k);
+                const double before = (double)configs_done++ * (double)b.iterations;
                 if (run_config(&b, m, d, seed, RES(d, m, k), &prog, before, total))
                     return 1;
             }
@@ -337,7 +405,7 @@ int main(int argc, char **argv)
             "k_phi,k_theta,k_psi\n");
     for (int d = 0; d < N_DIST; ++d)
         for (int m = 0; m < N_METHODS; ++m)
-            for (size_t k = 0; k < repeats; ++k) {
+            for (size_t k = 0; k < repeats && method_on[m]; ++k) {
                 const config_result *r = RES(d, m, k);
                 for (size_t it = 0; it <= r->steps; ++it) {
                     const double *mu = &r->means[it * DIM];
@@ -353,16 +421,16 @@ int main(int argc, char **argv)
 
     /* The table: seed 0 as the paper's single run, and the spread over the seeds. */
     const int spread = repeats > 1;
-    const size_t cols = spread ? 11 : 10;
+    const size_t cols = spread ? 12 : 11;
     paper_table t;
     paper_table_init(&t, cols);
     char spread_head[64];
     snprintf(spread_head, sizeof spread_head, "R(final), %zu seeds: median [min, max]", repeats);
-    const char *head[11] = {"distance", "method", "step size", "R(ρ0)", "R(final mean)",
+    const char *head[12] = {"distance", "method", "step size", "R(ρ0)", "R(final mean)",
                             "improvement", spread_head, "paper R (ρ0 → final)",
                             "paper improvement", "final gains [k_x, k_y, k_z, k_φ, k_θ, k_ψ]",
-                            "Ĥ modified"};
-    for (size_t c = 0, o = 0; c < 11; ++c) {
+                            "Newton steps: Ĥ modified, shortened, rejected", "flights"};
+    for (size_t c = 0, o = 0; c < 12; ++c) {
         if (c == 6 && !spread)
             continue;
         paper_table_cell(&t, 0, o++, "%s", head[c]);
@@ -373,18 +441,22 @@ int main(int argc, char **argv)
     size_t best_k[N_DIST];
     double *finals = malloc(repeats * sizeof *finals);
     for (int d = 0; d < N_DIST; ++d) {
-        best[d] = RES(d, 0, 0);
+        best[d] = NULL;
         best_m[d] = 0;
         best_k[d] = 0;
         for (int m = 0; m < N_METHODS; ++m) {
+            if (!method_on[m])
+                continue;
             const config_result *r = RES(d, m, 0);
-            size_t modified = 0, steps = 0;
+            size_t modified = 0, shortened = 0, rejected = 0, steps = 0;
             for (size_t k = 0; k < repeats; ++k) {
                 const config_result *rk = RES(d, m, k);
                 finals[k] = final_return(rk);
                 modified += rk->modified;
+                shortened += rk->shortened;
+                rejected += rk->rejected;
                 steps += rk->steps;
-                if (finals[k] > final_return(best[d])) {
+                if (!best[d] || finals[k] > final_return(best[d])) {
                     best[d] = rk;
                     best_m[d] = m;
                     best_k[d] = k;
@@ -409,15 +481,24 @@ int main(int argc, char **argv)
                 paper_table_cell(&t, row, c++, "%.4g (%+.1f%%) [%.4g, %.4g]", med,
                                  100.0 * (med - J0[d]) / fabs(J0[d]), finals[0], finals[repeats - 1]);
             }
-            paper_table_cell(&t, row, c++, "%g → %g", paper_rho0[d], methods[m].paper[d]);
-            paper_table_cell(&t, row, c++, "%+.1f%%",
-                             100.0 * (methods[m].paper[d] - paper_rho0[d]) / fabs(paper_rho0[d]));
+            if (isfinite(methods[m].paper[d])) {
+                paper_table_cell(&t, row, c++, "%g → %g", paper_rho0[d], methods[m].paper[d]);
+                paper_table_cell(&t, row, c++, "%+.1f%%",
+                                 100.0 * (methods[m].paper[d] - paper_rho0[d]) / fabs(paper_rho0[d]));
+            } else {
+                paper_table_cell(&t, row, c++, "– (not in the paper)");
+                paper_table_cell(&t, row, c++, "–");
+            }
             paper_table_cell(&t, row, c++, "[%.3g, %.3g, %.3g, %.3g, %.3g, %.3g]", mu[0], mu[1],
                              mu[2], mu[3], mu[4], mu[5]);
-            if (methods[m].method == NPGPE_NEWTON)
-                paper_table_cell(&t, row, c++, "%zu/%zu steps", modified, steps);
+            if (methods[m].method == NPGPE_NEWTON && methods[m].step_control != NPGPE_STEP_UNIT)
+                paper_table_cell(&t, row, c++, "%zu, %zu, %zu of %zu", modified, shortened,
+                                 rejected, steps);
+            else if (methods[m].method == NPGPE_NEWTON)
+                paper_table_cell(&t, row, c++, "%zu of %zu", modified, steps);
             else
                 paper_table_cell(&t, row, c++, "–");
+            paper_table_cell(&t, row, c++, "%zu", r->flights);
             ++row;
         }
     }
@@ -433,7 +514,14 @@ int main(int argc, char **argv)
         "%zu iterations; improvement = (R_final − R(ρ0)) / |R(ρ0)|. R(final mean), its "
         "improvement and the final gains are those of seed 0, a single run per method as in "
         "the paper%s. Ĥ modified = Newton steps whose Hessian estimate was not negative definite "
-        "and was modified (eigenvalues flipped and floored) to keep an ascent direction%s. "
+        "and was modified (eigenvalues flipped and floored) to keep an ascent direction, and "
+        "for the trust region those it shortened or rejected%s; flights = flights the optimizer "
+        "asked for in seed 0's run (not counting the one flight of the mean per iteration that "
+        "draws the learning curve). N-PGPE(b_H*) trust region is beyond the paper: the "
+        "library's NPGPE_STEP_TRUST_REGION, which also flies the current mean and the "
+        "radius-limited candidate each iteration and accepts the candidate only if it improves "
+        "by at least 0.1 of the quadratic model's prediction; it draws the same samples as "
+        "N-PGPE(b_H*) (same seeds). "
         "Σ = 0.01² I, %zu flights per step for every method (N-PGPE: %zu for the gradient, %zu "
         "for the Hessian); PGPE and natural PGPE with the paper's step sizes per distance, N-PGPE "
         "with none; optimal gradient baseline everywhere. Absolute returns are not comparable "
@@ -447,7 +535,7 @@ int main(int argc, char **argv)
     paper_table_free(&t);
 
     /* The flights of rho0 and of the best final gains, for Figure 4 and the 3-D plot. */
-    for (int d = 0; d < N_DIST; ++d) {
+    for (int d = 0; d < N_DIST && n_on > 0; ++d) {
         const config_result *r = best[d];
         char label[96];
         snprintf(label, sizeof label, "%s final mean (%s, seed %zu)", methods[best_m[d]].label,

@@ -23,6 +23,7 @@ COLORS = {
     "npgpe_bh": "#d62728",
     "npgpe_0": "#1f77b4",
     "npgpe_bh_antithetic": "#ff7f0e",
+    "npgpe_bh_tr": "#8c564b",
 }
 
 
