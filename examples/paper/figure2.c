@@ -50,8 +50,8 @@ static const char usage[] =
     "All gradients use the optimal baseline.\n"
     "\n"
     "Settings (iterations, runs per method and domain):\n"
-    "  --quick   150 iterations, 5 runs\n"
-    "  --medium  200 iterations, 20 runs\n"
+    "  --quick   200 iterations, 20 runs\n"
+    "  --medium  200 iterations, 50 runs\n"
     "  --full    200 iterations, 100 runs (the paper shows one run)\n"
     "Run 0 is the plotted explanatory run (as the paper's single run); the shaded band\n"
     "is the 10-90% range of the runs still finite. Converged = |mu - theta*| < 0.01.\n"
@@ -129,8 +129,8 @@ int main(int argc, char **argv)
     memset(&e, 0, sizeof e);
     pthread_mutex_init(&e.lock, NULL);
     e.seed = cli.seed;
-    e.runs = cli.setting == PAPER_FULL ? 100 : cli.setting == PAPER_MEDIUM ? 20 : 5;
-    e.iterations = cli.setting == PAPER_QUICK ? 150 : 200;
+    e.runs = cli.setting == PAPER_FULL ? 100 : cli.setting == PAPER_MEDIUM ? 50 : 20;
+    e.iterations = 200;
     if (runs_text && paper_parse_size("--runs", runs_text, 1, 100000, &e.runs))
         return 2;
     if (iter_text && paper_parse_size("--iterations", iter_text, 1, 100000, &e.iterations))

@@ -68,8 +68,8 @@ static const char usage[] =
     "PGPE's alpha was tuned once with --tune-pgpe; the paper's alpha = 3 for natural PGPE.\n"
     "\n"
     "Settings (runs per cell, N values, iteration cap):\n"
-    "  --quick   8 runs, N in {100, 500, 1000, 5000, 10000, 20000}, cap 1000\n"
-    "  --medium  30 runs, same N, cap 1000\n"
+    "  --quick   20 runs, N in {100, 500, 1000, 5000, 10000, 20000}, cap 1000\n"
+    "  --medium  50 runs, same N, cap 1000\n"
     "  --full    100 runs (the paper's), same N, cap 1000\n"
     "A run that reaches the cap (or diverges) counts as the cap in the mean, which is\n"
     "then a lower bound, and is reported.\n"
@@ -379,7 +379,7 @@ int main(int argc, char **argv)
     memset(&e, 0, sizeof e);
     pthread_mutex_init(&e.lock, NULL);
     e.seed = cli.seed;
-    e.runs = cli.setting == PAPER_FULL ? 100 : cli.setting == PAPER_MEDIUM ? 30 : 8;
+    e.runs = cli.setting == PAPER_FULL ? 100 : cli.setting == PAPER_MEDIUM ? 50 : 20;
     e.cap = 1000;
     e.n_sizes = N_PAPER_SIZES;
     memcpy(e.sizes, paper_sizes, sizeof paper_sizes);
