@@ -78,12 +78,20 @@ typedef enum {
     NPGPE_STEP_TRUST_REGION = 2 /* ratio-tested, radius-limited step, for noisy returns */
 } npgpe_step_control;
 
+/* What guards the Newton step against the noise of its estimates. */
+typedef enum {
+    NPGPE_SAFEGUARD_NOISE = 0, /* statistical: curvatures floored at their noise, steps bounded (default) */
+    NPGPE_SAFEGUARD_PAPER = 1  /* the paper's modified Newton step: eigenvalue floor only */
+} npgpe_safeguard;
+
 /* Bits of npgpe_get_step_flags, describing the last completed iteration. */
 #define NPGPE_FLAG_HESSIAN_MODIFIED 1u /* the Hessian estimate was not negative definite */
 #define NPGPE_FLAG_SCORE_FALLBACK 2u   /* the regression design was degenerate: Eq. (2) used instead */
 #define NPGPE_FLAG_STEP_SHORTENED 4u   /* less than the Newton step was taken */
 #define NPGPE_FLAG_STEP_EXTENDED 8u    /* more than the Newton step was taken */
 #define NPGPE_FLAG_STEP_REJECTED 16u   /* no step improved on the mean: it stayed */
+#define NPGPE_FLAG_NOISE_LIMITED 32u   /* the noise of the estimates limited the step */
+#define NPGPE_FLAG_NO_INFORMATION 64u  /* the batch carried no information: the mean stayed on purpose */
 
 /* ---- lifetime ----------------------------------------------------------- */
 
@@ -199,6 +207,45 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  */
 NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
 
+/**
+ * Safeguard of the Newton step (Newton only; NPGPE_ESTATE for other methods).
+ *
+ * NPGPE_SAFEGUARD_NOISE (default) makes the step trust its estimates only as
+ * far as their standard errors (npgpe_get_gradient_stderr,
+ * npgpe_get_hessian_stderr) allow:
+ *  - every eigenvalue lambda_i of the Hessian estimate is replaced by
+ *    -max(|lambda_i|, delta_rel max|lambda|, k s_i), s_i its standard error
+ *    (propagated from the entries' to first order) and k = 2 t_{n-1}/z (two
+ *    standard errors, widened by Student's t for an estimate from n samples):
+ *    a curvature of the wrong sign, or of the right sign but within its
+ *    noise, no longer makes a step of 1/|lambda_i|;
+ *  - the step is cut to |Delta ./ sigma| <= 20 sqrt(dim), a region the
+ *    samples, drawn within a few sigma of mu, describe;
+ *  - a batch whose gradient does not clear its noise,
+ *    sum_i (g_i / se_i)^2 <= dim (the expected value for a zero gradient),
+ *    or whose returns are all equal, leaves mu where it is.
+ * Either limit sets NPGPE_FLAG_NOISE_LIMITED; a batch without information
+ * sets NPGPE_FLAG_NO_INFORMATION and step length 0. With fewer than two
+ * samples behind an estimate its noise is unknown and only the radius applies.
+ * NPGPE_SAFEGUARD_PAPER is the modified Newton step of the paper as
+ * npgpe_set_eigen_floor describes, with no statistical limit.
+ * Returns NPGPE_EINVAL for an unknown value.
+ */
+NPGPE_API npgpe_status npgpe_set_safeguard(npgpe *h, npgpe_safeguard s);
+
+/**
+ * Split baselines (Newton with double sampling; default on): the gradient's
+ * optimal baseline is estimated from the Hessian half of the batch and the
+ * Hessian's from the gradient half, so that each baseline is independent of
+ * the samples it corrects and both estimates are unbiased. Off: each from its
+ * own samples, as the paper's estimator, which shrinks the estimates by
+ * O(1/N) (about x0.97 for the gradient and x0.93 for the Hessian at N = 100
+ * on the paper's LQR). Without double sampling, and for PGPE and natural
+ * PGPE, baselines always come from the estimate's own samples. NPGPE_ESTATE
+ * for other methods.
+ */
+NPGPE_API npgpe_status npgpe_set_baseline_split(npgpe *h, int on);
+
 /* ---- the ask/tell loop ------------------------------------------------- */
 
 /* Asks the current phase still wants: what is left of the batch, or of a
@@ -282,6 +329,20 @@ NPGPE_API npgpe_status npgpe_get_step_flags(const npgpe *h, unsigned *flags);
 /* The multiple t of the estimated step that the last iteration took: 1 under
  * NPGPE_STEP_UNIT, the accepted t (0 if rejected) under step control. */
 NPGPE_API npgpe_status npgpe_get_step_length(const npgpe *h, double *t);
+
+/**
+ * Standard errors of the last step's gradient estimate, dim doubles: for the
+ * score estimator sqrt(s^2 / N) per entry, s^2 the sample variance of
+ * g (R - b) over its N samples; +INFINITY where fewer than two samples made
+ * it or the estimator does not estimate them. Zeros before the first step.
+ */
+NPGPE_API npgpe_status npgpe_get_gradient_stderr(const npgpe *h, double *se);
+/**
+ * Standard errors of the last step's raw Hessian estimate, dim*dim row-major,
+ * as npgpe_get_gradient_stderr for G (R - b_H). Newton only (NPGPE_ESTATE
+ * otherwise).
+ */
+NPGPE_API npgpe_status npgpe_get_hessian_stderr(const npgpe *h, double *se);
 
 /* Iterations completed (mu updates, including rejected line searches); 0 for NULL. */
 NPGPE_API size_t npgpe_iteration(const npgpe *h);

@@ -36,6 +36,25 @@ npgpe_status unknown_value(libnpgpe::Error &err, const char *what, const E &e) n
     return err.fail(NPGPE_EINVAL, "unknown %s %ld", what, raw_enum(e));
 }
 
+// A dim x dim matrix of the last Newton step, row-major out of the
+// column-major core; NPGPE_ESTATE for methods without a Hessian.
+template <class Get>
+npgpe_status get_hessian_matrix(const npgpe *h, double *out, const char *name, Get get)
+{
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!out)
+            return null_argument(err, name);
+        if (e.options().method != NPGPE_NEWTON)
+            return err.fail(NPGPE_ESTATE, "only Newton PGPE estimates a Hessian");
+        const Eigen::MatrixXd &m = get(e);
+        const size_t d = e.dim();
+        for (size_t i = 0; i < d; ++i)
+            for (size_t j = 0; j < d; ++j)
+                out[i * d + j] = m(Eigen::Index(i), Eigen::Index(j));
+        return NPGPE_OK;
+    });
+}
+
 } // namespace
 
 extern "C" {
@@ -127,6 +146,20 @@ npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on)
     return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_sigma_adaptation(on != 0, err); });
 }
 
+npgpe_status npgpe_set_safeguard(npgpe *h, npgpe_safeguard s)
+{
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!known(s, NPGPE_SAFEGUARD_NOISE, NPGPE_SAFEGUARD_PAPER))
+            return unknown_value(err, "safeguard", s);
+        return e.set_safeguard(s, err);
+    });
+}
+
+npgpe_status npgpe_set_baseline_split(npgpe *h, int on)
+{
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_baseline_split(on != 0, err); });
+}
+
 size_t npgpe_asks_left(const npgpe *h) { return h ? h->engine.asks_left() : 0; }
 
 npgpe_status npgpe_sample(npgpe *h, double *theta, uint64_t *id)
@@ -210,19 +243,24 @@ npgpe_status npgpe_get_gradient(const npgpe *h, double *g)
     });
 }
 
-npgpe_status npgpe_get_hessian(const npgpe *h, double *H)
+npgpe_status npgpe_get_gradient_stderr(const npgpe *h, double *se)
 {
     return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!H)
-            return null_argument(err, "H");
-        if (e.options().method != NPGPE_NEWTON)
-            return err.fail(NPGPE_ESTATE, "only Newton PGPE estimates a Hessian");
-        const size_t d = e.dim();
-        for (size_t i = 0; i < d; ++i) // row-major out of the column-major core
-            for (size_t j = 0; j < d; ++j)
-                H[i * d + j] = e.last_hessian()(Eigen::Index(i), Eigen::Index(j));
+        if (!se)
+            return null_argument(err, "se");
+        std::memcpy(se, e.last_gradient_stderr().data(), e.dim() * sizeof(double));
         return NPGPE_OK;
     });
+}
+
+npgpe_status npgpe_get_hessian(const npgpe *h, double *H)
+{
+    return get_hessian_matrix(h, H, "H", [](const libnpgpe::Engine &e) -> const Eigen::MatrixXd & { return e.last_hessian(); });
+}
+
+npgpe_status npgpe_get_hessian_stderr(const npgpe *h, double *se)
+{
+    return get_hessian_matrix(h, se, "se", [](const libnpgpe::Engine &e) -> const Eigen::MatrixXd & { return e.last_hessian_stderr(); });
 }
 
 npgpe_status npgpe_get_baselines(const npgpe *h, double *b_grad, double *b_hess)

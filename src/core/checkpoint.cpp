@@ -335,6 +335,30 @@ void Checkpoint::state_fields(Io &io, E &e)
     io.f64(e.last_b_hess_);
     io.u32(e.last_flags_);
     io.f64(e.last_t_);
+
+    // Version 2: the noise-aware Newton step and the estimates' standard errors.
+    if (io.version() >= 2) {
+        io.small_enum(o.safeguard, NPGPE_SAFEGUARD_PAPER);
+        io.flag(o.baseline_split);
+        variance_fields(io, e.grad_);
+        variance_fields(io, e.hess_);
+        io.f64s(e.last_gradient_se_);
+        io.f64s(e.last_hessian_se_);
+    } else if constexpr (Io::reading) { // what a version-1 library did
+        o.safeguard = NPGPE_SAFEGUARD_PAPER;
+        o.baseline_split = false;
+    }
+}
+
+template <class Io, class S>
+void Checkpoint::variance_fields(Io &io, S &est)
+{
+    io.count(est.n_other_);
+    io.f64(est.sum_Rww_other_);
+    io.f64(est.sum_ww_other_);
+    io.f64s(est.sum_w2_);
+    io.f64s(est.sum_w2R_);
+    io.f64s(est.sum_w2RR_);
 }
 
 // The normal equations: only the upper triangle of the Gram matrix is state
@@ -605,7 +629,8 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
         return bad("eigenvalue floor outside (0, 1]");
     if (o.candidate_evaluations < 1 || o.candidate_evaluations > (std::size_t(1) << 20))
         return bad("candidate evaluations outside [1, 2^20]");
-    if (!newton && (o.hessian_baseline != defaults.hessian_baseline ||
+    if (!newton && (o.safeguard != defaults.safeguard || o.baseline_split != defaults.baseline_split ||
+                    o.hessian_baseline != defaults.hessian_baseline ||
                     o.double_sampling != defaults.double_sampling || o.eigen_floor != defaults.eigen_floor ||
                     o.estimator != defaults.estimator || o.step_control != defaults.step_control ||
                     o.candidate_evaluations != defaults.candidate_evaluations))
@@ -731,7 +756,7 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
         return std::isfinite(ref) && exponent >= 0 && exponent <= 4096 && (n > 0 || (ref == 0.0 && exponent == 0));
     };
     const auto estimator_ok = [&scale_ok](const auto &est, std::size_t n) {
-        if (est.n_ != n || !scale_ok(est.scale_.ref_, est.scale_.exponent_, n) || !std::isfinite(est.sum_Rww_) ||
+        if (est.n_ != n || !scale_ok(est.scale_.ref_, est.scale_.exponent_, n + est.n_other_) || !std::isfinite(est.sum_Rww_) ||
             !(est.sum_ww_ >= 0.0) || !std::isfinite(est.sum_ww_) || !est.sum_wR_.allFinite() ||
             !est.sum_w_.allFinite())
             return false;
@@ -740,6 +765,17 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
     };
     if (!estimator_ok(e.grad_, want_grad) || !estimator_ok(e.hess_, want_hess))
         return bad("running sums do not match the returns told");
+    // Split baselines: each estimator holds the other half's baseline sums.
+    const bool split = newton && o.double_sampling && o.baseline_split;
+    const auto variance_ok = [](const auto &est, std::size_t n_other) {
+        if (est.n_other_ != n_other || !std::isfinite(est.sum_Rww_other_) || !(est.sum_ww_other_ >= 0.0) ||
+            !std::isfinite(est.sum_ww_other_) || !est.sum_w2R_.allFinite() || !est.sum_w2RR_.allFinite() ||
+            !est.sum_w2_.allFinite() || (est.sum_w2_.array() < 0.0).any() || (est.sum_w2RR_.array() < 0.0).any())
+            return false;
+        return n_other > 0 || (est.sum_Rww_other_ == 0.0 && est.sum_ww_other_ == 0.0);
+    };
+    if (!variance_ok(e.grad_, split ? want_hess : 0) || !variance_ok(e.hess_, split ? want_grad : 0))
+        return bad("variance or baseline sums do not match the returns told");
     if (regression) {
         const RegressionEstimator &r = e.regr_;
         bool ok = r.n_ == regression_n && scale_ok(r.scale_.ref_, r.scale_.exponent_, r.n_) &&
@@ -788,6 +824,9 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
 
     // What the last step used: zero before the first; overflow to +-inf is
     // possible in a reported estimate, NaN is not.
+    if ((e.last_gradient_se_.array() < 0.0).any() || has_nan(e.last_gradient_se_) ||
+        (e.last_hessian_se_.array() < 0.0).any() || has_nan(e.last_hessian_se_))
+        return bad("last step's standard errors negative or NaN");
     if (has_nan(e.last_gradient_) || has_nan(e.last_hessian_) || std::isnan(e.last_b_grad_) ||
         std::isnan(e.last_b_hess_))
         return bad("last step's estimates are NaN");
@@ -796,7 +835,8 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
     // Under step control an estimate precedes its iteration's end, and a
     // search abandoned by npgpe_discard_batch leaves it behind at iteration 0.
     if (e.iteration_ == 0 && !searching && e.opt_.step_control == NPGPE_STEP_UNIT &&
-        (!e.last_gradient_.isZero(0.0) || !e.last_hessian_.isZero(0.0) || e.last_b_grad_ != 0.0 ||
+        (!e.last_gradient_.isZero(0.0) || !e.last_hessian_.isZero(0.0) || !e.last_gradient_se_.isZero(0.0) ||
+         !e.last_hessian_se_.isZero(0.0) || e.last_b_grad_ != 0.0 ||
          e.last_b_hess_ != 0.0 || e.last_flags_ != 0 || e.last_t_ != 0.0))
         return bad("last step's estimates before any step");
     return NPGPE_OK;

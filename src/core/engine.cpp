@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cinttypes>
 #include <cmath>
+#include <limits>
 
 namespace libnpgpe {
 
@@ -71,6 +72,8 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
     opt_.step_size = method == NPGPE_PGPE ? 1e-3 : 1.0;
     g_.setZero(d);
     grad_est_.setZero(d);
+    grad_se_.setZero(d);
+    last_gradient_se_.setZero(d);
     delta_.setZero(d);
     mu_next_.setZero(d);
     last_gradient_.setZero(d);
@@ -78,7 +81,9 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
     sigma0_ = dist_.sigma;
     G_.setZero(dh, dh);
     hess_est_.setZero(dh, dh);
+    hess_se_.setZero(dh, dh);
     last_hessian_.setZero(dh, dh);
+    last_hessian_se_.setZero(dh, dh);
 }
 
 // ---- options ---------------------------------------------------------------
@@ -245,6 +250,28 @@ npgpe_status Engine::set_candidate_evaluations(std::size_t m, Error &err) noexce
     return NPGPE_OK;
 }
 
+npgpe_status Engine::set_safeguard(npgpe_safeguard s, Error &err) noexcept
+{
+    if (!newton())
+        return err.fail(NPGPE_ESTATE, "the safeguard of the Newton step applies to Newton PGPE only");
+    if (s != NPGPE_SAFEGUARD_NOISE && s != NPGPE_SAFEGUARD_PAPER)
+        return err.fail(NPGPE_EINVAL, "unknown safeguard %d", static_cast<int>(s));
+    if (npgpe_status st = refuse_if_started("the safeguard", err))
+        return st;
+    opt_.safeguard = s;
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_baseline_split(bool on, Error &err) noexcept
+{
+    if (!newton())
+        return err.fail(NPGPE_ESTATE, "split baselines apply to Newton PGPE only");
+    if (npgpe_status s = refuse_if_started("split baselines", err))
+        return s;
+    opt_.baseline_split = on;
+    return NPGPE_OK;
+}
+
 // ---- ask / tell ------------------------------------------------------------
 
 std::size_t Engine::phase_size() const noexcept
@@ -399,6 +426,14 @@ void Engine::accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd
         dist_.hessian_log_term(z, G_);
         hess_.add(G_, r_hess);
     }
+    // Split baselines: each half's samples give the other half its baseline,
+    // independent of the samples it corrects.
+    if (split_baselines()) {
+        if (to_gradient)
+            hess_.add_to_baseline(dist_.hessian_log_term_norm2(z), r_hess);
+        else
+            grad_.add_to_baseline(dist_.grad_log_density_norm2(z), r_grad);
+    }
 }
 
 // ---- step ------------------------------------------------------------------
@@ -418,7 +453,9 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
     // Under antithetic sampling the pair difference already cancels any
     // constant baseline.
     const npgpe_baseline gb = opt_.antithetic ? NPGPE_BASELINE_NONE : opt_.gradient_baseline;
-    double b_grad = grad_.estimate(gb, grad_est_); // grad_est_ in units of 2^e_grad
+    const bool split = split_baselines();
+    double b_grad = grad_.estimate(gb, split, grad_est_); // grad_est_ in units of 2^e_grad
+    grad_.standard_errors(gb, split, grad_se_);
     int e_grad = grad_.exponent(), e_hess = 0;
     double b_hess = 0.0;
     unsigned flags = 0;
@@ -433,56 +470,58 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
         break;
     case NPGPE_NEWTON: { // mu -= H'^-1 grad (the scale 2^e of each estimate cancels but for its ratio)
         double c = 0.0;
-        if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION &&
-            regr_.estimate(dist_, grad_est_, hess_est_, c) == RegressionEstimator::Fit::ok) {
+        const bool regression = opt_.estimator == NPGPE_ESTIMATOR_REGRESSION &&
+                                regr_.estimate(dist_, grad_est_, hess_est_, c) == RegressionEstimator::Fit::ok;
+        if (regression) {
             e_grad = e_hess = regr_.exponent();
             b_grad = b_hess = c;
+            grad_se_.setConstant(std::numeric_limits<double>::infinity()); // not estimated by the fit
+            hess_se_.setConstant(std::numeric_limits<double>::infinity());
         } else {
             if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION) {
                 flags |= NPGPE_FLAG_SCORE_FALLBACK;
-                b_grad = grad_.estimate(gb, grad_est_); // the fit may have written grad_est_
+                b_grad = grad_.estimate(gb, split, grad_est_); // the fit may have written grad_est_
             }
-            b_hess = hess_.estimate(opt_.hessian_baseline, hess_est_);
+            b_hess = hess_.estimate(opt_.hessian_baseline, split, hess_est_);
+            hess_.standard_errors(opt_.hessian_baseline, split, hess_se_);
             e_hess = hess_.exponent();
         }
-        bool modified = false;
-        switch (newton_.compute(hess_est_, grad_est_, opt_.eigen_floor, delta_, modified)) {
+        switch (newton_step(e_grad, e_hess, regression, flags)) {
         case NewtonDirection::Outcome::ok:
-            scale_by_power_of_two(delta_, e_grad - e_hess, delta_);
             break;
         case NewtonDirection::Outcome::zero_hessian:
-            if (!grad_est_.isZero(0.0))
-                return err.fail(NPGPE_ENUMERIC, "the Hessian estimate is zero (are all returns "
-                                "identical?); the batch is kept: npgpe_discard_batch drops it");
-            delta_.setZero(); // flat: no direction and no curvature
-            break;
+            return err.fail(NPGPE_ENUMERIC, "the Hessian estimate is zero (are all returns "
+                            "identical?); the batch is kept: npgpe_discard_batch drops it");
         case NewtonDirection::Outcome::not_finite:
             return err.fail(NPGPE_ENUMERIC, "the Newton direction is not finite; the batch is "
                             "kept: npgpe_discard_batch drops it");
         }
-        if (modified)
-            flags |= NPGPE_FLAG_HESSIAN_MODIFIED;
         break;
     }
     }
-    const bool search = newton() && opt_.step_control != NPGPE_STEP_UNIT;
+    const bool stays = (flags & NPGPE_FLAG_NO_INFORMATION) != 0;
+    const bool search = newton() && opt_.step_control != NPGPE_STEP_UNIT && !stays;
     if (!search) {
         if (npgpe_status s = move_mean(delta_, err))
             return s;
-        last_t_ = 1.0;
     } else if (!delta_.allFinite()) {
         return err.fail(NPGPE_ENUMERIC, "the Newton direction is not finite; the batch is kept: "
                         "npgpe_discard_batch drops it");
     }
 
     scale_by_power_of_two(grad_est_, e_grad, last_gradient_);
+    scale_by_power_of_two(grad_se_, e_grad, last_gradient_se_);
     last_b_grad_ = b_grad;
     if (newton()) {
         scale_by_power_of_two(hess_est_, e_hess, last_hessian_);
+        scale_by_power_of_two(hess_se_, e_hess, last_hessian_se_);
         last_b_hess_ = b_hess;
     }
     last_flags_ = flags;
     if (!search) {
+        // Under the noise safeguard a batch without information moves nothing
+        // (t = 0); the paper's rule moves by its step, zero or not.
+        last_t_ = stays && opt_.safeguard == NPGPE_SAFEGUARD_NOISE ? 0.0 : 1.0;
         ++iteration_;
         discard_batch();
         return NPGPE_OK;
@@ -500,6 +539,52 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
     reset_phase();
     phase_ = candidates;
     return NPGPE_OK;
+}
+
+// The Newton direction of the estimates in grad_est_ (units 2^e_grad) and
+// hess_est_ (2^e_hess), with their standard errors, into delta_ in theta
+// units, by the safeguard chosen. A batch that carries no information (a
+// flat batch, or a gradient within its noise under NPGPE_SAFEGUARD_NOISE)
+// gives a zero step and NPGPE_FLAG_NO_INFORMATION.
+NewtonDirection::Outcome Engine::newton_step(int e_grad, int e_hess, bool regression, unsigned &flags) noexcept
+{
+    const bool noise = opt_.safeguard == NPGPE_SAFEGUARD_NOISE;
+    const bool flat = grad_est_.isZero(0.0) && hess_est_.isZero(0.0);
+    const bool grad_se_known = grad_se_.allFinite(), hess_se_known = hess_se_.allFinite();
+    if (flat || (noise && grad_se_known && !NoiseSafeguard::informative(grad_est_, grad_se_))) {
+        delta_.setZero();
+        flags |= NPGPE_FLAG_NO_INFORMATION;
+        return NewtonDirection::Outcome::ok;
+    }
+    NewtonDirection::Floor floor;
+    floor.delta_rel = opt_.eigen_floor;
+    if (noise && hess_se_known) {
+        floor.stderr = &hess_se_;
+        floor.multiple = NoiseSafeguard::multiple(regression ? regr_.count() : hess_.count());
+    }
+    bool modified = false, noise_limited = false;
+    const auto outcome = newton_.compute(hess_est_, grad_est_, floor, delta_, modified, noise_limited);
+    if (outcome == NewtonDirection::Outcome::zero_hessian && noise) {
+        // No curvature and none within the noise: nothing scales a step.
+        delta_.setZero();
+        flags |= NPGPE_FLAG_NO_INFORMATION;
+        return NewtonDirection::Outcome::ok;
+    }
+    if (outcome != NewtonDirection::Outcome::ok)
+        return outcome;
+    scale_by_power_of_two(delta_, e_grad - e_hess, delta_);
+    if (modified)
+        flags |= NPGPE_FLAG_HESSIAN_MODIFIED;
+    if (noise) {
+        const double f = NoiseSafeguard::fraction(delta_, dist_.sigma);
+        if (f < 1.0) {
+            delta_ *= f;
+            noise_limited = true;
+        }
+    }
+    if (noise_limited)
+        flags |= NPGPE_FLAG_NOISE_LIMITED;
+    return NewtonDirection::Outcome::ok;
 }
 
 // The end of a step-length phase: the search goes on, or the iteration ends.

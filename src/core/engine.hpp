@@ -14,6 +14,7 @@
 #include "core/generator.hpp"
 #include "core/line_search.hpp"
 #include "core/newton_direction.hpp"
+#include "core/noise_safeguard.hpp"
 #include "core/options.hpp"
 #include "core/pending_samples.hpp"
 #include "core/regression_estimator.hpp"
@@ -45,6 +46,8 @@ public:
     npgpe_status set_step_control(npgpe_step_control c, Error &err) noexcept;
     npgpe_status set_sigma_adaptation(bool on, Error &err) noexcept;
     npgpe_status set_candidate_evaluations(std::size_t m, Error &err) noexcept;
+    npgpe_status set_safeguard(npgpe_safeguard s, Error &err) noexcept;
+    npgpe_status set_baseline_split(bool on, Error &err) noexcept;
 
     npgpe_status sample(double *theta, uint64_t *id, Error &err) noexcept;
     npgpe_status tell(uint64_t id, double ret, Error &err) noexcept;
@@ -63,6 +66,8 @@ public:
     std::size_t pending() const noexcept { return pending_.in_use(); }
     const Eigen::VectorXd &last_gradient() const noexcept { return last_gradient_; }
     const Eigen::MatrixXd &last_hessian() const noexcept { return last_hessian_; }
+    const Eigen::VectorXd &last_gradient_stderr() const noexcept { return last_gradient_se_; }
+    const Eigen::MatrixXd &last_hessian_stderr() const noexcept { return last_hessian_se_; }
     double last_gradient_baseline() const noexcept { return last_b_grad_; }
     double last_hessian_baseline() const noexcept { return last_b_hess_; }
     bool last_hessian_modified() const noexcept { return (last_flags_ & NPGPE_FLAG_HESSIAN_MODIFIED) != 0; }
@@ -96,6 +101,8 @@ private:
     void reset_phase() noexcept;
     void accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd> &z, double r_grad,
                     double r_hess) noexcept;
+    bool split_baselines() const noexcept { return newton() && opt_.double_sampling && opt_.baseline_split; }
+    NewtonDirection::Outcome newton_step(int e_grad, int e_hess, bool regression, unsigned &flags) noexcept;
 
     Options opt_;
     Gaussian dist_;
@@ -114,8 +121,8 @@ private:
     std::size_t iteration_ = 0;
 
     // Workspace, allocated once.
-    Eigen::VectorXd g_, grad_est_, delta_, mu_next_;
-    Eigen::MatrixXd G_, hess_est_;
+    Eigen::VectorXd g_, grad_est_, grad_se_, delta_, mu_next_;
+    Eigen::MatrixXd G_, hess_est_, hess_se_;
 
     // Step-length control: the direction found by the last estimate, the
     // slope g^T direction, the trust region's tried fraction and predicted
@@ -130,6 +137,8 @@ private:
     // What the last step used.
     Eigen::VectorXd last_gradient_;
     Eigen::MatrixXd last_hessian_;
+    Eigen::VectorXd last_gradient_se_; // standard errors of the last estimates (+inf: unknown)
+    Eigen::MatrixXd last_hessian_se_;
     double last_b_grad_ = 0.0, last_b_hess_ = 0.0;
     std::uint32_t last_flags_ = 0;
     double last_t_ = 0.0;

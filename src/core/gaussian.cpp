@@ -65,4 +65,29 @@ void Gaussian::hessian_log_term(const Eigen::Ref<const Eigen::VectorXd> &z,
         g[j * ld + j] -= 1.0 / (s[j] * s[j]);
 }
 
+double Gaussian::grad_log_density_norm2(const Eigen::Ref<const Eigen::VectorXd> &z) const noexcept
+{
+    double s2 = 0.0;
+    for (Eigen::Index i = 0, d = dim(); i < d; ++i) {
+        const double u = z[i] / sigma[i];
+        s2 += u * u;
+    }
+    return s2;
+}
+
+double Gaussian::hessian_log_term_norm2(const Eigen::Ref<const Eigen::VectorXd> &z) const noexcept
+{
+    // |G|^2 = sum_i (u_i^2 - 1/sigma_i^2)^2 + sum_{i != j} u_i^2 u_j^2, u = z ./ sigma,
+    // the off-diagonal part as (sum u^2)^2 - sum u^4: every term is non-negative.
+    double diag = 0.0, s2 = 0.0, s4 = 0.0;
+    for (Eigen::Index i = 0, d = dim(); i < d; ++i) {
+        const double u = z[i] / sigma[i], u2 = u * u, e = u2 - 1.0 / (sigma[i] * sigma[i]);
+        diag += e * e;
+        s2 += u2;
+        s4 += u2 * u2;
+    }
+    const double off = s2 * s2 - s4;
+    return diag + (off > 0.0 ? off : 0.0);
+}
+
 } // namespace libnpgpe

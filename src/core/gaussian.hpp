@@ -28,6 +28,13 @@ struct Gaussian {
     // G = g g^T + H log N = (z z^T - I) ./ (sigma sigma^T)   (Theorem IV.1)
     void hessian_log_term(const Eigen::Ref<const Eigen::VectorXd> &z,
                           Eigen::Ref<Eigen::MatrixXd> G) const noexcept;
+
+    // |G|_F^2 for the same z in O(d), without forming G (for baselines fed
+    // from samples that do not enter the Hessian estimate).
+    double hessian_log_term_norm2(const Eigen::Ref<const Eigen::VectorXd> &z) const noexcept;
+
+    // |g|^2 = |z ./ sigma|^2
+    double grad_log_density_norm2(const Eigen::Ref<const Eigen::VectorXd> &z) const noexcept;
 };
 
 } // namespace libnpgpe

@@ -5,6 +5,7 @@ core_sources = files(
   'gaussian.cpp',
   'line_search.cpp',
   'newton_direction.cpp',
+  'noise_safeguard.cpp',
   'symmetric_eigen.cpp',
   'trust_region.cpp',
   'pending_samples.cpp',

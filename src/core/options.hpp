@@ -19,6 +19,8 @@ struct Options {
     npgpe_step_control step_control = NPGPE_STEP_UNIT;  // Newton only
     bool sigma_adaptation = false;
     std::size_t candidate_evaluations = 1;            // returns averaged per candidate mean
+    npgpe_safeguard safeguard = NPGPE_SAFEGUARD_NOISE; // Newton only
+    bool baseline_split = true;                       // Newton with double sampling only
 
     static constexpr std::size_t default_max_pending = 4096;
 };

@@ -13,6 +13,10 @@ namespace libnpgpe {
 
 class ReturnScale {
 public:
+    // Binary exponent the scaled sums stay below: 2^500, so that sums of
+    // squared scaled returns (variance estimates) cannot overflow either.
+    static constexpr int limit = 500;
+
     void reset() noexcept { ref_ = 0.0, exponent_ = 0; }
 
     // Admits `ret` as sample number n + 1 (n = samples admitted so far) with
@@ -28,11 +32,11 @@ public:
         if (size == 0.0)
             return 0;
         // Far below the bound the answer is 0 without ilogb: ilogb(size) +
-        // ilogb(weight) + ilogb(n + 1) + 4 <= 399 + 399 + 63 + 4 < 1000.
-        if (exponent_ >= 0 && size < 0x1p400 && weight < 0x1p400)
+        // ilogb(weight) + ilogb(n + 1) + 4 <= 199 + 199 + 63 + 4 < limit.
+        if (exponent_ >= 0 && size < 0x1p200 && weight < 0x1p200)
             return 0;
         const int bound = std::ilogb(size) + std::ilogb(weight) + std::ilogb(static_cast<double>(n + 1)) + 4;
-        const int excess = bound - exponent_ - 1000;
+        const int excess = bound - exponent_ - limit;
         if (excess <= 0)
             return 0;
         exponent_ += excess;

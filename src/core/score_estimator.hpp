@@ -1,16 +1,22 @@
 // Streaming score-function estimate of Eq. (2) of the paper,
 //   E = (1/N) sum_n w_n (R_n - b),   optimal b* = sum R |w|^2 / sum |w|^2,
 // for w = g (the gradient, with b = b_grad*) or w = G (the Hessian, with
-// b = b_H*, Theorem IV.1). Only running sums are kept: O(size of w) memory
-// whatever N.
+// b = b_H*, Theorem IV.1), with the standard error of every entry of E. Only
+// running sums are kept: O(size of w) memory whatever N.
+//
+// The baseline may come from other samples than the estimate's own (the
+// other half of a double-sampled batch, fed through add_to_baseline): b is
+// then independent of the samples it corrects and E is unbiased, where a
+// baseline estimated from the same samples shrinks E by O(1/N).
 //
 // Returns enter centred and scaled as ReturnScale keeps them (R - R_0, times
 // 2^-exponent), so identical returns sum to exactly zero and no finite return
-// can overflow the sums.
+// can overflow the sums, nor their squares.
 #pragma once
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -26,60 +32,128 @@ class ScoreEstimator {
 
 public:
     template <class... Size>
-    explicit ScoreEstimator(Size... size) : sum_wR_(size...), sum_w_(size...) { reset(); }
+    explicit ScoreEstimator(Size... size)
+        : sum_wR_(size...), sum_w_(size...), sum_w2_(size...), sum_w2R_(size...), sum_w2RR_(size...)
+    {
+        reset();
+    }
 
     void reset() noexcept
     {
         sum_wR_.setZero();
         sum_w_.setZero();
-        sum_Rww_ = sum_ww_ = 0.0;
+        sum_w2_.setZero();
+        sum_w2R_.setZero();
+        sum_w2RR_.setZero();
+        sum_Rww_ = sum_ww_ = sum_Rww_other_ = sum_ww_other_ = 0.0;
         scale_.reset();
-        n_ = 0;
+        n_ = n_other_ = 0;
     }
 
+    // A sample of the estimate: its score term w and its return.
     void add(const Block &w, double ret) noexcept
     {
         const double ww = w.squaredNorm();
-        if (const int k = scale_.admit(ret, ww > 1.0 ? ww : 1.0, n_)) {
-            sum_wR_ *= std::ldexp(1.0, -k);
-            sum_Rww_ = std::ldexp(sum_Rww_, -k);
-        }
-        const double r = scale_.scaled(ret);
-        // Both sums in one pass over w: per element the same operations as two
-        // Eigen expressions (so the same bits), with one read of w instead of
-        // two and no expression set-up, which is most of a tell at small d.
+        const double r = admit(ret, ww);
+        // All sums in one pass over w, with one read of w and no expression
+        // set-up, which is most of a tell at small d.
         double *__restrict wr = sum_wR_.data(), *__restrict s = sum_w_.data();
+        double *__restrict s2 = sum_w2_.data(), *__restrict s2r = sum_w2R_.data(),
+                           *__restrict s2rr = sum_w2RR_.data();
         const double *__restrict x = w.data();
+        const double rr = r * r;
         for (Eigen::Index i = 0, m = w.size(); i < m; ++i) {
-            wr[i] += r * x[i];
-            s[i] += x[i];
+            const double xi = x[i], x2 = xi * xi;
+            wr[i] += r * xi;
+            s[i] += xi;
+            s2[i] += x2;
+            s2r[i] += r * x2;
+            s2rr[i] += rr * x2;
         }
         sum_Rww_ += r * ww;
         sum_ww_ += ww;
         ++n_;
     }
 
+    // A sample that only informs the baseline: ww = |w|^2 of its score term.
+    void add_to_baseline(double ww, double ret) noexcept
+    {
+        const double r = admit(ret, ww);
+        sum_Rww_other_ += r * ww;
+        sum_ww_other_ += ww;
+        ++n_other_;
+    }
+
     std::size_t count() const noexcept { return n_; }
-    // The estimate is in units of 2^exponent().
+    // The estimate and its standard errors are in units of 2^exponent().
     int exponent() const noexcept { return scale_.exponent(); }
 
     // Writes (1/N) sum w (R - b), scaled by 2^-exponent, to out and returns
-    // the baseline b itself.
-    double estimate(npgpe_baseline baseline, Block &out) const noexcept
+    // the baseline b itself. With `split`, the optimal baseline comes from
+    // the samples given to add_to_baseline (from the estimate's own if there
+    // were none).
+    double estimate(npgpe_baseline baseline, bool split, Block &out) const noexcept
     {
-        const bool optimal = baseline == NPGPE_BASELINE_OPTIMAL && sum_ww_ > 0.0;
-        // b - R_0 in scaled units: without a baseline R_0 is put back.
-        const double b = optimal ? sum_Rww_ / sum_ww_ : -std::ldexp(scale_.reference(), -scale_.exponent());
+        const double b = scaled_baseline(baseline, split);
         const double inv_n = n_ ? 1.0 / static_cast<double>(n_) : 0.0;
         out = (sum_wR_ - b * sum_w_) * inv_n;
-        return optimal ? std::ldexp(b, scale_.exponent()) + scale_.reference() : 0.0;
+        return optimal(baseline, split) ? std::ldexp(b, scale_.exponent()) + scale_.reference() : 0.0;
+    }
+
+    // The standard error of each entry of estimate(baseline, split), in its
+    // units: sqrt(s^2 / N) with s^2 the sample variance of w (R - b). +inf
+    // when fewer than two samples make the estimate.
+    void standard_errors(npgpe_baseline baseline, bool split, Block &se) const noexcept
+    {
+        if (n_ < 2) {
+            se.setConstant(std::numeric_limits<double>::infinity());
+            return;
+        }
+        const double b = scaled_baseline(baseline, split), n = static_cast<double>(n_);
+        for (Eigen::Index i = 0, m = se.size(); i < m; ++i) {
+            // sum (w (r - b))^2 and sum w (r - b), then the sample variance.
+            const double sq = sum_w2RR_.data()[i] - 2.0 * b * sum_w2R_.data()[i] + b * b * sum_w2_.data()[i];
+            const double s = sum_wR_.data()[i] - b * sum_w_.data()[i];
+            const double var = (sq - s * (s / n)) / (n - 1.0);
+            se.data()[i] = var > 0.0 ? std::sqrt(var / n) : 0.0;
+        }
     }
 
 private:
-    Block sum_wR_, sum_w_;
-    double sum_Rww_, sum_ww_;
+    // Admits a return with the largest factor `ww` it is multiplied by in a
+    // sum and returns it scaled; rescales the sums first if it must.
+    double admit(double ret, double ww) noexcept
+    {
+        if (const int k = scale_.admit(ret, ww > 1.0 ? ww : 1.0, n_ + n_other_)) {
+            const double f = std::ldexp(1.0, -k);
+            sum_wR_ *= f;
+            sum_w2R_ *= f;
+            sum_w2RR_ *= f * f;
+            sum_Rww_ *= f;
+            sum_Rww_other_ *= f;
+        }
+        return scale_.scaled(ret);
+    }
+
+    bool optimal(npgpe_baseline baseline, bool split) const noexcept
+    {
+        return baseline == NPGPE_BASELINE_OPTIMAL && (split && sum_ww_other_ > 0.0 ? true : sum_ww_ > 0.0);
+    }
+
+    // b - R_0 in scaled units: without a baseline R_0 is put back.
+    double scaled_baseline(npgpe_baseline baseline, bool split) const noexcept
+    {
+        if (!optimal(baseline, split))
+            return -std::ldexp(scale_.reference(), -scale_.exponent());
+        return split && sum_ww_other_ > 0.0 ? sum_Rww_other_ / sum_ww_other_ : sum_Rww_ / sum_ww_;
+    }
+
+    Block sum_wR_, sum_w_;               // the estimate
+    Block sum_w2_, sum_w2R_, sum_w2RR_;  // its variance: sums of w^2, w^2 r, w^2 r^2
+    double sum_Rww_, sum_ww_;            // the optimal baseline from the estimate's samples
+    double sum_Rww_other_, sum_ww_other_; // and from the other samples
     ReturnScale scale_;
-    std::size_t n_;
+    std::size_t n_, n_other_;
 };
 
 using GradientEstimator = ScoreEstimator<Eigen::VectorXd>;

@@ -17,6 +17,7 @@
 typedef struct {
     npgpe_method method;
     int grad_baseline, hess_baseline, double_sampling, antithetic;
+    int same_sample_baselines; /* Newton: npgpe_set_baseline_split(h, 0), the paper's estimator */
 } config;
 
 static npgpe *make(const config *c, size_t dim, const double *mu0, const double *sigma, size_t batch,
@@ -28,6 +29,7 @@ static npgpe *make(const config *c, size_t dim, const double *mu0, const double 
     if (c->method == NPGPE_NEWTON) {
         assert_int_equal(npgpe_set_hessian_baseline(h, c->hess_baseline), NPGPE_OK);
         assert_int_equal(npgpe_set_double_sampling(h, c->double_sampling), NPGPE_OK);
+        assert_int_equal(npgpe_set_baseline_split(h, !c->same_sample_baselines), NPGPE_OK);
     } else {
         assert_int_equal(npgpe_set_step_size(h, 0.01), NPGPE_OK);
     }
@@ -36,9 +38,12 @@ static npgpe *make(const config *c, size_t dim, const double *mu0, const double 
 }
 
 /* Eq. (2) written out from the samples: which samples feed which estimate,
- * and the optimal baselines b = sum R |w|^2 / sum |w|^2. */
+ * the optimal baselines b = sum R |w|^2 / sum |w|^2 (under double sampling
+ * with split baselines each from the other half's samples), and the standard
+ * error of each entry, sqrt(sample variance of w (R - b) / n). */
 typedef struct {
     double grad[MAX_DIM], hess[MAX_DIM * MAX_DIM], b_grad, b_hess;
+    double grad_se[MAX_DIM], hess_se[MAX_DIM * MAX_DIM];
 } estimate;
 
 static void score_terms(size_t d, const double *theta, const double *mu, const double *sigma, double *g,
@@ -61,6 +66,7 @@ static estimate independent_estimate(const config *c, size_t d, size_t batch, co
     const size_t step = c->antithetic ? 2 : 1, units = batch / step;
     const int ds = c->method == NPGPE_NEWTON && c->double_sampling;
     const size_t g_end = ds ? units / 2 : units, h_begin = ds ? units / 2 : 0;
+    const int split = ds && !c->same_sample_baselines;
     double sRww = 0, sww = 0, sR = 0, sG_R = 0, sG_ww = 0, sG_r = 0;
     double g[MAX_DIM], G[MAX_DIM * MAX_DIM];
     /* Returns per unit: the sample's, or the pair difference / pair mean. */
@@ -74,13 +80,16 @@ static estimate independent_estimate(const config *c, size_t d, size_t batch, co
             gg += g[i] * g[i];
         for (size_t i = 0; i < d * d; ++i)
             GG += G[i] * G[i];
-        if (u < g_end) { sRww += rg * gg; sww += gg; sR += rg; }
-        if (u >= h_begin) { sG_R += rh * GG; sG_ww += GG; sG_r += rh; }
+        /* Under split baselines the gradient's baseline sums come from the
+         * Hessian half and the other way round. */
+        if (split ? u >= h_begin : u < g_end) { sRww += rg * gg; sww += gg; sR += rg; }
+        if (split ? u < g_end : u >= h_begin) { sG_R += rh * GG; sG_ww += GG; sG_r += rh; }
     }
     const double ng = (double)g_end, nh = (double)(units - h_begin);
+    const double nbg = split ? nh : ng, nbh = split ? ng : nh;
     const int gmode = c->antithetic ? 0 : grad_mode;
-    e.b_grad = gmode == 1 ? sRww / sww : gmode == 2 ? sR / ng : 0.0;
-    e.b_hess = hess_mode == 1 ? sG_R / sG_ww : hess_mode == 2 ? sG_r / nh : 0.0;
+    e.b_grad = gmode == 1 ? sRww / sww : gmode == 2 ? sR / nbg : 0.0;
+    e.b_hess = hess_mode == 1 ? sG_R / sG_ww : hess_mode == 2 ? sG_r / nbh : 0.0;
     for (size_t u = 0; u < units; ++u) {
         const double *th = thetas + u * step * d;
         const double rg = c->antithetic ? 0.5 * (rets[2 * u] - rets[2 * u + 1]) : rets[u];
@@ -93,6 +102,27 @@ static estimate independent_estimate(const config *c, size_t d, size_t batch, co
             for (size_t i = 0; i < d * d; ++i)
                 e.hess[i] += G[i] * (rh - e.b_hess) / nh;
     }
+    /* Second pass: the sample variance about the estimate just made. */
+    for (size_t u = 0; u < units; ++u) {
+        const double *th = thetas + u * step * d;
+        const double rg = c->antithetic ? 0.5 * (rets[2 * u] - rets[2 * u + 1]) : rets[u];
+        const double rh = c->antithetic ? 0.5 * (rets[2 * u] + rets[2 * u + 1]) : rets[u];
+        score_terms(d, th, mu, sigma, g, G);
+        if (u < g_end)
+            for (size_t i = 0; i < d; ++i) {
+                const double x = g[i] * (rg - e.b_grad) - e.grad[i];
+                e.grad_se[i] += x * x;
+            }
+        if (c->method == NPGPE_NEWTON && u >= h_begin)
+            for (size_t i = 0; i < d * d; ++i) {
+                const double x = G[i] * (rh - e.b_hess) - e.hess[i];
+                e.hess_se[i] += x * x;
+            }
+    }
+    for (size_t i = 0; i < d; ++i)
+        e.grad_se[i] = sqrt(e.grad_se[i] / (ng - 1.0) / ng);
+    for (size_t i = 0; i < d * d; ++i)
+        e.hess_se[i] = sqrt(e.hess_se[i] / (nh - 1.0) / nh);
     return e;
 }
 
@@ -104,10 +134,11 @@ static void assert_close(double got, double want, double rel, const char *what)
 }
 
 static const config configs[] = {
-    {NPGPE_PGPE, 1, 1, 0, 0},    {NPGPE_PGPE, 0, 1, 0, 0},    {NPGPE_PGPE, 1, 1, 0, 1},
-    {NPGPE_NATURAL, 1, 1, 0, 0}, {NPGPE_NATURAL, 1, 1, 0, 1}, {NPGPE_NEWTON, 1, 1, 1, 0},
-    {NPGPE_NEWTON, 1, 0, 1, 0},  {NPGPE_NEWTON, 0, 0, 1, 0},  {NPGPE_NEWTON, 1, 1, 0, 0},
-    {NPGPE_NEWTON, 1, 1, 1, 1},  {NPGPE_NEWTON, 1, 0, 0, 1},
+    {NPGPE_PGPE, 1, 1, 0, 0, 0},    {NPGPE_PGPE, 0, 1, 0, 0, 0},    {NPGPE_PGPE, 1, 1, 0, 1, 0},
+    {NPGPE_NATURAL, 1, 1, 0, 0, 0}, {NPGPE_NATURAL, 1, 1, 0, 1, 0}, {NPGPE_NEWTON, 1, 1, 1, 0, 0},
+    {NPGPE_NEWTON, 1, 0, 1, 0, 0},  {NPGPE_NEWTON, 0, 0, 1, 0, 0},  {NPGPE_NEWTON, 1, 1, 0, 0, 0},
+    {NPGPE_NEWTON, 1, 1, 1, 1, 0},  {NPGPE_NEWTON, 1, 0, 0, 1, 0},  {NPGPE_NEWTON, 1, 1, 1, 0, 1},
+    {NPGPE_NEWTON, 1, 1, 1, 1, 1},
 };
 #define NCONFIGS (sizeof configs / sizeof configs[0])
 
@@ -139,6 +170,10 @@ static void test_estimates_match_equation_2(void **state)
             assert_close(bg, e.b_grad, 1e-10, "gradient baseline");
             for (size_t i = 0; i < d; ++i)
                 assert_close(grad[i], e.grad[i], 1e-8, "gradient");
+            double grad_se[MAX_DIM], hess_se[MAX_DIM * MAX_DIM];
+            assert_int_equal(npgpe_get_gradient_stderr(h, grad_se), NPGPE_OK);
+            for (size_t i = 0; i < d; ++i)
+                assert_close(grad_se[i], e.grad_se[i], 1e-7, "gradient standard error");
             if (c->method == NPGPE_PGPE)
                 for (size_t i = 0; i < d; ++i)
                     assert_close(mu1[i], mu0[i] + 0.01 * e.grad[i], 1e-10, "PGPE step");
@@ -154,6 +189,9 @@ static void test_estimates_match_equation_2(void **state)
                     scale = fmax(scale, fabs(e.hess[i]));
                 for (size_t i = 0; i < d * d; ++i)
                     assert_close(hess[i], e.hess[i], 1e-8 * scale / (fabs(e.hess[i]) + 1e-300), "Hessian");
+                assert_int_equal(npgpe_get_hessian_stderr(h, hess_se), NPGPE_OK);
+                for (size_t i = 0; i < d * d; ++i)
+                    assert_close(hess_se[i], e.hess_se[i], 1e-7, "Hessian standard error");
             }
             npgpe_destroy(h);
         }
@@ -229,7 +267,7 @@ static void test_optimal_baselines_reduce_variance(void **state)
         mu0[i] = q.theta_star[i] + 0.5;
         sigma[i] = 0.2;
     }
-    const config c = {NPGPE_NEWTON, 1, 1, 0, 0};
+    const config c = {NPGPE_NEWTON, 1, 1, 0, 0, 0};
     welford w[3][MAX_DIM * MAX_DIM + MAX_DIM];
     memset(w, 0, sizeof w);
     for (size_t r = 0; r < replicates; ++r) {
@@ -295,6 +333,113 @@ static void test_newton_step_lands_on_optimum(void **state)
     }
 }
 
+/* The reported standard errors against the spread of the estimates over
+ * independent batches at the same mean: with R replicates the sample
+ * standard deviation has a relative standard error of 1/sqrt(2 (R - 1))
+ * (estimates that are means of hundreds of samples are close to normal), and
+ * the mean of the reported errors is far tighter; 4.5 of those, plus 3 % for
+ * the small-sample bias of a square root of a variance, bound the ratio. */
+static void test_standard_errors_match_spread_over_batches(void **state)
+{
+    (void)state;
+    const size_t d = 3, replicates = 400, batch = 400;
+    quadratic q = quadratic_make(d);
+    double mu0[MAX_DIM], sigma[MAX_DIM];
+    for (size_t i = 0; i < d; ++i) {
+        mu0[i] = q.theta_star[i] + 0.4;
+        sigma[i] = 0.2 + 0.05 * (double)i;
+    }
+    const config cs[] = {{NPGPE_NEWTON, 1, 1, 1, 0, 0}, {NPGPE_NEWTON, 1, 1, 1, 1, 0}, {NPGPE_PGPE, 1, 1, 0, 0, 0}};
+    for (size_t ci = 0; ci < 3; ++ci) {
+        const config *c = &cs[ci];
+        welford wg[MAX_DIM] = {{0}}, wh[MAX_DIM * MAX_DIM] = {{0}};
+        double mean_se_g[MAX_DIM] = {0}, mean_se_h[MAX_DIM * MAX_DIM] = {0};
+        for (size_t r = 0; r < replicates; ++r) {
+            npgpe *h = make(c, d, mu0, sigma, batch, 500 + 10000 * ci + r);
+            assert_int_equal(run_batch(h, quadratic_objective, &q, NULL, NULL), NPGPE_OK);
+            double g[MAX_DIM], se[MAX_DIM], H[MAX_DIM * MAX_DIM], seH[MAX_DIM * MAX_DIM];
+            npgpe_get_gradient(h, g);
+            npgpe_get_gradient_stderr(h, se);
+            for (size_t i = 0; i < d; ++i) {
+                welford_add(&wg[i], g[i]);
+                mean_se_g[i] += se[i] / (double)replicates;
+            }
+            if (c->method == NPGPE_NEWTON) {
+                npgpe_get_hessian(h, H);
+                npgpe_get_hessian_stderr(h, seH);
+                for (size_t i = 0; i < d * d; ++i) {
+                    welford_add(&wh[i], H[i]);
+                    mean_se_h[i] += seH[i] / (double)replicates;
+                }
+            }
+            npgpe_destroy(h);
+        }
+        const double tol = 4.5 / sqrt(2.0 * (double)(replicates - 1)) + 0.03;
+        for (size_t i = 0; i < d; ++i) {
+            const double ratio = mean_se_g[i] / sqrt(welford_variance(&wg[i]));
+            if (fabs(ratio - 1.0) > tol)
+                fail_msg("config %zu: gradient[%zu] reported se / spread = %.3f, tolerance %.3f", ci, i, ratio, tol);
+        }
+        if (c->method == NPGPE_NEWTON)
+            for (size_t i = 0; i < d * d; ++i) {
+                const double ratio = mean_se_h[i] / sqrt(welford_variance(&wh[i]));
+                if (fabs(ratio - 1.0) > tol)
+                    fail_msg("config %zu: Hessian[%zu] reported se / spread = %.3f, tolerance %.3f", ci, i,
+                             ratio, tol);
+            }
+    }
+}
+
+/* At N = 100 samples per estimate a baseline estimated from the samples it
+ * corrects shrinks the estimates by O(1/N): on a quadratic with the optimal
+ * baseline, E[g_n b] picks up the sample's own term R_n |g_n|^2 / sum |g|^2,
+ * about 3/N of the gradient in one dimension (E z^4 / E z^2 = 3). Split
+ * baselines (each half's from the other half) remove it: their mean over K
+ * batches lies within 2 standard errors of the closed form, while the
+ * same-sample estimator is further off than that (the test's power). The
+ * gradient from plain samples, the Hessian from 50 mirrored pairs (whose pair
+ * mean cancels the odd terms, so its bias is not hidden by noise). */
+static void test_split_baselines_are_unbiased_at_100_samples(void **state)
+{
+    (void)state;
+    const size_t d = 1, K = 6000;
+    quadratic q = quadratic_make(d);
+    double mu0[1] = {q.theta_star[0] + 0.3}, sigma[1] = {0.3}, truth_g[1];
+    quadratic_gradient(&q, mu0, truth_g);
+    const double truth_h = -q.M[0];
+    for (int same = 0; same < 2; ++same) {
+        welford wg = {0}, wh = {0};
+        for (size_t r = 0; r < K; ++r) {
+            /* Gradient: 100 samples (batch 200, double sampling). */
+            config cg = {NPGPE_NEWTON, 1, 1, 1, 0, same};
+            npgpe *h = make(&cg, d, mu0, sigma, 200, 77 + r);
+            assert_int_equal(run_batch(h, quadratic_objective, &q, NULL, NULL), NPGPE_OK);
+            double g, H;
+            npgpe_get_gradient(h, &g);
+            welford_add(&wg, g);
+            npgpe_destroy(h);
+            /* Hessian: 50 pairs per half (batch 200, antithetic, double sampling). */
+            config ch = {NPGPE_NEWTON, 1, 1, 1, 1, same};
+            h = make(&ch, d, mu0, sigma, 200, 99991 + r);
+            assert_int_equal(run_batch(h, quadratic_objective, &q, NULL, NULL), NPGPE_OK);
+            npgpe_get_hessian(h, &H);
+            welford_add(&wh, H);
+            npgpe_destroy(h);
+        }
+        const double zg = (wg.mean - truth_g[0]) / welford_standard_error(&wg);
+        const double zh = (wh.mean - truth_h) / welford_standard_error(&wh);
+        print_message("%s baselines: gradient x%.4f (%.1f se), Hessian x%.4f (%.1f se)\n",
+                      same ? "same-sample" : "split", wg.mean / truth_g[0], zg, wh.mean / truth_h, zh);
+        if (!same) {
+            assert_true(fabs(zg) <= 2.0);
+            assert_true(fabs(zh) <= 2.0);
+        } else {
+            assert_true(fabs(zg) > 2.0);
+            assert_true(fabs(zh) > 2.0);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -302,6 +447,8 @@ int main(void)
         cmocka_unit_test(test_estimators_unbiased_on_quadratic),
         cmocka_unit_test(test_optimal_baselines_reduce_variance),
         cmocka_unit_test(test_newton_step_lands_on_optimum),
+        cmocka_unit_test(test_standard_errors_match_spread_over_batches),
+        cmocka_unit_test(test_split_baselines_are_unbiased_at_100_samples),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
