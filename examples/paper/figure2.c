@@ -25,12 +25,12 @@ static const paper_lqr_domain domains[N_DOMAINS] = {
 enum { M_PGPE_PAPER, M_PGPE_TUNED, M_NAT, M_BH, M_B0, N_METHODS };
 #define RETURNS_PER_STEP 2000
 static const paper_lqr_method methods[N_METHODS] = {
-    {"PGPE α=1e-3 (paper)", "pgpe_paper", NPGPE_PGPE, 0, 0, 1e-3, 1},
+    {"PGPE α=1e-3 (paper)", "pgpe_paper", NPGPE_PGPE, 0, 0, 1e-3, 1, 0},
     {"PGPE α=" PAPER_PGPE_ALPHA_TUNED_TEXT " (Table I)", "pgpe_tuned", NPGPE_PGPE, 0, 0,
-     PAPER_PGPE_ALPHA_TUNED, 1},
-    {"natural PGPE α=0.5", "natural_0.5", NPGPE_NATURAL, 0, 0, 0.5, 1},
-    {"N-PGPE(b_H*)", "npgpe_bh", NPGPE_NEWTON, 0, 0, 0, 2},
-    {"N-PGPE(0)", "npgpe_0", NPGPE_NEWTON, 1, 0, 0, 2},
+     PAPER_PGPE_ALPHA_TUNED, 1, 0},
+    {"natural PGPE α=0.5", "natural_0.5", NPGPE_NATURAL, 0, 0, 0.5, 1, 0},
+    {"N-PGPE(b_H*)", "npgpe_bh", NPGPE_NEWTON, 0, 0, 0, 2, 0},
+    {"N-PGPE(0)", "npgpe_0", NPGPE_NEWTON, 1, 0, 0, 2, 0},
 };
 #define SEED_LABEL 200
 

@@ -46,6 +46,10 @@ static npgpe_status configure(npgpe *h, const paper_lqr_method *m)
         s = npgpe_set_hessian_baseline(h, NPGPE_BASELINE_NONE);
     if (s == NPGPE_OK && m->antithetic)
         s = npgpe_set_antithetic(h, 1);
+    if (s == NPGPE_OK && m->paper_rule)
+        s = npgpe_set_safeguard(h, NPGPE_SAFEGUARD_PAPER);
+    if (s == NPGPE_OK && m->paper_rule)
+        s = npgpe_set_baseline_split(h, 0);
     return s;
 }
 

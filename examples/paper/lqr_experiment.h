@@ -47,6 +47,7 @@ typedef struct {
     int antithetic;
     double alpha;                /* PGPE and natural only */
     unsigned batch_per_estimate; /* returns per step = this * N per estimate */
+    int paper_rule; /* Newton: the paper's modified Newton step and same-sample baselines */
 } paper_lqr_method;
 
 typedef enum { PAPER_RUN_CONVERGED = 0, PAPER_RUN_CAPPED = 1, PAPER_RUN_DIVERGED = 2 } paper_run_outcome;

@@ -26,23 +26,25 @@ static const double paper_b0[N_PAPER_SIZES][2] = {
 static const double paper_nat[N_PAPER_SIZES][2] = {
     {11.66, 1.17}, {12.2, 0.66}, {12.34, 0.42}, {12.54, 0.16}, {12.58, 0.15}, {12.58, 0.14}};
 
-enum { M_BH, M_B0, M_NAT, M_BH_ANTI, M_PGPE, N_METHODS };
+enum { M_BH, M_B0, M_NAT, M_BH_ANTI, M_PGPE, M_BH_PAPER, N_METHODS };
 
 /* Seed labels: method ids of the table, and of the step-size sweep. */
 #define SEED_LABEL_TUNE 100
 
 static const paper_lqr_method methods[N_METHODS] = {
-    {"N-PGPE(b_H*)", "npgpe_bh", NPGPE_NEWTON, 0, 0, 0, 2},
-    {"N-PGPE(0)", "npgpe_0", NPGPE_NEWTON, 1, 0, 0, 2},
-    {"natural PGPE α=3", "natural_3", NPGPE_NATURAL, 0, 0, 3.0, 1},
-    {"N-PGPE(b_H*) antithetic", "npgpe_bh_antithetic", NPGPE_NEWTON, 0, 1, 0, 2},
-    {"PGPE α=" PAPER_PGPE_ALPHA_TUNED_TEXT, "pgpe_tuned", NPGPE_PGPE, 0, 0, PAPER_PGPE_ALPHA_TUNED, 1},
+    {"N-PGPE(b_H*)", "npgpe_bh", NPGPE_NEWTON, 0, 0, 0, 2, 0},
+    {"N-PGPE(0)", "npgpe_0", NPGPE_NEWTON, 1, 0, 0, 2, 0},
+    {"natural PGPE α=3", "natural_3", NPGPE_NATURAL, 0, 0, 3.0, 1, 0},
+    {"N-PGPE(b_H*) antithetic", "npgpe_bh_antithetic", NPGPE_NEWTON, 0, 1, 0, 2, 0},
+    {"PGPE α=" PAPER_PGPE_ALPHA_TUNED_TEXT, "pgpe_tuned", NPGPE_PGPE, 0, 0, PAPER_PGPE_ALPHA_TUNED, 1, 0},
+    {"N-PGPE(b_H*) paper's step", "npgpe_bh_paper", NPGPE_NEWTON, 0, 0, 0, 2, 1},
 };
 
 static const double (*paper_column(int m))[2]
 {
     switch (m) {
     case M_BH: return paper_bh;
+    case M_BH_PAPER: return paper_bh;
     case M_B0: return paper_b0;
     case M_NAT: return paper_nat;
     }
@@ -115,7 +117,7 @@ static double prior_iterations(int m, size_t n)
 {
     const int pi = n == 100 ? 0 : n == 500 ? 1 : n == 1000 ? 2 : n == 5000 ? 3 : n == 10000 ? 4 : 5;
     switch (m) {
-    case M_BH: return paper_bh[pi][0];
+    case M_BH: case M_BH_PAPER: return paper_bh[pi][0];
     case M_B0: return paper_b0[pi][0];
     case M_BH_ANTI: return 6.0;
     default: return 23.0;

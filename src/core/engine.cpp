@@ -560,7 +560,7 @@ NewtonDirection::Outcome Engine::newton_step(int e_grad, int e_hess, bool regres
     floor.delta_rel = opt_.eigen_floor;
     if (noise && hess_se_known) {
         floor.stderr = &hess_se_;
-        floor.multiple = NoiseSafeguard::multiple(regression ? regr_.count() : hess_.count());
+        floor.multiple = NoiseSafeguard::multiple(regression ? regr_.count() : hess_.count(), dim());
     }
     bool modified = false, noise_limited = false;
     const auto outcome = newton_.compute(hess_est_, grad_est_, floor, delta_, modified, noise_limited);

@@ -2,19 +2,17 @@
 
 #include <cmath>
 
+#include <gsl/gsl_cdf.h>
+
 namespace libnpgpe {
 
-double NoiseSafeguard::multiple(std::size_t n) noexcept
+double NoiseSafeguard::multiple(std::size_t n, std::size_t dim) noexcept
 {
-    // Cornish-Fisher expansion of the t quantile in 1/nu (Abramowitz & Stegun
-    // 26.7.5), nu = n - 1; within 3 % of the exact quantile from nu = 3 and
-    // below it for nu = 1, 2 (where the floor matters least: a batch that small
-    // is bounded by the radius).
-    constexpr double z = 1.959963984540054;
+    // that all of them lie within their bands with probability `confidence`.
+    const double d = static_cast<double>(dim > 0 ? dim : 1);
+    const double alpha = -std::expm1(std::log(confidence) / d);
     const double nu = static_cast<double>(n > 1 ? n - 1 : 1);
-    const double z3 = z * z * z, z5 = z3 * z * z;
-    const double t = z + (z3 + z) / (4.0 * nu) + (5.0 * z5 + 16.0 * z3 + 3.0 * z) / (96.0 * nu * nu);
-    return stderr_multiple * t / z;
+    return gsl_cdf_tdist_Pinv(1.0 - 0.5 * alpha, nu);
 }
 
 bool NoiseSafeguard::informative(const Eigen::VectorXd &g, const Eigen::VectorXd &se) noexcept

@@ -8,7 +8,8 @@
 // (modified Newton) and ch. 4 (trust regions); Byrd, Chin, Nocedal & Wu,
 // Sample size selection in optimization methods for machine learning, Math.
 // Program. 134 (2012) (a gradient is used once its norm clears its sampling
-// error); Levenberg-Marquardt damping, here by the estimate's own noise.
+// error); Levenberg-Marquardt damping, here by the estimate's own noise;
+// Sidak's correction for several simultaneous confidence bands.
 #pragma once
 
 #include <cstddef>
@@ -18,15 +19,19 @@
 namespace libnpgpe {
 
 struct NoiseSafeguard {
-    // Curvatures are raised to this many standard errors of their estimate.
-    static constexpr double stderr_multiple = 2.0;
+    // Probability with which all curvatures of a step lie within the bands
+    // their floors come from.
+    static constexpr double confidence = 0.95;
     // Steps are cut to this many sigma per sqrt(dim): |Delta ./ sigma| <= radius * sqrt(d).
     static constexpr double radius = 20.0;
 
-    // stderr_multiple times the ratio of the two-sided 95 % quantiles of
-    // Student's t with n - 1 degrees of freedom and of the normal: a standard
-    // error estimated from few samples is itself uncertain. n >= 2.
-    static double multiple(std::size_t n) noexcept;
+    // How many standard errors a curvature estimated from n >= 2 samples must
+    // clear in dimension dim: the two-sided quantile of Student's t with
+    // n - 1 degrees of freedom at the Sidak level 1 - confidence^(1/dim) (a
+    // standard error from few samples is itself uncertain, and dim curvatures
+    // are tested at once): 1.98 for one curvature from 100 samples, 2.64 for
+    // six, 12.7 from two.
+    static double multiple(std::size_t n, std::size_t dim) noexcept;
 
     // Whether g clears its noise: sum (g_i / se_i)^2 > dim, the expected
     // value of that sum if the true gradient were zero. An entry with se_i = 0

@@ -4,6 +4,7 @@ core_tests = [
   'test_lqr_convergence',
   'test_memory_bound',
   'test_newton_options',
+  'test_noise_safeguard',
   'test_sample_bound',
 ]
 foreach t : core_tests
