@@ -8,7 +8,8 @@ namespace libnpgpe {
 
 double NoiseSafeguard::multiple(std::size_t n, std::size_t dim) noexcept
 {
-    // that all of them lie within their bands with probability `confidence`.
+    // Sidak: each of dim curvatures at level 1 - confidence^(1/dim), so that
+    // all of them lie within their bands with probability `confidence`.
     const double d = static_cast<double>(dim > 0 ? dim : 1);
     const double alpha = -std::expm1(std::log(confidence) / d);
     const double nu = static_cast<double>(n > 1 ? n - 1 : 1);
