@@ -226,7 +226,9 @@ NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
  *    or whose returns are all equal, leaves mu where it is.
  * Either limit sets NPGPE_FLAG_NOISE_LIMITED; a batch without information
  * sets NPGPE_FLAG_NO_INFORMATION and step length 0. With fewer than two
- * samples behind an estimate its noise is unknown and only the radius applies.
+ * samples behind an estimate its noise is unknown and only the radius applies;
+ * the same holds for returns whose deviations within a batch are below about
+ * 2^-450 in magnitude, whose squares underflow (their errors read 0).
  * NPGPE_SAFEGUARD_PAPER is the modified Newton step of the paper as
  * npgpe_set_eigen_floor describes, with no statistical limit.
  * Returns NPGPE_EINVAL for an unknown value.

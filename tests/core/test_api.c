@@ -215,36 +215,6 @@ static void test_ask_tell_errors_keep_samples_pending(void **state)
  * a valid step of length zero; without a baseline the gradient is not zero
  * but the Hessian of constant returns, with baseline, is, and the step is
  * refused with the batch kept until it is discarded. */
-static void test_identical_returns(void **state)
-{
-    (void)state;
-    npgpe *h = newton3(8, 4);
-    double mu0[3], mu1[3], theta[3];
-    uint64_t id;
-    npgpe_get_mean(h, mu0);
-    for (int k = 0; k < 8; ++k) {
-        assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
-        assert_int_equal(npgpe_report_return(h, id, 5.0), NPGPE_OK);
-    }
-    assert_int_equal(npgpe_step(h), NPGPE_OK);
-    npgpe_get_mean(h, mu1);
-    assert_memory_equal(mu0, mu1, sizeof mu0);
-    npgpe_destroy(h);
-
-    h = newton3(8, 4);
-    npgpe_set_gradient_baseline(h, NPGPE_BASELINE_NONE);
-    for (int k = 0; k < 8; ++k) {
-        assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
-        assert_int_equal(npgpe_report_return(h, id, 5.0), NPGPE_OK);
-    }
-    assert_failed_with_message(h, npgpe_step(h), NPGPE_ENUMERIC);
-    assert_failed_with_message(h, npgpe_step(h), NPGPE_ENUMERIC); /* the batch is kept */
-    assert_int_equal(npgpe_iteration(h), 0);
-    assert_int_equal(npgpe_discard_batch(h), NPGPE_OK);
-    assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK); /* usable again */
-    npgpe_destroy(h);
-}
-
 static void test_max_pending_bounds_asks(void **state)
 {
     (void)state;
@@ -360,7 +330,6 @@ int main(void)
         cmocka_unit_test(test_create_rejects_bad_arguments),
         cmocka_unit_test(test_setters_validate_and_refuse_after_sampling),
         cmocka_unit_test(test_ask_tell_errors_keep_samples_pending),
-        cmocka_unit_test(test_identical_returns),
         cmocka_unit_test(test_max_pending_bounds_asks),
         cmocka_unit_test(test_null_handle_and_strings),
         cmocka_unit_test(test_returns_of_any_magnitude),

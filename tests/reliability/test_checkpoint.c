@@ -24,6 +24,7 @@
 #include <npgpe.h>
 
 #include "blob_layout.h"
+#include "data/v1_blobs.h"
 
 #define MAXD 3
 #define MAXFLIGHT 64
@@ -457,6 +458,45 @@ static void test_every_truncation_and_extension_is_corrupt(void **state)
     free(blob);
 }
 
+/* Blobs written by libnpgpe 1.0.0 (format version 1, data/v1_blobs.h, made
+ * by make_v1_blobs.c) load, and the handle continues exactly as the one that
+ * wrote them did: the same thetas, then the same mean after the next step
+ * (a version-1 blob keeps the paper's rule and same-sample baselines). */
+static double v1_objective(const double *t)
+{
+    const double a = t[0] - 0.7, b = t[1] + 0.2;
+    return 4.0 - a * a - 2.0 * b * b - 0.5 * a * b;
+}
+
+static void expect_v1_continuation(const unsigned char *blob, size_t len, const double (*thetas)[V1_D],
+                                   const double *mean)
+{
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_load(&h, blob, len), NPGPE_OK);
+    for (int k = 0; k < V1_AFTER; ++k) {
+        double th[V1_D];
+        uint64_t id;
+        if (npgpe_asks_left(h) == 0)
+            assert_int_equal(npgpe_step(h), NPGPE_OK);
+        assert_int_equal(npgpe_sample(h, th, &id), NPGPE_OK);
+        assert_memory_equal(th, thetas[k], sizeof th);
+        assert_int_equal(npgpe_report_return(h, id, v1_objective(th)), NPGPE_OK);
+    }
+    assert_int_equal(npgpe_step(h), NPGPE_OK);
+    double mu[V1_D];
+    assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
+    assert_memory_equal(mu, mean, sizeof mu);
+    npgpe_destroy(h);
+}
+
+static void test_version_1_blobs_load_and_continue_as_written(void **state)
+{
+    (void)state;
+    expect_v1_continuation(v1_blob_newton, sizeof v1_blob_newton, v1_thetas_newton, v1_mean_newton);
+    expect_v1_continuation(v1_blob_newton_antithetic_regression, sizeof v1_blob_newton_antithetic_regression,
+                           v1_thetas_newton_antithetic_regression, v1_mean_newton_antithetic_regression);
+}
+
 static void test_wrong_version_is_corrupt(void **state)
 {
     (void)state;
@@ -686,6 +726,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_save_size_query_and_small_buffers),
         cmocka_unit_test(test_every_single_bit_flip_is_corrupt),
         cmocka_unit_test(test_every_truncation_and_extension_is_corrupt),
+        cmocka_unit_test(test_version_1_blobs_load_and_continue_as_written),
         cmocka_unit_test(test_wrong_version_is_corrupt),
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
         cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),

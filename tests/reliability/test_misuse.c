@@ -444,24 +444,40 @@ static void test_identical_returns_give_a_zero_step_or_enumeric_never_a_random_o
     const double levels[] = {0.0, 3.7, -1e300, 1e-300, 1e308};
     for (size_t k = 0; k < 5; ++k) {
         /* Both baselines optimal: gradient and Hessian are exactly zero, a
-         * valid step of length zero. */
+         * batch without information: the mean stays and the step says so. */
         npgpe *h = fresh(NPGPE_NEWTON);
         run_identical(h, levels[k]);
         assert_int_equal(npgpe_step(h), NPGPE_OK);
         double mu[D];
+        unsigned flags = 0;
         assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
         assert_memory_equal(mu, mean0, sizeof mu);
+        assert_int_equal(npgpe_get_step_flags(h, &flags), NPGPE_OK);
+        assert_true(flags & NPGPE_FLAG_NO_INFORMATION);
         npgpe_destroy(h);
 
-        /* No gradient baseline: a gradient with a zero Hessian, refused, and
-         * the batch kept. */
+        /* No gradient baseline: a gradient (of pure sampling noise) with a
+         * zero Hessian. The noise-aware step stays (no curvature, nothing
+         * scales a step); the paper's rule refuses it and keeps the batch. */
         if (levels[k] == 0.0)
             continue;
         h = fresh(NPGPE_NEWTON);
         assert_int_equal(npgpe_set_gradient_baseline(h, NPGPE_BASELINE_NONE), NPGPE_OK);
         run_identical(h, levels[k]);
+        assert_int_equal(npgpe_step(h), NPGPE_OK);
+        assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
+        assert_memory_equal(mu, mean0, sizeof mu);
+        assert_int_equal(npgpe_get_step_flags(h, &flags), NPGPE_OK);
+        assert_true(flags & NPGPE_FLAG_NO_INFORMATION);
+        npgpe_destroy(h);
+
+        h = fresh(NPGPE_NEWTON);
+        assert_int_equal(npgpe_set_gradient_baseline(h, NPGPE_BASELINE_NONE), NPGPE_OK);
+        assert_int_equal(npgpe_set_safeguard(h, NPGPE_SAFEGUARD_PAPER), NPGPE_OK);
+        run_identical(h, levels[k]);
         REFUSED(h, npgpe_step(h), NPGPE_ENUMERIC);
         REFUSED(h, npgpe_step(h), NPGPE_ENUMERIC); /* a handle after a failed step: the same answer */
+        assert_int_equal(npgpe_iteration(h), 0);
         double theta[D];
         uint64_t id;
         REFUSED(h, npgpe_sample(h, theta, &id), NPGPE_ESTATE); /* the batch is still complete */

@@ -115,36 +115,41 @@ static void test_a_large_batch_of_returns_near_dbl_max_does_not_overflow(void **
 }
 
 /* Newton's direction -H^-1 g does not depend on the scale of the returns:
- * with every return times 2^k the whole trajectory is bit-identical. */
+ * with every return times 2^k the whole trajectory is bit-identical. The
+ * paper's rule down to 2^-900 (at 2^-1000 the halved pair differences of
+ * antithetic sampling reach the subnormal range, where doubles keep fewer
+ * bits); the noise-aware rule, whose standard errors square the returns'
+ * deviations, down to 2^-400 (see npgpe_set_safeguard). */
 static void test_newton_trajectory_is_invariant_to_power_of_two_return_scales(void **state)
 {
     (void)state;
-    /* Down to 2^-900: at 2^-1000 the halved pair differences of antithetic
-     * sampling reach the subnormal range, where doubles keep fewer bits. */
-    const int scales[] = {-900, -600, 600, 1000};
+    const int scales[2][4] = {{-400, -200, 600, 1000}, {-900, -600, 600, 1000}};
+    for (int paper = 0; paper < 2; ++paper)
     for (int anti = 0; anti < 2; ++anti)
         for (int est = 0; est < 2; ++est) {
             double ref[5][D];
             for (int k = -1; k < 4; ++k) {
                 npgpe *h = make(NPGPE_NEWTON, anti, (npgpe_estimator)est, 24);
+                if (paper)
+                    assert_int_equal(npgpe_set_safeguard(h, NPGPE_SAFEGUARD_PAPER), NPGPE_OK);
                 double theta[D], mu[D];
                 uint64_t id;
                 for (int it = 0; it < 5; ++it) {
                     for (size_t i = 0; i < 24; ++i) {
                         assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
                         const double r = quadratic(theta) / 16.0;
-                        assert_int_equal(npgpe_report_return(h, id, k < 0 ? r : ldexp(r, scales[k])), NPGPE_OK);
+                        assert_int_equal(npgpe_report_return(h, id, k < 0 ? r : ldexp(r, scales[paper][k])), NPGPE_OK);
                     }
                     const npgpe_status s = npgpe_step(h);
                     if (s != NPGPE_OK)
                         fail_msg("antithetic %d estimator %d scale 2^%d iteration %d: %s", anti, est,
-                                 k < 0 ? 0 : scales[k], it, npgpe_last_error(h));
+                                 k < 0 ? 0 : scales[paper][k], it, npgpe_last_error(h));
                     assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
                     if (k < 0)
                         memcpy(ref[it], mu, sizeof mu);
                     else if (memcmp(ref[it], mu, sizeof mu) != 0)
                         fail_msg("antithetic %d estimator %d: returns times 2^%d moved mu differently at "
-                                 "iteration %d (%.17g vs %.17g)", anti, est, scales[k], it, mu[0], ref[it][0]);
+                                 "iteration %d (%.17g vs %.17g)", anti, est, scales[paper][k], it, mu[0], ref[it][0]);
                 }
                 npgpe_destroy(h);
             }
