@@ -33,7 +33,9 @@ module npgpe
         NPGPE_STEP_TRUST_REGION = 2
     integer(c_int), parameter, public :: NPGPE_FLAG_HESSIAN_MODIFIED = 1, &
         NPGPE_FLAG_SCORE_FALLBACK = 2, NPGPE_FLAG_STEP_SHORTENED = 4, &
-        NPGPE_FLAG_STEP_EXTENDED = 8, NPGPE_FLAG_STEP_REJECTED = 16
+        NPGPE_FLAG_STEP_EXTENDED = 8, NPGPE_FLAG_STEP_REJECTED = 16, &
+        NPGPE_FLAG_NOISE_LIMITED = 32, NPGPE_FLAG_NO_INFORMATION = 64
+    integer(c_int), parameter, public :: NPGPE_SAFEGUARD_NOISE = 0, NPGPE_SAFEGUARD_PAPER = 1
 
     ! ---- the C functions, as declared in npgpe.h ------------------------------
     interface
@@ -132,6 +134,20 @@ module npgpe
             integer(c_int) :: c_npgpe_set_sigma_adaptation
         end function
 
+        function c_npgpe_set_safeguard(h, s) bind(c, name='npgpe_set_safeguard')
+            import
+            type(c_ptr), value :: h
+            integer(c_int), value :: s
+            integer(c_int) :: c_npgpe_set_safeguard
+        end function
+
+        function c_npgpe_set_baseline_split(h, on) bind(c, name='npgpe_set_baseline_split')
+            import
+            type(c_ptr), value :: h
+            integer(c_int), value :: on
+            integer(c_int) :: c_npgpe_set_baseline_split
+        end function
+
         function c_npgpe_asks_left(h) bind(c, name='npgpe_asks_left')
             import
             type(c_ptr), value :: h
@@ -210,6 +226,20 @@ module npgpe
             type(c_ptr), value :: h
             real(c_double), intent(out) :: hess(*)
             integer(c_int) :: c_npgpe_get_hessian
+        end function
+
+        function c_npgpe_get_gradient_stderr(h, se) bind(c, name='npgpe_get_gradient_stderr')
+            import
+            type(c_ptr), value :: h
+            real(c_double), intent(out) :: se(*)
+            integer(c_int) :: c_npgpe_get_gradient_stderr
+        end function
+
+        function c_npgpe_get_hessian_stderr(h, se) bind(c, name='npgpe_get_hessian_stderr')
+            import
+            type(c_ptr), value :: h
+            real(c_double), intent(out) :: se(*)
+            integer(c_int) :: c_npgpe_get_hessian_stderr
         end function
 
         function c_npgpe_get_baselines(h, b_grad, b_hess) bind(c, name='npgpe_get_baselines')
@@ -344,7 +374,9 @@ module npgpe
         c_npgpe_get_hessian_modified, c_npgpe_get_step_flags, c_npgpe_get_step_length, &
         c_npgpe_iteration, c_npgpe_dim, c_npgpe_batch_size, c_npgpe_pending, c_npgpe_save, &
         c_npgpe_load, c_npgpe_validate_checkpoint, c_npgpe_status_string, c_npgpe_last_error, &
-        c_npgpe_version_string, c_npgpe_version, c_npgpe_hessian_sample_bound
+        c_npgpe_version_string, c_npgpe_version, c_npgpe_hessian_sample_bound, &
+        c_npgpe_set_safeguard, c_npgpe_set_baseline_split, c_npgpe_get_gradient_stderr, &
+        c_npgpe_get_hessian_stderr
 
     public :: npgpe_create, npgpe_destroy, npgpe_set_step_size, npgpe_set_gradient_baseline, &
         npgpe_set_hessian_baseline, npgpe_set_double_sampling, npgpe_set_antithetic, &
@@ -356,7 +388,8 @@ module npgpe
         npgpe_get_step_flags, npgpe_get_step_length, npgpe_iteration, npgpe_dim, &
         npgpe_batch_size, npgpe_pending, npgpe_save, npgpe_load, npgpe_validate_checkpoint, &
         npgpe_status_string, npgpe_last_error, npgpe_version_string, npgpe_version, &
-        npgpe_hessian_sample_bound
+        npgpe_hessian_sample_bound, npgpe_set_safeguard, npgpe_set_baseline_split, &
+        npgpe_get_gradient_stderr, npgpe_get_hessian_stderr
 
 contains
 
@@ -487,6 +520,18 @@ contains
         status = c_npgpe_set_sigma_adaptation(h, c_bool_int(on))
     end function
 
+    integer function npgpe_set_safeguard(h, s) result(status)
+        type(c_ptr), intent(in) :: h
+        integer, intent(in) :: s
+        status = c_npgpe_set_safeguard(h, int(s, c_int))
+    end function
+
+    integer function npgpe_set_baseline_split(h, on) result(status)
+        type(c_ptr), intent(in) :: h
+        logical, intent(in) :: on
+        status = c_npgpe_set_baseline_split(h, c_bool_int(on))
+    end function
+
     ! ---- ask / tell -----------------------------------------------------------
 
     integer function npgpe_asks_left(h) result(n)
@@ -594,6 +639,29 @@ contains
         allocate (rows(d * d))
         status = c_npgpe_get_hessian(h, rows)
         if (status == NPGPE_OK) hess = transpose(reshape(rows, [d, d]))
+    end function
+
+    integer function npgpe_get_gradient_stderr(h, se) result(status)
+        type(c_ptr), intent(in) :: h
+        real(c_double), intent(out) :: se(:)
+        if (size(se) /= npgpe_dim(h)) then
+            status = NPGPE_EINVAL
+            return
+        end if
+        status = c_npgpe_get_gradient_stderr(h, se)
+    end function
+
+    !> Standard errors of the last Hessian estimate, dim x dim (symmetric, as the estimate).
+    integer function npgpe_get_hessian_stderr(h, se) result(status)
+        type(c_ptr), intent(in) :: h
+        real(c_double), intent(out) :: se(:, :)
+        integer :: d
+        d = npgpe_dim(h)
+        if (size(se, 1) /= d .or. size(se, 2) /= d) then
+            status = NPGPE_EINVAL
+            return
+        end if
+        status = c_npgpe_get_hessian_stderr(h, se)
     end function
 
     integer function npgpe_get_baselines(h, b_grad, b_hess) result(status)

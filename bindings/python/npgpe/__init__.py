@@ -24,13 +24,13 @@ from ._lib import (ABI_MAJOR, CorruptCheckpointError, InternalError, InvalidArgu
                    NPGPEError, NumericError, OutOfMemoryError, StateError, Status,
                    UnknownIdError)
 from .models import LQR, Distance, FlightOutcome, Quadrotor, QuadrotorParameter
-from .optimizer import (Baseline, Estimator, Method, Optimizer, StepControl, StepFlags,
+from .optimizer import (Baseline, Estimator, Method, Optimizer, Safeguard, StepControl, StepFlags,
                         hessian_sample_bound, library_version, version_string)
 
 __all__ = [
     'ABI_MAJOR', 'Baseline', 'CorruptCheckpointError', 'Distance', 'Estimator',
     'FlightOutcome', 'InternalError', 'InvalidArgumentError', 'LQR', 'Method', 'NPGPEError',
-    'NumericError', 'Optimizer', 'OutOfMemoryError', 'Quadrotor', 'QuadrotorParameter',
+    'NumericError', 'Optimizer', 'OutOfMemoryError', 'Quadrotor', 'QuadrotorParameter', 'Safeguard',
     'StateError', 'Status', 'StepControl', 'StepFlags', 'UnknownIdError',
     'hessian_sample_bound', 'library_version', 'version_string',
 ]

@@ -43,6 +43,8 @@ PROTOTYPES = {
     'npgpe_set_eigen_floor': (enum_t, [handle, c_double]),
     'npgpe_set_estimator': (enum_t, [handle, enum_t]),
     'npgpe_set_step_control': (enum_t, [handle, enum_t]),
+    'npgpe_set_safeguard': (enum_t, [handle, enum_t]),
+    'npgpe_set_baseline_split': (enum_t, [handle, c_int]),
     'npgpe_set_candidate_evaluations': (enum_t, [handle, c_size_t]),
     'npgpe_set_sigma_adaptation': (enum_t, [handle, c_int]),
     # ask / tell
@@ -58,6 +60,8 @@ PROTOTYPES = {
     'npgpe_get_sigma': (enum_t, [handle, P(c_double)]),
     'npgpe_get_gradient': (enum_t, [handle, P(c_double)]),
     'npgpe_get_hessian': (enum_t, [handle, P(c_double)]),
+    'npgpe_get_gradient_stderr': (enum_t, [handle, P(c_double)]),
+    'npgpe_get_hessian_stderr': (enum_t, [handle, P(c_double)]),
     'npgpe_get_baselines': (enum_t, [handle, P(c_double), P(c_double)]),
     'npgpe_get_hessian_modified': (enum_t, [handle, P(c_int)]),
     'npgpe_get_step_flags': (enum_t, [handle, P(c_uint)]),

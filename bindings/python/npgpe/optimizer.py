@@ -35,6 +35,12 @@ class StepControl(enum.IntEnum):
     TRUST_REGION = 2
 
 
+class Safeguard(enum.IntEnum):
+    """npgpe_safeguard (Newton only)."""
+    NOISE = 0
+    PAPER = 1
+
+
 class StepFlags(enum.IntFlag):
     """NPGPE_FLAG_* bits of Optimizer.step_flags."""
     HESSIAN_MODIFIED = 1
@@ -42,6 +48,8 @@ class StepFlags(enum.IntFlag):
     STEP_SHORTENED = 4
     STEP_EXTENDED = 8
     STEP_REJECTED = 16
+    NOISE_LIMITED = 32
+    NO_INFORMATION = 64
 
 
 def _vector(x, n, name):
@@ -147,6 +155,12 @@ class Optimizer(Handle):
     def set_sigma_adaptation(self, on):
         self._call('npgpe_set_sigma_adaptation', int(bool(on)))
 
+    def set_safeguard(self, s):
+        self._call('npgpe_set_safeguard', int(Safeguard(s)))
+
+    def set_baseline_split(self, on):
+        self._call('npgpe_set_baseline_split', int(bool(on)))
+
     # ---- ask / tell --------------------------------------------------------
 
     def ask(self):
@@ -219,6 +233,17 @@ class Optimizer(Handle):
     def hessian(self):
         """The last step's raw Hessian estimate, (dim, dim). Newton only."""
         return self._vector_getter('npgpe_get_hessian', self._dim * self._dim).reshape(
+            self._dim, self._dim)
+
+    @property
+    def gradient_stderr(self):
+        """Standard errors of the last gradient estimate (inf where unknown)."""
+        return self._vector_getter('npgpe_get_gradient_stderr', self._dim)
+
+    @property
+    def hessian_stderr(self):
+        """Standard errors of the last Hessian estimate, (dim, dim). Newton only."""
+        return self._vector_getter('npgpe_get_hessian_stderr', self._dim * self._dim).reshape(
             self._dim, self._dim)
 
     @property

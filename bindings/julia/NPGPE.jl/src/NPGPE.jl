@@ -24,7 +24,8 @@ export Optimizer, NPGPEError, ask!, tell!, step!, ask_batch!, tell_batch!, disca
        validate_checkpoint, library_version, hessian_sample_bound,
        PGPEMethod, PGPE, NATURAL, NEWTON, Baseline, BASELINE_NONE, BASELINE_OPTIMAL,
        Estimator, ESTIMATOR_SCORE, ESTIMATOR_REGRESSION,
-       StepControl, STEP_UNIT, STEP_LINE_SEARCH, STEP_TRUST_REGION, Status
+       StepControl, STEP_UNIT, STEP_LINE_SEARCH, STEP_TRUST_REGION, Status,
+       Safeguard, SAFEGUARD_NOISE, SAFEGUARD_PAPER, gradient_stderr, hessian_stderr
 
 const ABI_MAJOR = 1
 # The SONAME: ABI 1 whatever the release. When NPGPE_LIBRARY names a file,
@@ -49,6 +50,7 @@ end
 @enum Baseline::Cint BASELINE_NONE = 0 BASELINE_OPTIMAL = 1
 @enum Estimator::Cint ESTIMATOR_SCORE = 0 ESTIMATOR_REGRESSION = 1
 @enum StepControl::Cint STEP_UNIT = 0 STEP_LINE_SEARCH = 1 STEP_TRUST_REGION = 2
+@enum Safeguard::Cint SAFEGUARD_NOISE = 0 SAFEGUARD_PAPER = 1
 
 # NPGPE_FLAG_* bits of step_flags
 const FLAG_HESSIAN_MODIFIED = Cuint(1)
@@ -56,6 +58,8 @@ const FLAG_SCORE_FALLBACK = Cuint(2)
 const FLAG_STEP_SHORTENED = Cuint(4)
 const FLAG_STEP_EXTENDED = Cuint(8)
 const FLAG_STEP_REJECTED = Cuint(16)
+const FLAG_NOISE_LIMITED = Cuint(32)
+const FLAG_NO_INFORMATION = Cuint(64)
 
 function __init__()
     path = get(ENV, "NPGPE_LIBRARY", "")
@@ -114,7 +118,7 @@ Owns an `npgpe *` handle, released by `close(opt)` or the finalizer.
 Options (before the first ask of a batch): `step_size`, `gradient_baseline`,
 `hessian_baseline`, `double_sampling`, `antithetic`, `max_pending`,
 `eigen_floor`, `estimator`, `step_control`, `candidate_evaluations`,
-`sigma_adaptation`; each is also a `set_<name>!(opt, value)` function.
+`sigma_adaptation`, `safeguard`, `baseline_split`; each is also a `set_<name>!(opt, value)` function.
 """
 mutable struct Optimizer
     ptr::Ptr{Cvoid}
@@ -232,6 +236,12 @@ set_candidate_evaluations!(opt::Optimizer, m::Integer) = check(opt,
 set_sigma_adaptation!(opt::Optimizer, on::Bool) = check(opt,
     ccall((:npgpe_set_sigma_adaptation, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, on),
     :npgpe_set_sigma_adaptation)
+set_safeguard!(opt::Optimizer, s::Safeguard) = check(opt,
+    ccall((:npgpe_set_safeguard, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, Cint(s)),
+    :npgpe_set_safeguard)
+set_baseline_split!(opt::Optimizer, on::Bool) = check(opt,
+    ccall((:npgpe_set_baseline_split, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, on),
+    :npgpe_set_baseline_split)
 
 const SETTERS = Dict{Symbol,Function}(
     :step_size => set_step_size!, :gradient_baseline => set_gradient_baseline!,
@@ -239,7 +249,8 @@ const SETTERS = Dict{Symbol,Function}(
     :antithetic => set_antithetic!, :max_pending => set_max_pending!,
     :eigen_floor => set_eigen_floor!, :estimator => set_estimator!,
     :step_control => set_step_control!, :candidate_evaluations => set_candidate_evaluations!,
-    :sigma_adaptation => set_sigma_adaptation!)
+    :sigma_adaptation => set_sigma_adaptation!, :safeguard => set_safeguard!,
+    :baseline_split => set_baseline_split!)
 
 # ---- ask / tell ---------------------------------------------------------------
 
@@ -332,6 +343,10 @@ function get_vector(opt::Optimizer, n::Int, f::Symbol)
         ccall((:npgpe_get_sigma, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}), opt, v)
     elseif f === :npgpe_get_gradient
         ccall((:npgpe_get_gradient, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}), opt, v)
+    elseif f === :npgpe_get_gradient_stderr
+        ccall((:npgpe_get_gradient_stderr, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}), opt, v)
+    elseif f === :npgpe_get_hessian_stderr
+        ccall((:npgpe_get_hessian_stderr, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}), opt, v)
     else
         ccall((:npgpe_get_hessian, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}), opt, v)
     end
@@ -350,6 +365,11 @@ function hessian(opt::Optimizer)
     # C fills it row-major; the estimate is symmetric, the transpose is for honesty.
     permutedims(reshape(get_vector(opt, opt.dim^2, :npgpe_get_hessian), opt.dim, opt.dim))
 end
+"""Standard errors of the last gradient estimate (Inf where unknown)."""
+gradient_stderr(opt::Optimizer) = get_vector(opt, opt.dim, :npgpe_get_gradient_stderr)
+"""Standard errors of the last Hessian estimate (Newton only), dim × dim."""
+hessian_stderr(opt::Optimizer) =
+    permutedims(reshape(get_vector(opt, opt.dim^2, :npgpe_get_hessian_stderr), opt.dim, opt.dim))
 
 """(b_grad, b_hess) used by the last step."""
 function baselines(opt::Optimizer)
