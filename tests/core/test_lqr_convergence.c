@@ -54,7 +54,9 @@ static void test_newton_converges_gamma_099(void **state)
 
 /* Mirrored pairs cancel the odd term of R - b, so the Hessian's sign is right
  * from the start. With a large batch the estimate approaches the exact Newton
- * step, whose iterations from -0.1 are known: six (reference-values.md). */
+ * step, whose iterations from -0.1 are known: six (mu -= J'/J'' on the closed
+ * form J(theta) = -x0^2 (1 + theta^2) sum_t (gamma (1 + theta)^2)^t, gamma = 0.95,
+ * visits -0.1624, -0.2513, -0.3703, -0.5014, -0.5862, -0.6033). */
 static void test_antithetic_newton_matches_exact_newton(void **state)
 {
     (void)state;

@@ -7,6 +7,7 @@
 #include <setjmp.h>
 #include <cmocka.h>
 #include <malloc.h>
+#include <stdlib.h>
 
 #include "helpers.h"
 
@@ -30,6 +31,14 @@ static void test_batch_of_a_million_in_constant_memory(void **state)
 {
     (void)state;
     size_t small_set_up, small_after, large_set_up, large_after;
+    /* Under an allocator that replaces glibc's (valgrind, some sanitizers)
+     * mallinfo2 does not see the heap: say so instead of passing on zeros. */
+    const size_t before = heap_in_use();
+    char *volatile probe = malloc(1 << 16); /* volatile: the compiler may not elide it */
+    const int visible = probe && heap_in_use() >= before + (1 << 16);
+    free(probe);
+    if (!visible)
+        skip();
     run_one_step(100, &small_set_up, &small_after); /* warm-up: one-time allocations of the process */
     run_one_step(100, &small_set_up, &small_after);
     run_one_step(1000000, &large_set_up, &large_after);
