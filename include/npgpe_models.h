@@ -54,6 +54,8 @@ NPGPE_API void npgpe_lqr_destroy(npgpe_lqr *q);
  * The return J(theta) by rollout: T steps of the closed loop, rewards summed
  * with their discount. theta: m*n finite doubles. Writes *ret.
  * NPGPE_EINVAL for a NULL pointer or a non-finite theta.
+ * O(T n (n + m)) and no allocation: the rollout works in the handle's own
+ * workspace, which is why a handle serves one thread at a time (above).
  */
 NPGPE_API npgpe_status npgpe_lqr_return(const npgpe_lqr *q, const double *theta, double *ret);
 

@@ -28,8 +28,8 @@ using libnpgpe::models::Matrix;
 
 const char null_handle_message[] = "the LQR handle is NULL";
 
-// The gain K (m x n) from theta, row-major; NPGPE_OK when it is finite.
-npgpe_status read_gain(const LqrProblem &p, libnpgpe::Error &err, const double *theta, Matrix &K)
+// NPGPE_OK when theta holds a finite gain K (m x n, row-major).
+npgpe_status check_gain(const LqrProblem &p, libnpgpe::Error &err, const double *theta)
 {
     if (!theta)
         return null_argument(err, "theta");
@@ -37,8 +37,12 @@ npgpe_status read_gain(const LqrProblem &p, libnpgpe::Error &err, const double *
     for (std::size_t i = 0; i < count; ++i)
         if (!std::isfinite(theta[i]))
             return err.fail(NPGPE_EINVAL, "theta[%zu] is not finite", i);
-    K = libnpgpe::models::RowMajorMap(theta, Eigen::Index(p.m()), Eigen::Index(p.n()));
     return NPGPE_OK;
+}
+
+Matrix gain(const LqrProblem &p, const double *theta)
+{
+    return libnpgpe::models::RowMajorMap(theta, Eigen::Index(p.m()), Eigen::Index(p.n()));
 }
 
 void write_row_major(const Matrix &M, double *out)
@@ -52,12 +56,11 @@ template <class Eval>
 npgpe_status evaluate(const npgpe_lqr *q, const double *theta, double *ret, Eval &&eval)
 {
     return with_handle(q, &npgpe_lqr::problem, [&](const LqrProblem &p, libnpgpe::Error &err) {
-        Matrix K;
-        if (const npgpe_status s = read_gain(p, err, theta, K))
+        if (const npgpe_status s = check_gain(p, err, theta))
             return s;
         if (!ret)
             return null_argument(err, "ret");
-        *ret = eval(p, K);
+        *ret = eval(p, theta);
         return NPGPE_OK;
     });
 }
@@ -90,13 +93,14 @@ void npgpe_lqr_destroy(npgpe_lqr *q) { delete q; }
 npgpe_status npgpe_lqr_return(const npgpe_lqr *q, const double *theta, double *ret)
 {
     return evaluate(q, theta, ret,
-                    [](const LqrProblem &p, const Matrix &K) { return p.rollout_return(K); });
+                    [](const LqrProblem &p, const double *K) { return p.rollout_return(K); });
 }
 
 npgpe_status npgpe_lqr_closed_form_return(const npgpe_lqr *q, const double *theta, double *ret)
 {
-    return evaluate(q, theta, ret,
-                    [](const LqrProblem &p, const Matrix &K) { return p.closed_form_return(K); });
+    return evaluate(q, theta, ret, [](const LqrProblem &p, const double *K) {
+        return p.closed_form_return(gain(p, K));
+    });
 }
 
 npgpe_status npgpe_lqr_optimal_gain(const npgpe_lqr *q, double *theta_star)

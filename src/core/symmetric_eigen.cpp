@@ -7,63 +7,190 @@ namespace libnpgpe {
 
 bool SymmetricEigen::compute(const Eigen::MatrixXd &A) noexcept
 {
-    const Eigen::Index n = a_.rows();
+    const Eigen::Index n = v_.rows();
     for (Eigen::Index j = 0; j < n; ++j)
         for (Eigen::Index i = 0; i <= j; ++i) // halves first: no overflow near DBL_MAX
-            a_(i, j) = a_(j, i) = 0.5 * A(i, j) + 0.5 * A(j, i);
-    if (!a_.allFinite())
+            v_(i, j) = v_(j, i) = 0.5 * A(i, j) + 0.5 * A(j, i);
+    if (!v_.allFinite())
         return false;
-    // Work at unit scale: the squares in the norms below would overflow for
-    // entries above ~1e154 and vanish below ~1e-154, stopping the sweeps
-    // before any rotation. A power of two is exact, so the decomposition of
-    // 2^k A is exactly that of A with its eigenvalues times 2^k.
-    const double largest = n > 0 ? a_.cwiseAbs().maxCoeff() : 0.0;
+    // Work at unit scale: the squares of the Householder norms and the shifts
+    // would overflow for entries above ~1e154 and lose the small ones below
+    // ~1e-154. A power of two is exact, so the decomposition of 2^k A is
+    // exactly that of A with its eigenvalues times 2^k.
+    const double largest = n > 0 ? v_.cwiseAbs().maxCoeff() : 0.0;
     const int shift = largest > 0.0 ? std::ilogb(largest) : 0;
     if (shift != 0)
-        a_ = a_.unaryExpr([shift](double x) { return std::ldexp(x, -shift); });
-    v_.setIdentity();
-    const double scale = a_.norm();
-    const double tol = std::numeric_limits<double>::epsilon() * scale;
-    for (int sweep = 0; sweep < 100 && scale > 0.0; ++sweep) {
-        double off = 0.0;
-        for (Eigen::Index q = 1; q < n; ++q)
-            off += a_.col(q).head(q).squaredNorm();
-        if (std::sqrt(2.0 * off) <= tol)
-            break;
-        for (Eigen::Index p = 0; p < n; ++p)
-            for (Eigen::Index q = p + 1; q < n; ++q)
-                if (a_(p, q) != 0.0)
-                    rotate(p, q);
+        v_ = v_.unaryExpr([shift](double x) { return std::ldexp(x, -shift); });
+    if (n == 1) {
+        lambda_[0] = v_(0, 0);
+        v_(0, 0) = 1.0;
+    } else if (n > 1) {
+        tridiagonalize();
+        if (!diagonalize())
+            return false;
     }
-    lambda_ = a_.diagonal().unaryExpr([shift](double x) { return std::ldexp(x, shift); });
+    if (shift != 0)
+        lambda_ = lambda_.unaryExpr([shift](double x) { return std::ldexp(x, shift); });
     return true;
 }
 
-// One Jacobi rotation annihilating a(p, q) (Golub & Van Loan, Alg. 8.5.1).
-void SymmetricEigen::rotate(Eigen::Index p, Eigen::Index q) noexcept
+// Householder reduction to tridiagonal form, the transformations accumulated in
+// v_: on return lambda_ holds the diagonal and e_[1..n-1] the sub-diagonal.
+void SymmetricEigen::tridiagonalize() noexcept
 {
-    const Eigen::Index n = a_.rows();
-    const double tau = (a_(q, q) - a_(p, p)) / (2.0 * a_(p, q));
-    const double t = std::fabs(tau) > 1e150
-                         ? 0.5 / tau
-                         : (tau >= 0 ? 1.0 : -1.0) / (std::fabs(tau) + std::sqrt(1.0 + tau * tau));
-    const double c = 1.0 / std::sqrt(1.0 + t * t), s = t * c;
-    for (Eigen::Index k = 0; k < n; ++k) { // A <- A J
-        const double akp = a_(k, p), akq = a_(k, q);
-        a_(k, p) = c * akp - s * akq;
-        a_(k, q) = s * akp + c * akq;
+    const Eigen::Index n = v_.rows();
+    Eigen::MatrixXd &V = v_;
+    double *d = lambda_.data(), *e = e_.data();
+    for (Eigen::Index j = 0; j < n; ++j)
+        d[j] = V(n - 1, j);
+    for (Eigen::Index i = n - 1; i > 0; --i) {
+        double scale = 0.0, h = 0.0;
+        for (Eigen::Index k = 0; k < i; ++k)
+            scale += std::fabs(d[k]);
+        if (scale == 0.0) {
+            e[i] = d[i - 1];
+            for (Eigen::Index j = 0; j < i; ++j) {
+                d[j] = V(i - 1, j);
+                V(i, j) = 0.0;
+                V(j, i) = 0.0;
+            }
+        } else {
+            for (Eigen::Index k = 0; k < i; ++k) {
+                d[k] /= scale;
+                h += d[k] * d[k];
+            }
+            double f = d[i - 1];
+            double g = std::sqrt(h);
+            if (f > 0)
+                g = -g;
+            e[i] = scale * g;
+            h -= f * g;
+            d[i - 1] = f - g;
+            for (Eigen::Index j = 0; j < i; ++j)
+                e[j] = 0.0;
+            for (Eigen::Index j = 0; j < i; ++j) {
+                f = d[j];
+                V(j, i) = f;
+                g = e[j] + V(j, j) * f;
+                const double *vj = &V(0, j);
+                for (Eigen::Index k = j + 1; k <= i - 1; ++k) {
+                    g += vj[k] * d[k];
+                    e[k] += vj[k] * f;
+                }
+                e[j] = g;
+            }
+            f = 0.0;
+            for (Eigen::Index j = 0; j < i; ++j) {
+                e[j] /= h;
+                f += e[j] * d[j];
+            }
+            const double hh = f / (h + h);
+            for (Eigen::Index j = 0; j < i; ++j)
+                e[j] -= hh * d[j];
+            for (Eigen::Index j = 0; j < i; ++j) {
+                f = d[j];
+                g = e[j];
+                double *vj = &V(0, j);
+                for (Eigen::Index k = j; k <= i - 1; ++k)
+                    vj[k] -= (f * e[k] + g * d[k]);
+                d[j] = V(i - 1, j);
+                V(i, j) = 0.0;
+            }
+        }
+        d[i] = h;
     }
-    for (Eigen::Index k = 0; k < n; ++k) { // A <- J^T A
-        const double apk = a_(p, k), aqk = a_(q, k);
-        a_(p, k) = c * apk - s * aqk;
-        a_(q, k) = s * apk + c * aqk;
+    for (Eigen::Index i = 0; i < n - 1; ++i) {
+        V(n - 1, i) = V(i, i);
+        V(i, i) = 1.0;
+        const double h = d[i + 1];
+        if (h != 0.0) {
+            const double *vi1 = &V(0, i + 1);
+            for (Eigen::Index k = 0; k <= i; ++k)
+                d[k] = vi1[k] / h;
+            for (Eigen::Index j = 0; j <= i; ++j) {
+                double *vj = &V(0, j);
+                double g = 0.0;
+                for (Eigen::Index k = 0; k <= i; ++k)
+                    g += vi1[k] * vj[k];
+                for (Eigen::Index k = 0; k <= i; ++k)
+                    vj[k] -= g * d[k];
+            }
+        }
+        for (Eigen::Index k = 0; k <= i; ++k)
+            V(k, i + 1) = 0.0;
     }
-    a_(p, q) = a_(q, p) = 0.0;
-    for (Eigen::Index k = 0; k < n; ++k) { // V <- V J
-        const double vkp = v_(k, p), vkq = v_(k, q);
-        v_(k, p) = c * vkp - s * vkq;
-        v_(k, q) = s * vkp + c * vkq;
+    for (Eigen::Index j = 0; j < n; ++j) {
+        d[j] = V(n - 1, j);
+        V(n - 1, j) = 0.0;
     }
+    V(n - 1, n - 1) = 1.0;
+    e[0] = 0.0;
+}
+
+// Implicit QL with Wilkinson shifts on the tridiagonal form, the rotations
+// applied to v_.
+bool SymmetricEigen::diagonalize() noexcept
+{
+    const Eigen::Index n = v_.rows();
+    double *d = lambda_.data(), *e = e_.data();
+    for (Eigen::Index i = 1; i < n; ++i)
+        e[i - 1] = e[i];
+    e[n - 1] = 0.0;
+    double f = 0.0, tst1 = 0.0;
+    const double eps = std::numeric_limits<double>::epsilon();
+    for (Eigen::Index l = 0; l < n; ++l) {
+        tst1 = std::fmax(tst1, std::fabs(d[l]) + std::fabs(e[l]));
+        Eigen::Index m = l;
+        while (m < n - 1 && std::fabs(e[m]) > eps * tst1)
+            ++m;
+        if (m > l) {
+            int iter = 0;
+            do {
+                if (++iter > 60)
+                    return false;
+                double g = d[l];
+                double p = (d[l + 1] - g) / (2.0 * e[l]);
+                double r = std::hypot(p, 1.0);
+                if (p < 0)
+                    r = -r;
+                d[l] = e[l] / (p + r);
+                d[l + 1] = e[l] * (p + r);
+                const double dl1 = d[l + 1];
+                double h = g - d[l];
+                for (Eigen::Index i = l + 2; i < n; ++i)
+                    d[i] -= h;
+                f += h;
+                p = d[m];
+                double c = 1.0, c2 = c, c3 = c, s = 0.0, s2 = 0.0;
+                const double el1 = e[l + 1];
+                for (Eigen::Index i = m - 1; i >= l; --i) {
+                    c3 = c2;
+                    c2 = c;
+                    s2 = s;
+                    g = c * e[i];
+                    h = c * p;
+                    r = std::hypot(p, e[i]);
+                    e[i + 1] = s * r;
+                    s = e[i] / r;
+                    c = p / r;
+                    p = c * d[i] - s * g;
+                    d[i + 1] = h + s * (c * g + s * d[i]);
+                    double *__restrict vi = &v_(0, i), *__restrict vi1 = &v_(0, i + 1);
+                    for (Eigen::Index k = 0; k < n; ++k) {
+                        const double t = vi1[k];
+                        vi1[k] = s * vi[k] + c * t;
+                        vi[k] = c * vi[k] - s * t;
+                    }
+                }
+                p = -s * s2 * c3 * el1 * e[l] / dl1;
+                e[l] = s * p;
+                d[l] = c * p;
+            } while (std::fabs(e[l]) > eps * tst1);
+        }
+        d[l] += f;
+        e[l] = 0.0;
+    }
+    return true;
 }
 
 } // namespace libnpgpe

@@ -26,6 +26,31 @@ double min_eigenvalue(const Matrix &S)
     return Eigen::SelfAdjointEigenSolver<Matrix>(S, Eigen::EigenvaluesOnly).eigenvalues()(0);
 }
 
+// v^T S v for S symmetric n x n, column-major.
+double quadratic_form(const double *S, const double *v, std::size_t n) noexcept
+{
+    double s = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+        const double *col = S + j * n;
+        double c = 0.0;
+        for (std::size_t i = 0; i < n; ++i)
+            c += col[i] * v[i];
+        s += v[j] * c;
+    }
+    return s;
+}
+
+// out += M v for M n x k, column-major.
+void add_product(const double *M, const double *v, std::size_t n, std::size_t k, double *out) noexcept
+{
+    for (std::size_t j = 0; j < k; ++j) {
+        const double *col = M + j * n;
+        const double vj = v[j];
+        for (std::size_t i = 0; i < n; ++i)
+            out[i] += col[i] * vj;
+    }
+}
+
 } // namespace
 
 double saturate_return(double J) { return std::isfinite(J) ? J : -DBL_MAX; }
@@ -65,38 +90,38 @@ LqrProblem::LqrProblem(std::size_t n, std::size_t m, const double *a, const doub
       B(RowMajorMap(b, Eigen::Index(n), Eigen::Index(m))),
       Q(RowMajorMap(q, Eigen::Index(n), Eigen::Index(n))),
       R(RowMajorMap(r, Eigen::Index(m), Eigen::Index(m))),
-      x0(Eigen::Map<const Vector>(x, Eigen::Index(n))), gamma(g), horizon(T)
+      x0(Eigen::Map<const Vector>(x, Eigen::Index(n))), gamma(g), horizon(T),
+      z_(Eigen::Index(n)), u_(Eigen::Index(m)), next_(Eigen::Index(n))
 {
     // Only the symmetric parts enter the quadratic forms; make them exact.
     Q = (0.5 * (Q + Q.transpose())).eval();
     R = (0.5 * (R + R.transpose())).eval();
 }
 
-double LqrProblem::rollout_return(const Matrix &K) const
+double LqrProblem::rollout_return(const double *K) const
 {
+    const std::size_t n = this->n(), m = this->m();
     const double root = std::sqrt(gamma);
-    if (n() == 1 && m() == 1) { // the paper's case: the same operations without Eigen's temporaries
-        const double a = A(0, 0), b = B(0, 0), q = Q(0, 0), r = R(0, 0), k = K(0, 0);
-        double z = x0[0], J = 0.0;
-        for (std::size_t t = 0; t < horizon; ++t) {
-            const double u = k * z;
-            J -= z * (q * z) + u * (r * u);
-            if (!std::isfinite(J))
-                return -DBL_MAX;
-            z = root * (a * z + b * u);
-        }
-        return saturate_return(J);
-    }
-    Vector z = x0, u(m()), next(n());
+    double *z = z_.data(), *u = u_.data(), *next = next_.data();
+    for (std::size_t i = 0; i < n; ++i)
+        z[i] = x0[Eigen::Index(i)];
     double J = 0.0;
     for (std::size_t t = 0; t < horizon; ++t) {
-        u.noalias() = K * z;
-        J -= z.dot(Q * z) + u.dot(R * u);
+        for (std::size_t i = 0; i < m; ++i) { // u = K z, K row-major
+            double s = 0.0;
+            for (std::size_t j = 0; j < n; ++j)
+                s += K[i * n + j] * z[j];
+            u[i] = s;
+        }
+        J -= quadratic_form(Q.data(), z, n) + quadratic_form(R.data(), u, m);
         if (!std::isfinite(J))
             return -DBL_MAX;
-        next.noalias() = A * z;
-        next.noalias() += B * u;
-        z = root * next;
+        for (std::size_t i = 0; i < n; ++i)
+            next[i] = 0.0;
+        add_product(A.data(), z, n, n, next);
+        add_product(B.data(), u, n, m, next);
+        for (std::size_t i = 0; i < n; ++i)
+            z[i] = root * next[i];
     }
     return saturate_return(J);
 }

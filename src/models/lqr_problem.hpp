@@ -31,14 +31,21 @@ struct LqrProblem {
     std::size_t n() const { return std::size_t(A.rows()); }
     std::size_t m() const { return std::size_t(B.cols()); }
 
-    // The rollout, on the discounted state z_t = gamma^(t/2) x_t, so that the
-    // weights cannot underflow against a state that grows.
-    double rollout_return(const Matrix &K) const;
+    // The rollout of the gain K (m x n, row-major, finite), on the discounted
+    // state z_t = gamma^(t/2) x_t, so that the weights cannot underflow against
+    // a state that grows. Plain loops in the workspace below: no allocation,
+    // and for small n and m none of the set-up cost of Eigen's products.
+    double rollout_return(const double *K) const;
     // -x0^T P_T x0, P_T by doubling over the binary digits of T.
     double closed_form_return(const Matrix &K) const;
     // The closed form and its gradient dJ/dK (m x n) by the adjoint recursion
     // V_t = M + F^T V_{t+1} F: dJ/dK = -2 sum_t (R K + sqrt(gamma) B^T V_{t+1} F) z_t z_t^T.
     double return_and_gradient(const Matrix &K, Matrix &grad) const;
+
+private:
+    // The rollout's state, input and next state: the problem's own, so one
+    // problem serves one thread at a time (as the C handle documents).
+    mutable Vector z_, u_, next_;
 };
 
 // -DBL_MAX for a return that left the double range (every intermediate is then

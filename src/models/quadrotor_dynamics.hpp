@@ -10,9 +10,25 @@ enum StateIndex {
     X = 0, Y, Z, VX, VY, VZ, PHI, THETA, PSI, P, Q, R, STATE_DIM
 };
 
-// dstate = f(state, omega) with omega the four rotor speeds (rad/s) as given,
-// without saturation. |theta| must stay below pi/2 (the Euler kinematics are
-// singular there); the caller guards it.
+// The terms of Eq. (3) fixed by the parameters and the rotor speeds alone,
+// formed once per hold interval instead of at every stage of the stepper.
+struct RotorTerms {
+    double accel;                  // thrust / mass
+    double omega_r;                // residual rotor speed of the gyroscopic terms
+    double torque_p, torque_q, torque_r; // rotor torques over the inertias
+    double coupling_p, coupling_q, coupling_r; // (I_y - I_z) / I_x and its cyclic shifts
+    double gyro_p, gyro_q;         // J_m / I_x, J_m / I_y
+    double gravity;
+};
+
+// omega: the four rotor speeds (rad/s) as given, without saturation.
+RotorTerms rotor_terms(const QuadrotorParameters &par, const double *omega) noexcept;
+
+// dstate = f(state, omega) for the rotor terms of omega. |theta| must stay
+// below pi/2 (the Euler kinematics are singular there); the caller guards it.
+void quadrotor_derivative(const double *state, const RotorTerms &rotor, double *dstate) noexcept;
+
+// The same from the rotor speeds.
 void quadrotor_derivative(const QuadrotorParameters &par, const double *state, const double *omega,
                           double *dstate) noexcept;
 

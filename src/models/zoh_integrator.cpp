@@ -40,17 +40,19 @@ void ZohIntegrator::set_tolerances(double abs_tol, double rel_tol) noexcept
 void ZohIntegrator::restart(double first_step) noexcept
 {
     h_ = first_step;
+    evaluations_ = 0;
     gsl_odeiv2_step_reset(step_);
     gsl_odeiv2_evolve_reset(evolve_);
 }
 
 int ZohIntegrator::rhs(double, const double y[], double dydt[], void *self) noexcept
 {
-    const auto *me = static_cast<const ZohIntegrator *>(self);
+    auto *me = static_cast<ZohIntegrator *>(self);
+    ++me->evaluations_;
     // Past |theta| = pi/2 the Euler kinematics are singular: let the step shrink or fail.
     if (!(std::fabs(y[THETA]) < theta_limit))
         return GSL_EBADFUNC;
-    quadrotor_derivative(*me->par_, y, me->omega_, dydt);
+    quadrotor_derivative(y, me->rotor_, dydt);
     for (int i = 0; i < STATE_DIM; ++i)
         if (!std::isfinite(dydt[i]))
             return GSL_EBADFUNC;
@@ -60,8 +62,7 @@ int ZohIntegrator::rhs(double, const double y[], double dydt[], void *self) noex
 bool ZohIntegrator::advance(const QuadrotorParameters &par, double *state, const double *omega,
                             double duration) noexcept
 {
-    par_ = &par;
-    omega_ = omega;
+    rotor_ = rotor_terms(par, omega);
     // GSL 2.7 reuses the last step's dydt_out as the next dydt_in while
     // count > 0; omega has changed since, so that derivative is stale.
     gsl_odeiv2_evolve_reset(evolve_);

@@ -39,6 +39,9 @@ public:
     bool advance(const QuadrotorParameters &par, double *state, const double *omega,
                  double duration) noexcept;
 
+    // Right-hand-side evaluations since the last restart (the stepper's work, for profiling).
+    unsigned long evaluations() const { return evaluations_; }
+
 private:
     void release() noexcept;
     static int rhs(double t, const double y[], double dydt[], void *self) noexcept;
@@ -47,8 +50,8 @@ private:
     gsl_odeiv2_control *control_ = nullptr;
     gsl_odeiv2_evolve *evolve_ = nullptr;
     gsl_odeiv2_system system_{};
-    const QuadrotorParameters *par_ = nullptr;
-    const double *omega_ = nullptr;
+    RotorTerms rotor_{}; // of the interval being integrated
+    unsigned long evaluations_ = 0;
     double h_ = 0.01;
     double abs_tol_ = default_abs_tol;
     double rel_tol_ = default_rel_tol;

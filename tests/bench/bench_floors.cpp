@@ -1,6 +1,7 @@
 // The floors of bench_optimizer: the least work an ask, a tell and a step
-// must do, timed with the library's own Eigen, GSL generator and Jacobi
-// eigensolver (compiled into this benchmark with the library's flags).
+// must do, timed with the library's own Eigen and GSL generator, and the
+// library's eigensolver (compiled into this benchmark with the library's
+// flags) beside Eigen's and the former Jacobi one.
 #include "bench_floors.h"
 
 #include <algorithm>
@@ -13,7 +14,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "core/symmetric_eigen.hpp"
-#include "tridiagonal_ql.hpp"
+#include "cyclic_jacobi.hpp"
 
 namespace {
 
@@ -30,13 +31,13 @@ struct bench_floor {
     Eigen::VectorXd sum_g;   // d accumulator of the axpys
     Eigen::MatrixXd H;       // matrix to decompose
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> saes;
-    libnpgpe::SymmetricEigen jacobi;
-    TridiagonalQL ql;
+    libnpgpe::SymmetricEigen library;
+    CyclicJacobi jacobi;
 
     bench_floor(Eigen::Index dim, Eigen::Index pool)
         : d(dim), z(dim, pool), r(pool), sum_G(Eigen::MatrixXd::Zero(dim, dim)),
           sum_g(Eigen::VectorXd::Zero(dim)), H(Eigen::MatrixXd::Identity(dim, dim)), saes(dim),
-          jacobi(dim), ql(dim)
+          library(dim), jacobi(dim)
     {
     }
 };
@@ -106,7 +107,8 @@ void bench_floor_set_matrix(bench_floor *f, const double *H)
 
 // `count` decompositions of the matrix, eigenvectors included, by Eigen's
 // SelfAdjointEigenSolver (constructed with its size; compute() still
-// allocates) and by the library's allocation-free Jacobi solver.
+// allocates), by the library's allocation-free QL solver and by the former
+// allocation-free Jacobi one.
 double bench_floor_eigen_saes(bench_floor *f, size_t count)
 {
     const double t0 = bench_now();
@@ -127,33 +129,32 @@ double bench_floor_eigen_jacobi(bench_floor *f, size_t count)
     return bench_now() - t0;
 }
 
-// The allocation-free tridiagonal QL proposed for the library (tridiagonal_ql.hpp).
-double bench_floor_eigen_ql(bench_floor *f, size_t count)
+double bench_floor_eigen_library(bench_floor *f, size_t count)
 {
     const double t0 = bench_now();
     for (size_t n = 0; n < count; ++n) {
-        f->ql.compute(f->H);
-        sink = f->ql.eigenvalues()[0];
+        f->library.compute(f->H);
+        sink = f->library.eigenvalues()[0];
     }
     return bench_now() - t0;
 }
 
-// Largest difference between Eigen's sorted eigenvalues and the Jacobi and QL
-// ones, and the QL reconstruction error |V diag(l) V^T - H|, all relative to
-// the largest magnitude: every solver must decompose the same matrix.
+// Largest difference between Eigen's sorted eigenvalues and the library's and
+// Jacobi ones, and the library's reconstruction error |V diag(l) V^T - H|, all
+// relative to the largest magnitude: every solver must decompose the same matrix.
 double bench_floor_eigen_agreement(bench_floor *f)
 {
     f->saes.compute(f->H);
     f->jacobi.compute(f->H);
-    if (!f->ql.compute(f->H))
+    if (!f->library.compute(f->H))
         return 1.0;
-    Eigen::VectorXd a = f->saes.eigenvalues(), b = f->jacobi.eigenvalues(), c = f->ql.eigenvalues();
+    Eigen::VectorXd a = f->saes.eigenvalues(), b = f->jacobi.eigenvalues(), c = f->library.eigenvalues();
     std::sort(a.data(), a.data() + a.size());
     std::sort(b.data(), b.data() + b.size());
     std::sort(c.data(), c.data() + c.size());
     const double scale = std::max(a.cwiseAbs().maxCoeff(), 1e-300);
-    const Eigen::MatrixXd &V = f->ql.eigenvectors();
-    const double back = (V * f->ql.eigenvalues().asDiagonal() * V.transpose() - f->H).norm();
+    const Eigen::MatrixXd &V = f->library.eigenvectors();
+    const double back = (V * f->library.eigenvalues().asDiagonal() * V.transpose() - f->H).norm();
     return std::max({(a - b).cwiseAbs().maxCoeff() / scale, (a - c).cwiseAbs().maxCoeff() / scale,
                      back / (scale * double(f->d))});
 }

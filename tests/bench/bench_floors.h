@@ -1,6 +1,5 @@
 /* The floors of bench_optimizer, timed in C++ with the library's Eigen and
- * its Jacobi eigensolver: each function returns the seconds `count`
- * repetitions took. */
+ * eigensolver: each function returns the seconds `count` repetitions took. */
 #ifndef BENCH_FLOORS_H
 #define BENCH_FLOORS_H
 
@@ -28,8 +27,8 @@ double bench_floor_axpy(bench_floor *f, size_t count);  /* s += r z, d multiply-
 /* The d x d symmetric matrix the eigensolvers decompose. */
 void bench_floor_set_matrix(bench_floor *f, const double *H);
 double bench_floor_eigen_saes(bench_floor *f, size_t count);   /* Eigen::SelfAdjointEigenSolver */
-double bench_floor_eigen_jacobi(bench_floor *f, size_t count); /* libnpgpe's SymmetricEigen */
-double bench_floor_eigen_ql(bench_floor *f, size_t count);     /* tridiagonal_ql.hpp, allocation-free */
+double bench_floor_eigen_library(bench_floor *f, size_t count); /* libnpgpe's SymmetricEigen (QL) */
+double bench_floor_eigen_jacobi(bench_floor *f, size_t count);  /* cyclic_jacobi.hpp, the former one */
 double bench_floor_eigen_agreement(bench_floor *f);
 
 #ifdef __cplusplus

@@ -11,8 +11,12 @@
  *              the g / G accumulation with Eigen (d for a gradient sample, d^2
  *              for a Hessian one), and an eigen-decomposition of the step's
  *              own d x d Hessian estimate by Eigen's SelfAdjointEigenSolver,
- *              by the library's allocation-free Jacobi solver and by the
- *              allocation-free tridiagonal QL proposed in tridiagonal_ql.hpp.
+ *              beside the library's own allocation-free tridiagonal QL solver
+ *              and the cyclic Jacobi solver it replaced (cyclic_jacobi.hpp).
+ *   large      the Newton step at d = 1000 (batch 400) against Eigen's
+ *              solver, the tell against its floor, and the memory a handle of
+ *              that size holds (RSS of a fresh process before and after
+ *              npgpe_create, and its growth during a batch and a step).
  *   amortized  ask + tell + step / batch per sample at d = 6, batch 1000,
  *              single calls and batch calls, against the sum of the floors.
  *   rss        peak RSS (ru_maxrss of a fresh process) of one Newton batch of
@@ -178,9 +182,9 @@ typedef struct {
     double ask_ns, ask_floor_ns, ask_ratio;
     double tell_ns, tell_floor_ns, tell_ratio;
     double step_us, step_floor_us, step_ratio;   /* floor: SAES (Newton) or axpy */
-    double jacobi_us, jacobi_ratio;               /* Newton only */
-    double ql_us, ql_ratio;                       /* Newton only: the proposed solver */
-    double agreement;                             /* Newton: SAES vs Jacobi eigenvalues */
+    double ql_us, ql_ratio;                       /* Newton only: the library's solver / SAES */
+    double jacobi_us, jacobi_ratio;               /* Newton only: the former solver / SAES */
+    double agreement;                             /* Newton: SAES vs QL and Jacobi eigenvalues */
 } op_costs;
 
 /* Rounds of: the ask floor, `batch` asks, the tell floor, `batch` tells, the
@@ -188,7 +192,7 @@ typedef struct {
 static op_costs measure_ops(npgpe_method m, size_t d, size_t batch, double budget, uint64_t seed)
 {
     enum { MAX_ROUNDS = 400 };
-    const size_t min_rounds = quick ? 3 : 7;
+    const size_t min_rounds = d >= 1000 ? 3 : quick ? 3 : 7;
     gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(r, (unsigned long)seed);
     quadratic q = quadratic_make(d, r);
@@ -244,8 +248,9 @@ static op_costs measure_ops(npgpe_method m, size_t d, size_t batch, double budge
             while (t * (double)reps < 2e-5 && reps < 100000)
                 reps *= 2;
             t_step_floor = bench_floor_eigen_saes(f, reps) / (double)reps;
-            t_jacobi = bench_floor_eigen_jacobi(f, reps) / (double)reps;
-            t_ql = bench_floor_eigen_ql(f, reps) / (double)reps;
+            t_ql = bench_floor_eigen_library(f, reps) / (double)reps;
+            /* O(sweeps d^3): minutes per round at d = 1000. */
+            t_jacobi = d <= 200 ? bench_floor_eigen_jacobi(f, reps) / (double)reps : 0.0;
         } else {
             /* mu += alpha g: d multiply-adds. */
             size_t reps = 64;
@@ -261,9 +266,9 @@ static op_costs measure_ops(npgpe_method m, size_t d, size_t batch, double budge
         v[7][rounds] = 1e6 * t_step_floor;
         v[8][rounds] = t_step / t_step_floor;
         v[9][rounds] = 1e6 * t_jacobi;
-        v[10][rounds] = newton ? t_step / t_jacobi : 0.0;
+        v[10][rounds] = newton ? t_jacobi / t_step_floor : 0.0;
         v[11][rounds] = 1e6 * t_ql;
-        v[12][rounds] = newton ? t_step / t_ql : 0.0;
+        v[12][rounds] = newton ? t_ql / t_step_floor : 0.0;
         ++rounds;
     }
     op_costs c;
@@ -324,9 +329,10 @@ static void section_ops(void)
             snprintf(m, sizeof m, "step, d=%zu, %s (us)", d, method_name(me));
             snprintf(a, sizeof a, "%.3f", k.step_us);
             if (me == NPGPE_NEWTON) {
-                snprintf(b, sizeof b, "%.3f Eigen SAES / %.3f Jacobi (the library's) / %.3f QL (proposed)",
-                         k.step_floor_us, k.jacobi_us, k.ql_us);
-                snprintf(c, sizeof c, "%.2f / %.2f / %.2f", k.step_ratio, k.jacobi_ratio, k.ql_ratio);
+                snprintf(b, sizeof b, "%.3f Eigen SAES (solvers alone: library QL %.3f, former Jacobi %.3f)",
+                         k.step_floor_us, k.ql_us, k.jacobi_us);
+                snprintf(c, sizeof c, "%.2f (QL %.2f, Jacobi %.2f)", k.step_ratio, k.ql_ratio,
+                         k.jacobi_ratio);
                 if (k.agreement > 1e-9) {
                     fprintf(stderr, "bench_optimizer: the eigensolvers disagree by %g at d = %zu\n",
                             k.agreement, d);
@@ -336,7 +342,7 @@ static void section_ops(void)
                 snprintf(b, sizeof b, "%.3f (%zu multiply-adds)", k.step_floor_us, d);
                 snprintf(c, sizeof c, "%.1f", k.step_ratio);
             }
-            row(m, a, b, c, "");
+            row(m, a, b, c, me == NPGPE_NEWTON && d == 100 ? "<= 1.5 (step / SAES)" : "");
         }
 }
 
@@ -434,18 +440,21 @@ static long rss_now(void)
     return resident < 0 ? -1 : resident * (sysconf(_SC_PAGESIZE) / 1024);
 }
 
-/* Child: one Newton step over a batch of `batch` at d = 6, told as it goes.
- * Prints the peak RSS and the RSS after set-up and after the step (KiB). */
-static int rss_child(size_t batch)
+/* Child: one Newton step over a batch of `batch` at d = dim, told as it goes.
+ * Prints the peak RSS and the RSS before the handle, after set-up and after
+ * the step (KiB). */
+static int rss_child(size_t batch, size_t dim)
 {
-    long set_up = rss_now(), after = set_up;
+    long before = rss_now(), set_up = before, after = before;
     if (batch > 0) {
-        enum { D = 6, PENDING = 16 };
+        enum { PENDING = 16 };
+        const size_t D = dim;
         gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
         quadratic q = quadratic_make(D, r);
-        npgpe *h = make_handle(NPGPE_NEWTON, D, batch, PENDING, 3);
-        double thetas[PENDING * D], rets[PENDING];
+        double *thetas = xmalloc(PENDING * D * sizeof(double)), rets[PENDING];
         uint64_t ids[PENDING];
+        before = rss_now();
+        npgpe *h = make_handle(NPGPE_NEWTON, D, batch, PENDING, 3);
         set_up = rss_now();
         for (size_t done = 0; done < batch;) {
             const size_t k = batch - done < PENDING ? batch - done : PENDING;
@@ -459,20 +468,23 @@ static int rss_child(size_t batch)
         after = rss_now();
         npgpe_destroy(h);
         gsl_rng_free(r);
+        free(thetas);
+        free(q.M);
+        free(q.e);
     }
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
-    printf("%ld %ld %ld\n", ru.ru_maxrss, set_up, after);
+    printf("%ld %ld %ld %ld\n", ru.ru_maxrss, before, set_up, after);
     return 0;
 }
 
-/* Peak RSS, and RSS after set-up and after the batch, in KiB, of a fresh
- * process running rss_child(batch). */
+/* Peak RSS, and RSS before the handle, after set-up and after the batch, in
+ * KiB, of a fresh process running rss_child(batch, dim). */
 typedef struct {
-    long peak, set_up, after;
+    long peak, before, set_up, after;
 } rss_sample;
 
-static int rss_of(size_t batch, rss_sample *out)
+static int rss_of(size_t batch, size_t dim, rss_sample *out)
 {
     int fd[2];
     if (pipe(fd) != 0)
@@ -481,12 +493,13 @@ static int rss_of(size_t batch, rss_sample *out)
     if (pid < 0)
         return -1;
     if (pid == 0) {
-        char arg[32];
+        char arg[32], arg_dim[32];
         snprintf(arg, sizeof arg, "%zu", batch);
+        snprintf(arg_dim, sizeof arg_dim, "%zu", dim);
         dup2(fd[1], STDOUT_FILENO);
         close(fd[0]);
         close(fd[1]);
-        execl("/proc/self/exe", "bench_optimizer", "--rss-child", arg, (char *)NULL);
+        execl("/proc/self/exe", "bench_optimizer", "--rss-child", arg, arg_dim, (char *)NULL);
         _exit(127);
     }
     close(fd[1]);
@@ -496,7 +509,7 @@ static int rss_of(size_t batch, rss_sample *out)
     int status = 0;
     waitpid(pid, &status, 0);
     if (n <= 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 ||
-        sscanf(buf, "%ld %ld %ld", &out->peak, &out->set_up, &out->after) != 3) {
+        sscanf(buf, "%ld %ld %ld %ld", &out->peak, &out->before, &out->set_up, &out->after) != 4) {
         fprintf(stderr, "bench_optimizer: the RSS child failed\n");
         exit(1);
     }
@@ -506,15 +519,15 @@ static int rss_of(size_t batch, rss_sample *out)
 static void section_rss(void)
 {
     rss_sample base, small, s;
-    rss_of(0, &base);
-    rss_of(100, &small);
+    rss_of(0, 6, &base);
+    rss_of(100, 6, &small);
     static const size_t batches[] = {100, 10000, 1000000};
     char a[96], b[128], c[64], m[128];
     for (size_t i = 0; i < 3; ++i) {
         if (i == 0)
             s = small;
         else
-            rss_of(batches[i], &s);
+            rss_of(batches[i], 6, &s);
         snprintf(m, sizeof m, "peak RSS, Newton d=6, batch 10^%d, max_pending 16, told as asked (KiB)",
                  i == 0 ? 2 : i == 1 ? 4 : 6);
         snprintf(a, sizeof a, "%ld (RSS %+ld during the batch)", s.peak, s.after - s.set_up);
@@ -524,7 +537,135 @@ static void section_rss(void)
     }
 }
 
+/* ---- large: the Newton step at d = 1000 ------------------------------------ */
+
+static void section_large(void)
+{
+    enum { D = 1000, BATCH = 400 };
+    char a[96], b[192], c[96], m[128];
+    const op_costs k = measure_ops(NPGPE_NEWTON, D, BATCH, 0.0, 7);
+    snprintf(m, sizeof m, "step, d=%d, Newton, batch %d (ms)", D, BATCH);
+    snprintf(a, sizeof a, "%.1f", 1e-3 * k.step_us);
+    snprintf(b, sizeof b, "%.1f Eigen SAES (library QL alone %.1f)", 1e-3 * k.step_floor_us,
+             1e-3 * k.ql_us);
+    snprintf(c, sizeof c, "%.2f (QL %.2f)", k.step_ratio, k.ql_ratio);
+    row(m, a, b, c, "");
+    snprintf(m, sizeof m, "tell, d=%d, Newton (us)", D);
+    snprintf(a, sizeof a, "%.1f", 1e-3 * k.tell_ns);
+    snprintf(b, sizeof b, "%.1f (mean of %d and %d multiply-adds)", 1e-3 * k.tell_floor_ns, D, D * D);
+    snprintf(c, sizeof c, "%.2f", k.tell_ratio);
+    row(m, a, b, c, "");
+    rss_sample s;
+    rss_of(BATCH, D, &s);
+    const double matrix_kib = (double)D * D * sizeof(double) / 1024.0;
+    snprintf(m, sizeof m, "memory of a Newton handle, d=%d, batch %d, max_pending 16 (KiB)", D, BATCH);
+    snprintf(a, sizeof a, "%ld (RSS %+ld during batch and step; peak %ld)", s.set_up - s.before,
+             s.after - s.set_up, s.peak);
+    snprintf(b, sizeof b, "%.0f (one d x d matrix of doubles)", matrix_kib);
+    snprintf(c, sizeof c, "%.1f matrices", (double)(s.set_up - s.before) / matrix_kib);
+    row(m, a, b, c, "");
+}
+
 /* ---- models ------------------------------------------------------------------- */
+
+/* An n x m LQR (row-major arrays) and its rollout as a host writes it in
+ * plain C: the arithmetic of npgpe_lqr_return (u = K x, x^T Q x + u^T R u,
+ * A x + B u per step), the floor of the bundled model. */
+typedef struct {
+    size_t n, m, T;
+    double gamma;
+    const double *A, *B, *Q, *R, *x0;
+} host_lqr;
+
+static double host_lqr_return(const host_lqr *p, const double *K)
+{
+    enum { MAX = 16 };
+    const size_t n = p->n, m = p->m;
+    double x[MAX], u[MAX], next[MAX], w = 1.0, J = 0.0;
+    for (size_t i = 0; i < n; ++i)
+        x[i] = p->x0[i];
+    for (size_t t = 0; t < p->T; ++t) {
+        for (size_t i = 0; i < m; ++i) {
+            double s = 0.0;
+            for (size_t j = 0; j < n; ++j)
+                s += K[i * n + j] * x[j];
+            u[i] = s;
+        }
+        double r = 0.0;
+        for (size_t i = 0; i < n; ++i) {
+            double s = 0.0;
+            for (size_t j = 0; j < n; ++j)
+                s += p->Q[i * n + j] * x[j];
+            r += x[i] * s;
+        }
+        for (size_t i = 0; i < m; ++i) {
+            double s = 0.0;
+            for (size_t j = 0; j < m; ++j)
+                s += p->R[i * m + j] * u[j];
+            r += u[i] * s;
+        }
+        J -= w * r;
+        w *= p->gamma;
+        for (size_t i = 0; i < n; ++i) {
+            double s = 0.0;
+            for (size_t j = 0; j < n; ++j)
+                s += p->A[i * n + j] * x[j];
+            for (size_t j = 0; j < m; ++j)
+                s += p->B[i * m + j] * u[j];
+            next[i] = s;
+        }
+        for (size_t i = 0; i < n; ++i)
+            x[i] = next[i];
+    }
+    return J;
+}
+
+/* npgpe_lqr_return against host_lqr_return on gains near K = -0.5 I, timed
+ * back to back in each round. */
+static void lqr_row(const host_lqr *p, const char *measure)
+{
+    enum { ROUNDS = 15, MAX_GAIN = 64 };
+    npgpe_lqr *lqr = NULL;
+    if (npgpe_lqr_create(&lqr, p->n, p->m, p->A, p->B, p->Q, p->R, p->x0, p->gamma, p->T) != NPGPE_OK) {
+        fprintf(stderr, "bench_optimizer: npgpe_lqr_create failed\n");
+        exit(1);
+    }
+    double K[MAX_GAIN];
+    for (size_t i = 0; i < p->m * p->n; ++i)
+        K[i] = i % (p->n + 1) == 0 ? -0.5 : 0.0;
+    const int episodes = quick ? 2000 : 20000;
+    double lib[ROUNDS], host[ROUNDS], ratio[ROUNDS], ret = 0.0;
+    for (int k = 0; k < ROUNDS; ++k) {
+        double t0 = bench_now();
+        for (int i = 0; i < episodes; ++i) {
+            K[0] = -0.5 - 1e-6 * i;
+            npgpe_lqr_return(lqr, K, &ret);
+            sink += ret;
+        }
+        const double tl = bench_now() - t0;
+        t0 = bench_now();
+        for (int i = 0; i < episodes; ++i) {
+            K[0] = -0.5 - 1e-6 * i;
+            sink += host_lqr_return(p, K);
+        }
+        const double th = bench_now() - t0;
+        lib[k] = 1e6 * tl / episodes;
+        host[k] = 1e6 * th / episodes;
+        ratio[k] = tl / th;
+    }
+    K[0] = -0.5;
+    npgpe_lqr_return(lqr, K, &ret);
+    if (fabs(ret - host_lqr_return(p, K)) > 1e-12 * fabs(ret)) {
+        fprintf(stderr, "bench_optimizer: LQR mismatch %.17g vs %.17g\n", ret, host_lqr_return(p, K));
+        exit(1);
+    }
+    char a[64], b[96], c[32];
+    snprintf(a, sizeof a, "%.3f", median(lib, ROUNDS));
+    snprintf(b, sizeof b, "%.3f (the same %zu steps as a plain C loop)", median(host, ROUNDS), p->T);
+    snprintf(c, sizeof c, "%.2f", median(ratio, ROUNDS));
+    row(measure, a, b, c, "<= 1.5");
+    npgpe_lqr_destroy(lqr);
+}
 
 /* The paper's scalar LQR written by a host, as a floor for the bundled model. */
 static double scalar_lqr_return(double theta)
@@ -541,7 +682,7 @@ static double scalar_lqr_return(double theta)
 
 static void section_models(void)
 {
-    char a[64], b[96], m[96], c[32];
+    char a[64];
     npgpe_quadrotor *q = NULL;
     check(npgpe_quadrotor_create(&q, NPGPE_DISTANCE_L1), NULL, "npgpe_quadrotor_create");
     const double rho0[6] = {1.0, -1.0, 80.0, 0.8, 0.8, 1.6};
@@ -560,42 +701,17 @@ static void section_models(void)
     npgpe_quadrotor_destroy(q);
     free(t);
 
-    const double one = 1.0, x0 = 10.0;
-    npgpe_lqr *lqr = NULL;
-    check(npgpe_lqr_create(&lqr, 1, 1, &one, &one, &one, &one, &x0, 0.95, 30), NULL,
-          "npgpe_lqr_create");
-    enum { ROUNDS = 15 };
-    const int episodes = quick ? 2000 : 20000;
-    double lib[ROUNDS], host[ROUNDS], ratio[ROUNDS];
-    for (int k = 0; k < ROUNDS; ++k) {
-        double t0 = bench_now();
-        for (int i = 0; i < episodes; ++i) {
-            const double theta = -0.5 - 1e-6 * i;
-            npgpe_lqr_return(lqr, &theta, &ret);
-            sink += ret;
-        }
-        const double tl = bench_now() - t0;
-        t0 = bench_now();
-        for (int i = 0; i < episodes; ++i)
-            sink += scalar_lqr_return(-0.5 - 1e-6 * i);
-        const double th = bench_now() - t0;
-        lib[k] = 1e6 * tl / episodes;
-        host[k] = 1e6 * th / episodes;
-        ratio[k] = tl / th;
-    }
-    const double theta = -0.5;
-    npgpe_lqr_return(lqr, &theta, &ret);
-    if (fabs(ret - scalar_lqr_return(theta)) > 1e-9 * fabs(ret)) {
-        fprintf(stderr, "bench_optimizer: scalar LQR mismatch %.17g vs %.17g\n", ret,
-                scalar_lqr_return(theta));
-        exit(1);
-    }
-    snprintf(a, sizeof a, "%.3f", median(lib, ROUNDS));
-    snprintf(b, sizeof b, "%.3f (the same 30 steps as a plain C loop)", median(host, ROUNDS));
-    snprintf(c, sizeof c, "%.1f", median(ratio, ROUNDS));
-    snprintf(m, sizeof m, "one scalar LQR episode, npgpe_lqr_return, T=30 (us)");
-    row(m, a, b, c, "");
-    npgpe_lqr_destroy(lqr);
+    static const double one = 1.0, ten = 10.0;
+    const host_lqr scalar = {1, 1, 30, 0.95, &one, &one, &one, &one, &ten};
+    lqr_row(&scalar, "one scalar LQR episode, npgpe_lqr_return, T=30 (us)");
+    /* A damped double integrator in x and a first-order y (3 states, 2 inputs). */
+    static const double A3[9] = {1.0, 0.1, 0.0, 0.0, 0.98, 0.0, 0.0, 0.0, 0.9};
+    static const double B3[6] = {0.0, 0.0, 0.1, 0.0, 0.0, 0.1};
+    static const double Q3[9] = {1.0, 0.0, 0.0, 0.0, 0.1, 0.0, 0.0, 0.0, 1.0};
+    static const double R3[4] = {0.1, 0.02, 0.02, 0.1};
+    static const double x3[3] = {1.0, 0.0, -1.0};
+    const host_lqr three = {3, 2, 30, 0.95, A3, B3, Q3, R3, x3};
+    lqr_row(&three, "one 3x2 LQR episode, npgpe_lqr_return, T=30 (us)");
 }
 
 /* ---- the Table I loop, for python_alternative.py ------------------------------------ */
@@ -776,11 +892,11 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: bench_optimizer [--quick] [--dim D] [--method pgpe|natural|newton]\n"
-            "                       [ops] [amortized] [rss] [models]\n"
+            "                       [ops] [large] [amortized] [rss] [models]\n"
             "       bench_optimizer table1 RUNS N1,N2,... [METHOD,...] [--host-lqr | --host-batch]\n"
             "       bench_optimizer table1-profile N\n"
             "Prints Markdown table rows | measure | libnpgpe | floor | ratio | target |\n"
-            "(all four sections when none is named); table1 prints tab-separated\n"
+            "(all five sections when none is named); table1 prints tab-separated\n"
             "lines for tests/bench/python_alternative.py. Methods: npgpe_bh npgpe_0\n"
             "natural_3 npgpe_bh_antithetic pgpe_2e-4. Returns from npgpe_lqr_return, or\n"
             "with --host-lqr from a plain C loop per sample, or with --host-batch from\n"
@@ -789,9 +905,9 @@ static void usage(FILE *out)
 
 int main(int argc, char **argv)
 {
-    if (argc == 3 && strcmp(argv[1], "--rss-child") == 0)
-        return rss_child((size_t)strtoull(argv[2], NULL, 10));
-    int ops = 0, amort = 0, rss = 0, models = 0, any = 0;
+    if (argc == 4 && strcmp(argv[1], "--rss-child") == 0)
+        return rss_child((size_t)strtoull(argv[2], NULL, 10), (size_t)strtoull(argv[3], NULL, 10));
+    int ops = 0, large = 0, amort = 0, rss = 0, models = 0, any = 0;
     for (int i = 1; i < argc; ++i) {
         if (strcmp(argv[i], "--quick") == 0)
             quick = 1;
@@ -809,6 +925,8 @@ int main(int argc, char **argv)
             }
         } else if (strcmp(argv[i], "ops") == 0)
             ops = any = 1;
+        else if (strcmp(argv[i], "large") == 0)
+            large = any = 1;
         else if (strcmp(argv[i], "amortized") == 0)
             amort = any = 1;
         else if (strcmp(argv[i], "rss") == 0)
@@ -833,9 +951,11 @@ int main(int argc, char **argv)
         }
     }
     if (!any)
-        ops = amort = rss = models = 1;
+        ops = large = amort = rss = models = 1;
     if (ops)
         section_ops();
+    if (large)
+        section_large();
     if (amort)
         section_amortized();
     if (rss)

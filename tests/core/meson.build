@@ -17,3 +17,8 @@ test('test_newton_direction',
   executable('test_newton_direction', 'test_newton_direction.cpp',
     dependencies : [npgpe_internal_dep, cmocka]),
   suite : 'core')
+
+test('test_symmetric_eigen',
+  executable('test_symmetric_eigen', 'test_symmetric_eigen.cpp',
+    dependencies : [npgpe_internal_dep, cmocka]),
+  suite : 'core')

@@ -1,6 +1,6 @@
 // The modified Newton direction: an ascent direction for every indefinite or
 // positive Hessian estimate, the plain Newton step where the estimate is
-// negative definite (checked against Eigen's LDLT solve), and the Jacobi
+// negative definite (checked against Eigen's LDLT solve), and the
 // eigen-decomposition it rests on (checked by reconstruction).
 #include <Eigen/Dense>
 #include <algorithm>
@@ -31,7 +31,7 @@ static MatrixXd random_symmetric(std::mt19937 &rng, int d, double shift)
     return 0.5 * (A + A.transpose()) + shift * MatrixXd::Identity(d, d);
 }
 
-static void test_jacobi_reconstructs_matrix(void **)
+static void test_eigen_decomposition_reconstructs_matrix(void **)
 {
     std::mt19937 rng(1);
     for (int d : {1, 2, 3, 6, 20, 50}) {
@@ -99,7 +99,7 @@ static void test_zero_hessian_is_reported(void **)
 int main()
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_jacobi_reconstructs_matrix),
+        cmocka_unit_test(test_eigen_decomposition_reconstructs_matrix),
         cmocka_unit_test(test_modified_step_is_ascent_for_any_hessian),
         cmocka_unit_test(test_zero_hessian_is_reported),
     };
