@@ -2,6 +2,7 @@
 
 #include <cfloat>
 #include <cmath>
+#include <utility>
 
 namespace libnpgpe::models {
 
@@ -26,29 +27,22 @@ double min_eigenvalue(const Matrix &S)
     return Eigen::SelfAdjointEigenSolver<Matrix>(S, Eigen::EigenvaluesOnly).eigenvalues()(0);
 }
 
-// v^T S v for S symmetric n x n, column-major.
-double quadratic_form(const double *S, const double *v, std::size_t n) noexcept
+// sum_i x_i y_i: every product of the rollout is one of these, over contiguous rows.
+inline double dot(const double *__restrict x, const double *__restrict y, std::size_t n) noexcept
 {
     double s = 0.0;
-    for (std::size_t j = 0; j < n; ++j) {
-        const double *col = S + j * n;
-        double c = 0.0;
-        for (std::size_t i = 0; i < n; ++i)
-            c += col[i] * v[i];
-        s += v[j] * c;
-    }
+    for (std::size_t i = 0; i < n; ++i)
+        s += x[i] * y[i];
     return s;
 }
 
-// out += M v for M n x k, column-major.
-void add_product(const double *M, const double *v, std::size_t n, std::size_t k, double *out) noexcept
+// v^T S v for S symmetric n x n (its columns are its rows).
+inline double quadratic_form(const double *S, const double *v, std::size_t n) noexcept
 {
-    for (std::size_t j = 0; j < k; ++j) {
-        const double *col = M + j * n;
-        const double vj = v[j];
-        for (std::size_t i = 0; i < n; ++i)
-            out[i] += col[i] * vj;
-    }
+    double s = 0.0;
+    for (std::size_t j = 0; j < n; ++j)
+        s += v[j] * dot(S + j * n, v, n);
+    return s;
 }
 
 } // namespace
@@ -91,7 +85,8 @@ LqrProblem::LqrProblem(std::size_t n, std::size_t m, const double *a, const doub
       Q(RowMajorMap(q, Eigen::Index(n), Eigen::Index(n))),
       R(RowMajorMap(r, Eigen::Index(m), Eigen::Index(m))),
       x0(Eigen::Map<const Vector>(x, Eigen::Index(n))), gamma(g), horizon(T),
-      z_(Eigen::Index(n)), u_(Eigen::Index(m)), next_(Eigen::Index(n))
+      a_rows_(a, a + n * n), b_rows_(b, b + n * m), z_(Eigen::Index(n)), u_(Eigen::Index(m)),
+      next_(Eigen::Index(n))
 {
     // Only the symmetric parts enter the quadratic forms; make them exact.
     Q = (0.5 * (Q + Q.transpose())).eval();
@@ -100,28 +95,34 @@ LqrProblem::LqrProblem(std::size_t n, std::size_t m, const double *a, const doub
 
 double LqrProblem::rollout_return(const double *K) const
 {
-    const std::size_t n = this->n(), m = this->m();
     const double root = std::sqrt(gamma);
+    if (n() == 1 && m() == 1) { // the paper's case: the same operations without the loops
+        const double a = A(0, 0), b = B(0, 0), q = Q(0, 0), r = R(0, 0), k = K[0];
+        double z = x0[0], J = 0.0;
+        for (std::size_t t = 0; t < horizon; ++t) {
+            const double u = k * z;
+            J -= z * (q * z) + u * (r * u);
+            if (!std::isfinite(J))
+                return -DBL_MAX;
+            z = root * (a * z + b * u);
+        }
+        return saturate_return(J);
+    }
+    const std::size_t n = this->n(), m = this->m(), T = horizon;
+    const double *a = a_rows_.data(), *b = b_rows_.data(), *q = Q.data(), *r = R.data();
     double *z = z_.data(), *u = u_.data(), *next = next_.data();
     for (std::size_t i = 0; i < n; ++i)
         z[i] = x0[Eigen::Index(i)];
     double J = 0.0;
-    for (std::size_t t = 0; t < horizon; ++t) {
-        for (std::size_t i = 0; i < m; ++i) { // u = K z, K row-major
-            double s = 0.0;
-            for (std::size_t j = 0; j < n; ++j)
-                s += K[i * n + j] * z[j];
-            u[i] = s;
-        }
-        J -= quadratic_form(Q.data(), z, n) + quadratic_form(R.data(), u, m);
+    for (std::size_t t = 0; t < T; ++t) {
+        for (std::size_t i = 0; i < m; ++i) // u = K z
+            u[i] = dot(K + i * n, z, n);
+        J -= quadratic_form(q, z, n) + quadratic_form(r, u, m);
         if (!std::isfinite(J))
             return -DBL_MAX;
-        for (std::size_t i = 0; i < n; ++i)
-            next[i] = 0.0;
-        add_product(A.data(), z, n, n, next);
-        add_product(B.data(), u, n, m, next);
-        for (std::size_t i = 0; i < n; ++i)
-            z[i] = root * next[i];
+        for (std::size_t i = 0; i < n; ++i) // sqrt(gamma) (A z + B u)
+            next[i] = root * (dot(a + i * n, z, n) + dot(b + i * m, u, m));
+        std::swap(z, next);
     }
     return saturate_return(J);
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -33,8 +34,9 @@ struct LqrProblem {
 
     // The rollout of the gain K (m x n, row-major, finite), on the discounted
     // state z_t = gamma^(t/2) x_t, so that the weights cannot underflow against
-    // a state that grows. Plain loops in the workspace below: no allocation,
-    // and for small n and m none of the set-up cost of Eigen's products.
+    // a state that grows. Dot products over contiguous rows in the workspace
+    // below: no allocation, and for small n and m none of the set-up cost of
+    // Eigen's products.
     double rollout_return(const double *K) const;
     // -x0^T P_T x0, P_T by doubling over the binary digits of T.
     double closed_form_return(const Matrix &K) const;
@@ -43,6 +45,7 @@ struct LqrProblem {
     double return_and_gradient(const Matrix &K, Matrix &grad) const;
 
 private:
+    std::vector<double> a_rows_, b_rows_; // A and B row-major, for the rollout's dot products
     // The rollout's state, input and next state: the problem's own, so one
     // problem serves one thread at a time (as the C handle documents).
     mutable Vector z_, u_, next_;

@@ -582,6 +582,17 @@ static double host_lqr_return(const host_lqr *p, const double *K)
     enum { MAX = 16 };
     const size_t n = p->n, m = p->m;
     double x[MAX], u[MAX], next[MAX], w = 1.0, J = 0.0;
+    if (n == 1 && m == 1) { /* what a host writes for the scalar case */
+        const double a = p->A[0], b = p->B[0], q = p->Q[0], r = p->R[0], k = K[0];
+        double z = p->x0[0];
+        for (size_t t = 0; t < p->T; ++t) {
+            const double v = k * z;
+            J -= w * (z * (q * z) + v * (r * v));
+            z = a * z + b * v;
+            w *= p->gamma;
+        }
+        return J;
+    }
     for (size_t i = 0; i < n; ++i)
         x[i] = p->x0[i];
     for (size_t t = 0; t < p->T; ++t) {
