@@ -5,6 +5,20 @@
 
 namespace libnpgpe {
 
+namespace {
+
+// sqrt(x^2 + y^2) without std::hypot's cost (a tenth of the QL sweep at d = 100)
+// where the squares neither overflow nor lose digits to underflow; hypot elsewhere.
+inline double norm2(double x, double y) noexcept
+{
+    constexpr double low = std::numeric_limits<double>::min() / std::numeric_limits<double>::epsilon();
+    constexpr double high = 0.5 * std::numeric_limits<double>::max();
+    const double s = x * x + y * y;
+    return s > low && s < high ? std::sqrt(s) : std::hypot(x, y);
+}
+
+} // namespace
+
 bool SymmetricEigen::compute(const Eigen::MatrixXd &A) noexcept
 {
     const Eigen::Index n = v_.rows();
@@ -169,7 +183,7 @@ bool SymmetricEigen::diagonalize() noexcept
                     s2 = s;
                     g = c * e[i];
                     h = c * p;
-                    r = std::hypot(p, e[i]);
+                    r = norm2(p, e[i]);
                     e[i + 1] = s * r;
                     s = e[i] / r;
                     c = p / r;

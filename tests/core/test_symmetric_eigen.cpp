@@ -170,6 +170,22 @@ static void test_power_of_two_scaling_scales_the_eigenvalues_exactly(void **)
     }
 }
 
+static void test_entries_whose_squares_underflow_beside_unit_ones(void **)
+{
+    // One unit entry and a block of entries near 1e-170: at unit scale the
+    // QL rotations of the block meet values whose squares underflow, where
+    // sqrt(x^2 + y^2) would give 0 and a division by it NaN.
+    std::mt19937 rng(6);
+    for (int d : {4, 12}) {
+        MatrixXd A = 1e-170 * random_symmetric(rng, d);
+        A(0, 0) = 1.0;
+        libnpgpe::SymmetricEigen eig(d);
+        assert_true(eig.compute(A));
+        assert_true(eig.eigenvalues().allFinite() && eig.eigenvectors().allFinite());
+        assert_decomposes(eig, A);
+    }
+}
+
 static void test_only_the_symmetric_part_is_read(void **)
 {
     std::mt19937 rng(4);
@@ -224,6 +240,7 @@ int main()
         cmocka_unit_test(test_chosen_spectra_are_recovered),
         cmocka_unit_test(test_second_difference_matrix_has_its_closed_form_spectrum),
         cmocka_unit_test(test_power_of_two_scaling_scales_the_eigenvalues_exactly),
+        cmocka_unit_test(test_entries_whose_squares_underflow_beside_unit_ones),
         cmocka_unit_test(test_only_the_symmetric_part_is_read),
         cmocka_unit_test(test_zero_identity_and_diagonal_matrices),
         cmocka_unit_test(test_non_finite_matrices_are_refused),
