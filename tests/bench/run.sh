@@ -1,6 +1,7 @@
 #!/bin/sh
 # The whole libnpgpe benchmark: builds what is missing, runs bench_optimizer
-# (the optimizer against its floors, peak RSS, the models),
+# (the optimizer against its floors, the Newton step at d = 1000, peak RSS,
+# the models), bench_flight (a quadrotor flight against its right-hand side),
 # python_alternative.py (SciPy's quadrotor and a vectorized numpy Table I),
 # examples/parallel_quadrotor (threads) and examples/mpi (1 and 2 ranks), and
 # prints one Markdown table. See tests/bench/RESULTS.md.
@@ -37,7 +38,7 @@ py=/usr/bin/python3 # Debian's, with numpy and scipy (a pyenv python3 on PATH ma
 if [ ! -f "$build/build.ninja" ]; then
     meson setup "$build" "$root" >&2
 fi
-meson compile -C "$build" bench_optimizer parallel_quadrotor >&2
+meson compile -C "$build" bench_optimizer bench_flight parallel_quadrotor >&2
 mpi_exe=$build/examples/mpi/mpi_quadrotor
 if grep -q mpi_quadrotor "$build/build.ninja"; then
     meson compile -C "$build" mpi_quadrotor >&2
@@ -82,6 +83,8 @@ row("clock", "CPU time of the measuring thread" if os.environ.get("BENCH_CLOCK")
 EOF
 # shellcheck disable=SC2086
 "$bench" $bench_args
+# shellcheck disable=SC2086
+"$build/tests/bench/bench_flight" $bench_args
 # A current numpy runs slower under these two; see tests/bench/RESULTS.md.
 # shellcheck disable=SC2086
 env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 \
