@@ -121,8 +121,8 @@ static void row(const char *measure, const char *lib, const char *floor, const c
 /* ---- the objective of the optimizer sections ---------------------------- */
 
 /* A dense concave quadratic R = -(theta - 1)^T M (theta - 1), M = I + L L^T / d,
- * so that the Hessian estimate is a dense matrix (the Jacobi solver's sweep
- * count depends on it). Its cost is never timed. */
+ * so that the Hessian estimate is a dense matrix (a sparse one would spare the
+ * eigensolvers work). Its cost is never timed. */
 typedef struct {
     size_t d;
     double *M, *e;
