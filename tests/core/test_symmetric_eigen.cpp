@@ -27,25 +27,26 @@ namespace {
 
 const double eps = std::numeric_limits<double>::epsilon();
 
-MatrixXd random_symmetric(std::mt19937 &rng, int d)
-{
-    std::normal_distribution<double> n(0.0, 1.0);
-    MatrixXd A(d, d);
-    for (int i = 0; i < d; ++i)
-        for (int j = 0; j < d; ++j)
-            A(i, j) = n(rng);
-    return 0.5 * (A + A.transpose());
-}
-
-// The Q factor of a Gaussian matrix: a random orthogonal matrix.
-MatrixXd random_orthogonal(std::mt19937 &rng, int d)
+MatrixXd gaussian(std::mt19937 &rng, int d)
 {
     std::normal_distribution<double> n(0.0, 1.0);
     MatrixXd G(d, d);
     for (int i = 0; i < d; ++i)
         for (int j = 0; j < d; ++j)
             G(i, j) = n(rng);
-    return Eigen::HouseholderQR<MatrixXd>(G).householderQ();
+    return G;
+}
+
+MatrixXd random_symmetric(std::mt19937 &rng, int d)
+{
+    const MatrixXd A = gaussian(rng, d);
+    return 0.5 * (A + A.transpose());
+}
+
+// The Q factor of a Gaussian matrix: a random orthogonal matrix.
+MatrixXd random_orthogonal(std::mt19937 &rng, int d)
+{
+    return Eigen::HouseholderQR<MatrixXd>(gaussian(rng, d)).householderQ();
 }
 
 VectorXd sorted(VectorXd v)
@@ -172,13 +173,13 @@ static void test_power_of_two_scaling_scales_the_eigenvalues_exactly(void **)
 
 static void test_entries_whose_squares_underflow_beside_unit_ones(void **)
 {
-    // One unit entry and a block of entries near 1e-170: at unit scale the
-    // QL rotations of the block meet values whose squares underflow, where
-    // sqrt(x^2 + y^2) would give 0 and a division by it NaN.
+    // A block of entries near 1e-170 and one unit entry, last, so that QL
+    // meets the block first: its rotations then see values whose squares
+    // underflow, where sqrt(x^2 + y^2) would give 0 and a division by it NaN.
     std::mt19937 rng(6);
     for (int d : {4, 12}) {
         MatrixXd A = 1e-170 * random_symmetric(rng, d);
-        A(0, 0) = 1.0;
+        A(d - 1, d - 1) = 1.0;
         libnpgpe::SymmetricEigen eig(d);
         assert_true(eig.compute(A));
         assert_true(eig.eigenvalues().allFinite() && eig.eigenvectors().allFinite());
@@ -190,11 +191,7 @@ static void test_only_the_symmetric_part_is_read(void **)
 {
     std::mt19937 rng(4);
     const int d = 8;
-    std::normal_distribution<double> n(0.0, 1.0);
-    MatrixXd A(d, d);
-    for (int i = 0; i < d; ++i)
-        for (int j = 0; j < d; ++j)
-            A(i, j) = n(rng);
+    const MatrixXd A = gaussian(rng, d);
     const MatrixXd S = 0.5 * (A + A.transpose());
     libnpgpe::SymmetricEigen eig(d);
     assert_true(eig.compute(A));
