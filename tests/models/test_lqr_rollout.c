@@ -129,9 +129,9 @@ static void rollout_matches_textbook_loop_for_every_shape(void **state)
             double ret = 0.0;
             assert_int_equal(npgpe_lqr_return(q, c.K, &ret), NPGPE_OK);
             const double want = textbook_return(&c);
-            /* Every term is a sum of positive rewards: the double loop is
-             * within a few hundred ulps of the long double one over T steps
-             * of n (n + m) products. */
+            /* The rewards have one sign, so there is no cancellation;
+             * 1e-12 relative (about 4500 ulps) leaves room for the double
+             * rounding of T <= 49 steps. */
             assert_true(fabs(ret - want) <= 1e-12 * fabs(want));
             npgpe_lqr_destroy(q);
         }
