@@ -459,9 +459,12 @@ static void test_every_truncation_and_extension_is_corrupt(void **state)
 }
 
 /* Blobs written by libnpgpe 1.0.0 (format version 1, data/v1_blobs.h, made
- * by make_v1_blobs.c) load, and the handle continues exactly as the one that
- * wrote them did: the same thetas, then the same mean after the next step
- * (a version-1 blob keeps the paper's rule and same-sample baselines). */
+ * by make_v1_blobs.c) load, and the handle continues as the one that wrote
+ * them did (a version-1 blob keeps the paper's rule and same-sample
+ * baselines): the samples of the saved batch are bit-identical, as is
+ * everything before the next step; the steps after it agree to rounding,
+ * since the eigensolver behind them changed since 1.0.0 (the samples are
+ * mu + sigma z, so a difference in mu shows in theta at 1e-12 relative). */
 static double v1_objective(const double *t)
 {
     const double a = t[0] - 0.7, b = t[1] + 0.2;
@@ -473,19 +476,29 @@ static void expect_v1_continuation(const unsigned char *blob, size_t len, const 
 {
     npgpe *h = NULL;
     assert_int_equal(npgpe_load(&h, blob, len), NPGPE_OK);
+    size_t steps = 0;
+    double worst = 0;
     for (int k = 0; k < V1_AFTER; ++k) {
         double th[V1_D];
         uint64_t id;
-        if (npgpe_asks_left(h) == 0)
+        if (npgpe_asks_left(h) == 0) {
             assert_int_equal(npgpe_step(h), NPGPE_OK);
+            ++steps;
+        }
         assert_int_equal(npgpe_sample(h, th, &id), NPGPE_OK);
-        assert_memory_equal(th, thetas[k], sizeof th);
+        if (steps == 0)
+            assert_memory_equal(th, thetas[k], sizeof th);
+        for (int i = 0; i < V1_D; ++i)
+            worst = fmax(worst, fabs(th[i] - thetas[k][i]) / (1.0 + fabs(thetas[k][i])));
         assert_int_equal(npgpe_report_return(h, id, v1_objective(th)), NPGPE_OK);
     }
     assert_int_equal(npgpe_step(h), NPGPE_OK);
     double mu[V1_D];
     assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
-    assert_memory_equal(mu, mean, sizeof mu);
+    for (int i = 0; i < V1_D; ++i)
+        worst = fmax(worst, fabs(mu[i] - mean[i]) / (1.0 + fabs(mean[i])));
+    print_message("version-1 continuation: largest relative difference after a step %.3g\n", worst);
+    assert_true(worst <= 1e-12);
     npgpe_destroy(h);
 }
 
