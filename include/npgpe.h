@@ -14,6 +14,25 @@
  *         npgpe_step(h);                              (update mu)
  *     }
  *
+ * libnpgpe MAXIMIZES: the return R(theta) the host reports is a reward, and
+ * the mean moves towards larger returns. To minimize a cost C(theta), report
+ * R = -C(theta) (the Python and Julia bindings take a `minimize` flag that
+ * does this for you).
+ *
+ * A loop with stop criteria, or the whole loop in one call (see
+ * npgpe_should_stop and npgpe_optimize):
+ *
+ *     npgpe_set_max_evaluations(h, 10000);
+ *     while (npgpe_should_stop(h) == NPGPE_STOP_NONE) {
+ *         if (npgpe_asks_left(h) > 0) {
+ *             npgpe_sample(h, theta, &id);
+ *             npgpe_report_return(h, id, R(theta));
+ *         } else if (npgpe_step(h) != NPGPE_OK) {
+ *             break;                                  (npgpe_last_error(h) says why)
+ *         }
+ *     }
+ *     npgpe_get_best(h, best_theta, &best_return);
+ *
  * Conventions for every function below:
  *  - A function returning npgpe_status returns NPGPE_OK (0) on success and a
  *    negative code on failure. A failed call changes nothing: the handle, its
@@ -102,7 +121,7 @@ typedef enum {
  * eigenvalue floor 1e-6, max pending = min(batch_size, 4096).
  * On success *out is a new handle to release with npgpe_destroy; on failure
  * *out is set to NULL (if out is not NULL). Returns NPGPE_EINVAL (bad
- * argument), NPGPE_ENOMEM.
+ * argument), NPGPE_ENOMEM. npgpe_validate_create tells why it refused.
  */
 NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim,
                                     const double *mean0, const double *sigma,
@@ -262,7 +281,8 @@ NPGPE_API npgpe_status npgpe_discard_batch(npgpe *h);
 
 /* ---- getters ------------------------------------------------------------ */
 
-NPGPE_API npgpe_status npgpe_get_mean(const npgpe *h, double *mean);   /* dim doubles */
+/* dim doubles; with bounds the image T(mu) of the search mean (npgpe_set_bounds). */
+NPGPE_API npgpe_status npgpe_get_mean(const npgpe *h, double *mean);
 NPGPE_API npgpe_status npgpe_get_sigma(const npgpe *h, double *sigma); /* dim doubles */
 /* Last step's gradient estimate (dim doubles); zeros before the first step. */
 NPGPE_API npgpe_status npgpe_get_gradient(const npgpe *h, double *g);
@@ -291,6 +311,161 @@ NPGPE_API size_t npgpe_dim(const npgpe *h);
 NPGPE_API size_t npgpe_batch_size(const npgpe *h);
 /* Samples asked and not yet fully told; 0 for NULL. */
 NPGPE_API size_t npgpe_pending(const npgpe *h);
+
+/* ---- stop criteria, best so far, bounds, whole loop ---------------------- */
+
+/**
+ * Why a create-like function refused its arguments. Every function that
+ * makes a handle has a twin that takes the same arguments but `out`, followed
+ * by a message buffer, makes nothing, and returns what the create function
+ * would (but NPGPE_ENOMEM), writing the reason, naming the argument, to msg
+ * ("" when the arguments are accepted), truncated to msg_cap bytes with its
+ * terminating NUL (msg may be NULL, msg_cap 0):
+ *     npgpe_create            ->  npgpe_validate_create
+ *     npgpe_load              ->  npgpe_validate_checkpoint
+ *     npgpe_lqr_create        ->  npgpe_lqr_validate_create
+ *     npgpe_quadrotor_create  ->  npgpe_quadrotor_validate_create
+ * The name inserts "validate_" before "create". Both run the same checks, so
+ * they never disagree. Typical use, after a refusal:
+ *     if (npgpe_create(&h, ...) != NPGPE_OK) {
+ *         char why[256];
+ *         npgpe_validate_create(..., why, sizeof why);
+ *     }
+ */
+NPGPE_API npgpe_status npgpe_validate_create(npgpe_method method, size_t dim, const double *mean0,
+                                             const double *sigma, size_t batch_size, uint64_t seed,
+                                             char *msg, size_t msg_cap);
+
+/** Why npgpe_should_stop says a run is over. Values are never renumbered. */
+typedef enum {
+    NPGPE_STOP_NONE = 0,            /**< no criterion holds: continue */
+    NPGPE_STOP_MAX_EVALUATIONS = 1, /**< the returns told reached npgpe_set_max_evaluations */
+    NPGPE_STOP_TARGET = 2,          /**< a told return reached npgpe_set_target_return */
+    NPGPE_STOP_XTOL = 3,            /**< the last accepted step was below npgpe_set_xtol */
+    NPGPE_STOP_NO_PROGRESS = 4      /**< no new best for npgpe_set_no_progress_iterations iterations */
+} npgpe_stop_reason;
+
+/*
+ * The stop settings may change at any time, also mid-batch; they affect no
+ * estimate, only what npgpe_should_stop, npgpe_asks_left and npgpe_optimize
+ * do. An evaluation is one return told (npgpe_report_return, or one element
+ * of npgpe_report_batch), of a batch sample or of a line-search or
+ * trust-region candidate alike.
+ */
+
+/** Budget: at most n returns told over the handle's life, 0 = no limit
+ * (default). With a budget npgpe_asks_left never exceeds what is left of it
+ * (counting samples asked and not yet told) and asking past it is
+ * NPGPE_ESTATE; once n returns are told npgpe_should_stop gives
+ * NPGPE_STOP_MAX_EVALUATIONS, even mid-batch (the partial batch is then not
+ * stepped). A budget below the count already told stops at once. */
+NPGPE_API npgpe_status npgpe_set_max_evaluations(npgpe *h, uint64_t n);
+/** Writes the budget set (0: none); NPGPE_EINVAL for a NULL pointer. */
+NPGPE_API npgpe_status npgpe_get_max_evaluations(const npgpe *h, uint64_t *n);
+
+/** Stop once a told return is >= target (NPGPE_STOP_TARGET). Default +INFINITY
+ * (off); NaN and -INFINITY are NPGPE_EINVAL. */
+NPGPE_API npgpe_status npgpe_set_target_return(npgpe *h, double target);
+/** Writes the target set (+INFINITY: none); NPGPE_EINVAL for a NULL pointer. */
+NPGPE_API npgpe_status npgpe_get_target_return(const npgpe *h, double *target);
+
+/** Stop once the last accepted step moved every coordinate of the search mean
+ * by less than tol times its sigma (as sigma was before the step):
+ * max_i |Delta mu_i| / sigma_i < tol (NPGPE_STOP_XTOL). A rejected line-search
+ * or trust-region step (NPGPE_FLAG_STEP_REJECTED) is not a step here; before
+ * the first step the criterion does not hold. tol finite, >= 0; 0 = off
+ * (default). */
+NPGPE_API npgpe_status npgpe_set_xtol(npgpe *h, double tol);
+/** Writes the xtol set (0: off); NPGPE_EINVAL for a NULL pointer. */
+NPGPE_API npgpe_status npgpe_get_xtol(const npgpe *h, double *tol);
+
+/** The NO_PROGRESS rule: stop once n completed iterations in a row (npgpe_step
+ * calls that advanced npgpe_iteration) have told no return strictly greater
+ * than the best told before them. Default 20; 0 = off. On a noisy objective
+ * the best return is a maximum over noisy samples, so this ends a run whose
+ * distribution has stopped moving to better returns. */
+NPGPE_API npgpe_status npgpe_set_no_progress_iterations(npgpe *h, size_t n);
+/** Writes the patience set (0: off); NPGPE_EINVAL for a NULL pointer. */
+NPGPE_API npgpe_status npgpe_get_no_progress_iterations(const npgpe *h, size_t *n);
+
+/**
+ * Whether the run should end, and why; valid at any time: between asks as
+ * well as between steps. A pure function of the state and the settings (it
+ * changes nothing): after raising a limit the run may go on. When several
+ * criteria hold it reports the first of TARGET, MAX_EVALUATIONS, XTOL,
+ * NO_PROGRESS. NPGPE_STOP_NONE for NULL.
+ */
+NPGPE_API npgpe_stop_reason npgpe_should_stop(const npgpe *h);
+
+/** A static English description of a stop reason; never NULL ("unknown stop
+ * reason" outside the enum). */
+NPGPE_API const char *npgpe_stop_reason_string(npgpe_stop_reason r);
+
+/** Returns told over the handle's life (what the budget counts); 0 for NULL. */
+NPGPE_API uint64_t npgpe_evaluations(const npgpe *h);
+
+/**
+ * The best return told so far and the theta it was told for (exactly as
+ * npgpe_sample handed it out, so inside the bounds), over the handle's life,
+ * candidates included; ties keep the earlier. Either pointer may be NULL
+ * (theta: dim doubles). NPGPE_ESTATE before any return was told. On a noisy
+ * objective this is the luckiest sample, not the best mean: compare
+ * npgpe_get_mean.
+ */
+NPGPE_API npgpe_status npgpe_get_best(const npgpe *h, double *theta, double *ret);
+
+/**
+ * Box constraints lower_i <= theta_i <= upper_i, -INFINITY / +INFINITY
+ * allowed; lower or upper NULL means no bound on that side; lower_i = upper_i
+ * fixes theta_i. Valid before the first sample of a batch (else NPGPE_ESTATE);
+ * NPGPE_EINVAL for NaN, lower_i > upper_i, lower_i = +INFINITY or
+ * upper_i = -INFINITY, or a current mean (as npgpe_get_mean gives it) outside
+ * the new box. Allocates 2 dim doubles the first time.
+ *
+ * The search runs in unbounded coordinates u and every theta handed to the
+ * host is T(u), which lies in the box. T acts on each coordinate alone, as
+ * pycma's BoundTransform: with the margins a_l = min((upper - lower)/2,
+ * (1 + |lower|)/20) and a_u = min((upper - lower)/2, (1 + |upper|)/20)
+ * (0 at an infinite bound),
+ *     T(u) = lower + (u - lower + a_l)^2 / (4 a_l)   for lower - a_l <= u < lower + a_l,
+ *     T(u) = upper - (u - upper - a_u)^2 / (4 a_u)   for upper - a_u < u <= upper + a_u,
+ *     T(u) = u                                       in between,
+ * and beyond [lower - a_l, upper + a_u] T is mirrored about its ends
+ * (periodic, of period 2 (upper - lower + a_l + a_u), when both are finite).
+ * T is continuously differentiable, so the gradient and Hessian estimates are
+ * those of the smooth objective J(T(u)), unbiased as without bounds, and a
+ * maximum on a face of the box is a maximum of J(T(u)) at the edge of a
+ * margin, which Newton PGPE reaches. Setting the bounds keeps the mean's
+ * image: mu becomes the u in [lower - a_l, upper + a_u] with T(u) the
+ * current mean. With bounds, npgpe_get_mean gives T(mu); sigma, the gradient,
+ * the Hessian and the step lengths describe the search in u (T is the
+ * identity away from the bounds).
+ */
+NPGPE_API npgpe_status npgpe_set_bounds(npgpe *h, const double *lower, const double *upper);
+/** The bounds (dim doubles each, +-INFINITY where unbounded); either pointer may be NULL. */
+NPGPE_API npgpe_status npgpe_get_bounds(const npgpe *h, double *lower, double *upper);
+
+/**
+ * The whole loop, for hosts that need no ask/tell: asks, calls
+ * objective(theta, user) for each sample (theta: dim doubles, valid during the
+ * call; the return is maximized), tells and steps until npgpe_should_stop
+ * gives a reason, which it writes to *reason, and returns NPGPE_OK. It
+ * follows every phase (line search, trust region) and counts what the
+ * ask/tell loop counts. Samples already pending and untold when it starts
+ * (asked by the host, or left by an earlier failure) are evaluated first.
+ * Needs a stop criterion (NPGPE_ESTATE if all are off).
+ * A failure ends it with *reason = NPGPE_STOP_NONE and the failing call's
+ * status and message: a NaN or infinite return is NPGPE_ENUMERIC and loses
+ * nothing, the sample stays pending and every return told before is kept
+ * (best so far included), so that calling npgpe_optimize again evaluates
+ * that sample again first (and npgpe_discard_batch drops the batch instead);
+ * returning NaN is how an objective stops the loop. A failed step (a
+ * degenerate estimate, NPGPE_ENUMERIC) keeps its batch, as npgpe_step does.
+ * objective and reason must not be NULL (NPGPE_EINVAL). Allocates dim doubles
+ * once per call.
+ */
+NPGPE_API npgpe_status npgpe_optimize(npgpe *h, double (*objective)(const double *theta, void *user),
+                                      void *user, npgpe_stop_reason *reason);
 
 /* ---- checkpoint ----------------------------------------------------------- */
 

@@ -2,6 +2,7 @@
 // turned into a status and a message.
 #pragma once
 
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <new>
@@ -41,6 +42,30 @@ npgpe_status create_handle(T **out, Args &&...args) noexcept
     } catch (...) {
         return NPGPE_EINTERNAL;
     }
+}
+
+// The create functions and their validate twins run the same `check(err)`:
+// create_checked makes the handle if it passes, explain writes its message.
+template <class T, class Check, class... Args>
+npgpe_status create_checked(T **out, Check &&check, Args &&...args) noexcept
+{
+    if (!out)
+        return NPGPE_EINVAL;
+    *out = nullptr;
+    Error scratch;
+    if (const npgpe_status s = guarded(scratch, [&] { return check(scratch); }))
+        return s;
+    return create_handle(out, std::forward<Args>(args)...);
+}
+
+template <class Check>
+npgpe_status explain(char *msg, std::size_t msg_cap, Check &&check) noexcept
+{
+    Error err;
+    const npgpe_status s = guarded(err, [&] { return check(err); });
+    if (msg && msg_cap > 0)
+        std::snprintf(msg, msg_cap, "%s", err.text());
+    return s;
 }
 
 // Runs body(h->*object, h->err) on a non-NULL handle, error cleared and every

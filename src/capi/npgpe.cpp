@@ -2,12 +2,14 @@
 // calls into the core. No algorithm lives here.
 #include "npgpe.h"
 
+#include <cmath>
 #include <cstring>
 #include <memory>
 
 #include "capi/guard.hpp"
 #include "capi/handle.hpp"
 #include "core/engine.hpp"
+#include "core/optimize_loop.hpp"
 #include "core/sample_bound.hpp"
 
 namespace {
@@ -36,6 +38,31 @@ npgpe_status unknown_value(libnpgpe::Error &err, const char *what, const E &e) n
     return err.fail(NPGPE_EINVAL, "unknown %s %ld", what, raw_enum(e));
 }
 
+// What npgpe_create refuses, and why (npgpe_validate_create).
+npgpe_status check_create(libnpgpe::Error &err, npgpe_method method, size_t dim, const double *mean0,
+                          const double *sigma, size_t batch_size) noexcept
+{
+    if (!known(method, NPGPE_PGPE, NPGPE_NEWTON))
+        return unknown_value(err, "method", method);
+    if (!mean0)
+        return null_argument(err, "mean0");
+    if (!sigma)
+        return null_argument(err, "sigma");
+    return libnpgpe::Engine::validate(method, dim, mean0, sigma, batch_size, err);
+}
+
+// A getter of one stop setting: *out = read(criteria), NPGPE_EINVAL for NULL.
+template <class T, class Read>
+npgpe_status get_stop_setting(const npgpe *h, T *out, const char *name, Read &&read)
+{
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!out)
+            return null_argument(err, name);
+        *out = read(e.stop_criteria());
+        return NPGPE_OK;
+    });
+}
+
 } // namespace
 
 extern "C" {
@@ -43,15 +70,18 @@ extern "C" {
 npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim, const double *mean0,
                           const double *sigma, size_t batch_size, uint64_t seed)
 {
-    if (!out)
-        return NPGPE_EINVAL;
-    *out = nullptr;
-    if (!mean0 || !sigma || !known(method, NPGPE_PGPE, NPGPE_NEWTON))
-        return NPGPE_EINVAL;
-    libnpgpe::Error scratch;
-    if (libnpgpe::Engine::validate(method, dim, mean0, sigma, batch_size, scratch) != NPGPE_OK)
-        return NPGPE_EINVAL;
-    return libnpgpe::create_handle(out, method, dim, mean0, sigma, batch_size, seed);
+    return libnpgpe::create_checked(
+        out, [&](libnpgpe::Error &err) { return check_create(err, method, dim, mean0, sigma, batch_size); },
+        method, dim, mean0, sigma, batch_size, seed);
+}
+
+npgpe_status npgpe_validate_create(npgpe_method method, size_t dim, const double *mean0,
+                                   const double *sigma, size_t batch_size, uint64_t, char *msg,
+                                   size_t msg_cap)
+{
+    return libnpgpe::explain(msg, msg_cap, [&](libnpgpe::Error &err) {
+        return check_create(err, method, dim, mean0, sigma, batch_size);
+    });
 }
 
 void npgpe_destroy(npgpe *h) { delete h; }
@@ -185,7 +215,7 @@ npgpe_status npgpe_get_mean(const npgpe *h, double *mean)
     return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (!mean)
             return null_argument(err, "mean");
-        std::memcpy(mean, e.distribution().mu.data(), e.dim() * sizeof(double));
+        e.host_mean(mean);
         return NPGPE_OK;
     });
 }
@@ -270,6 +300,119 @@ size_t npgpe_iteration(const npgpe *h) { return h ? h->engine.iteration() : 0; }
 size_t npgpe_dim(const npgpe *h) { return h ? h->engine.dim() : 0; }
 size_t npgpe_batch_size(const npgpe *h) { return h ? h->engine.batch_size() : 0; }
 size_t npgpe_pending(const npgpe *h) { return h ? h->engine.pending() : 0; }
+
+// ---- stop criteria, best so far, bounds, whole loop -------------------------
+
+npgpe_status npgpe_set_max_evaluations(npgpe *h, uint64_t n)
+{
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &) {
+        e.stop_criteria().max_evaluations = n;
+        return NPGPE_OK;
+    });
+}
+
+npgpe_status npgpe_set_target_return(npgpe *h, double target)
+{
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.stop_criteria().set_target(target, err); });
+}
+
+npgpe_status npgpe_set_xtol(npgpe *h, double tol)
+{
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.stop_criteria().set_xtol(tol, err); });
+}
+
+npgpe_status npgpe_set_no_progress_iterations(npgpe *h, size_t n)
+{
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &) {
+        e.stop_criteria().patience = n;
+        return NPGPE_OK;
+    });
+}
+
+npgpe_status npgpe_get_max_evaluations(const npgpe *h, uint64_t *n)
+{
+    return get_stop_setting(h, n, "n", [](const libnpgpe::StopCriteria &c) { return c.max_evaluations; });
+}
+
+npgpe_status npgpe_get_target_return(const npgpe *h, double *target)
+{
+    return get_stop_setting(h, target, "target", [](const libnpgpe::StopCriteria &c) { return c.target; });
+}
+
+npgpe_status npgpe_get_xtol(const npgpe *h, double *tol)
+{
+    return get_stop_setting(h, tol, "tol", [](const libnpgpe::StopCriteria &c) { return c.xtol; });
+}
+
+npgpe_status npgpe_get_no_progress_iterations(const npgpe *h, size_t *n)
+{
+    return get_stop_setting(h, n, "n", [](const libnpgpe::StopCriteria &c) { return c.patience; });
+}
+
+npgpe_stop_reason npgpe_should_stop(const npgpe *h)
+{
+    return h ? h->engine.stop_criteria().reason() : NPGPE_STOP_NONE;
+}
+
+const char *npgpe_stop_reason_string(npgpe_stop_reason r)
+{
+    switch (raw_enum(r)) {
+    case NPGPE_STOP_NONE: return "no stop criterion holds";
+    case NPGPE_STOP_MAX_EVALUATIONS: return "the evaluation budget is spent";
+    case NPGPE_STOP_TARGET: return "a return reached the target";
+    case NPGPE_STOP_XTOL: return "the last step was below xtol";
+    case NPGPE_STOP_NO_PROGRESS: return "the best return stopped improving";
+    }
+    return "unknown stop reason";
+}
+
+uint64_t npgpe_evaluations(const npgpe *h) { return h ? h->engine.stop_criteria().evaluations() : 0; }
+
+npgpe_status npgpe_get_best(const npgpe *h, double *theta, double *ret)
+{
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+        const libnpgpe::StopCriteria &c = e.stop_criteria();
+        if (!c.has_best())
+            return err.fail(NPGPE_ESTATE, "no return has been told yet");
+        if (theta)
+            std::memcpy(theta, c.best_theta().data(), e.dim() * sizeof(double));
+        if (ret)
+            *ret = c.best_return();
+        return NPGPE_OK;
+    });
+}
+
+npgpe_status npgpe_set_bounds(npgpe *h, const double *lower, const double *upper)
+{
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_bounds(lower, upper, err); });
+}
+
+npgpe_status npgpe_get_bounds(const npgpe *h, double *lower, double *upper)
+{
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &) {
+        const libnpgpe::BoxTransform &b = e.box();
+        for (size_t i = 0; i < e.dim(); ++i) {
+            const bool set = b.dim() == e.dim();
+            if (lower)
+                lower[i] = set ? b.lower()[Eigen::Index(i)] : -INFINITY;
+            if (upper)
+                upper[i] = set ? b.upper()[Eigen::Index(i)] : INFINITY;
+        }
+        return NPGPE_OK;
+    });
+}
+
+npgpe_status npgpe_optimize(npgpe *h, double (*objective)(const double *theta, void *user), void *user,
+                            npgpe_stop_reason *reason)
+{
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!objective)
+            return null_argument(err, "objective");
+        if (!reason)
+            return null_argument(err, "reason");
+        return libnpgpe::optimize(e, objective, user, reason, err);
+    });
+}
 
 const char *npgpe_status_string(npgpe_status s)
 {

@@ -335,6 +335,50 @@ void Checkpoint::state_fields(Io &io, E &e)
     io.f64(e.last_b_hess_);
     io.u32(e.last_flags_);
     io.f64(e.last_t_);
+
+    if (io.version() >= 2) { // stop criteria, best so far, bounds
+        stop_fields(io, e.stop_);
+        bounds_fields(io, e.box_, e.dim());
+    }
+}
+
+template <class Io, class S>
+void Checkpoint::stop_fields(Io &io, S &stop)
+{
+    io.u64(stop.max_evaluations);
+    io.f64(stop.target);
+    io.f64(stop.xtol);
+    io.count(stop.patience);
+    io.u64(stop.evaluations_);
+    io.flag(stop.has_best_);
+    io.f64(stop.best_);
+    io.f64s(stop.best_theta_);
+    io.f64(stop.last_step_);
+    io.count(stop.stale_);
+    io.flag(stop.improved_);
+}
+
+// A flag, then the bounds if they were ever set.
+template <class Io, class B>
+void Checkpoint::bounds_fields(Io &io, B &box, std::size_t dim)
+{
+    bool set = box.dim() == dim;
+    io.flag(set);
+    if constexpr (Io::reading) {
+        if (!set || !io.ok())
+            return;
+        box.lower_.resize(static_cast<Eigen::Index>(dim)); // may throw std::bad_alloc
+        box.upper_.resize(static_cast<Eigen::Index>(dim));
+    } else if (!set) {
+        return;
+    }
+    io.f64s(box.lower_);
+    io.f64s(box.upper_);
+    if constexpr (Io::reading) {
+        if (BoxTransform::first_invalid(dim, box.lower_.data(), box.upper_.data()) >= 0)
+            return io.fail("checkpoint holds invalid bounds");
+        box.set(dim, box.lower_.data(), box.upper_.data()); // recomputes active_
+    }
 }
 
 // The normal equations: only the upper triangle of the Gram matrix is state
@@ -799,6 +843,15 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
         (!e.last_gradient_.isZero(0.0) || !e.last_hessian_.isZero(0.0) || e.last_b_grad_ != 0.0 ||
          e.last_b_hess_ != 0.0 || e.last_flags_ != 0 || e.last_t_ != 0.0))
         return bad("last step's estimates before any step");
+
+    // Stop criteria and best so far (format version 2).
+    const StopCriteria &st = e.stop_;
+    if (std::isnan(st.target) || st.target == -INFINITY || !(std::isfinite(st.xtol) && st.xtol >= 0.0))
+        return bad("stop settings out of their domain");
+    if (std::isnan(st.last_step_) || st.last_step_ < 0.0 || !st.best_theta_.allFinite() ||
+        (st.has_best_ ? !std::isfinite(st.best_) || st.evaluations_ == 0 || !e.box_.contains(st.best_theta_.data())
+                      : (st.best_ != -INFINITY || st.improved_ || !st.best_theta_.isZero(0.0))))
+        return bad("best so far inconsistent");
     return NPGPE_OK;
 }
 

@@ -64,7 +64,8 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
       pending_(static_cast<Eigen::Index>(dim), std::min(batch_size, Options::default_max_pending)),
       grad_(static_cast<Eigen::Index>(dim)),
       hess_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0, method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
-      regr_(0), newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0), batch_(batch_size)
+      regr_(0), newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
+      stop_(static_cast<Eigen::Index>(dim)), batch_(batch_size)
 {
     const Eigen::Index d = static_cast<Eigen::Index>(dim), dh = newton() ? d : 0;
     opt_.method = method;
@@ -245,6 +246,49 @@ npgpe_status Engine::set_candidate_evaluations(std::size_t m, Error &err) noexce
     return NPGPE_OK;
 }
 
+npgpe_status Engine::set_bounds(const double *lower, const double *upper, Error &err)
+{
+    const long bad = BoxTransform::first_invalid(dim(), lower, upper);
+    if (bad >= 0) {
+        const std::size_t i = static_cast<std::size_t>(bad);
+        return err.fail(NPGPE_EINVAL, "bounds of coordinate %zu are [%g, %g]: they need lower <= upper, "
+                        "no NaN, lower < +inf and upper > -inf", i, lower ? lower[i] : -INFINITY,
+                        upper ? upper[i] : INFINITY);
+    }
+    if (npgpe_status s = refuse_if_started("the bounds", err))
+        return s;
+    Eigen::VectorXd x(dist_.mu.size());
+    host_mean(x.data());
+    BoxTransform fresh;
+    fresh.set(dim(), lower, upper); // may throw: nothing has changed yet
+    for (Eigen::Index i = 0; i < x.size(); ++i)
+        if (!(x[i] >= fresh.lower()[i] && x[i] <= fresh.upper()[i]))
+            return err.fail(NPGPE_EINVAL, "the mean's coordinate %ld = %g lies outside its bounds [%g, %g]",
+                            static_cast<long>(i), x[i], fresh.lower()[i], fresh.upper()[i]);
+    fresh.unmap(x.data());
+    box_ = std::move(fresh);
+    dist_.mu = x;
+    f0_known_ = false; // a line search evaluates the mean again
+    return NPGPE_OK;
+}
+
+void Engine::host_mean(double *out) const noexcept
+{
+    std::copy(dist_.mu.data(), dist_.mu.data() + dist_.mu.size(), out);
+    box_.map(out);
+}
+
+bool Engine::first_untold(uint64_t *id, double *theta) const noexcept
+{
+    const std::int32_t s = pending_.first_untold();
+    if (s == PendingSamples::none)
+        return false;
+    *id = pending_.id(s);
+    dist_.theta(pending_.z(s), 1.0, theta);
+    box_.map(theta);
+    return true;
+}
+
 // ---- ask / tell ------------------------------------------------------------
 
 std::size_t Engine::phase_size() const noexcept
@@ -263,6 +307,12 @@ double Engine::candidate_t(std::size_t k) const noexcept
     return k == 0 ? 0.0 : tried_fraction_; // trust region: the mean, then the step
 }
 
+std::size_t Engine::asks_left() const noexcept
+{
+    const std::uint64_t allowed = stop_.asks_allowed(asked_ - told_);
+    return static_cast<std::size_t>(std::min<std::uint64_t>(phase_size() - asked_, allowed));
+}
+
 npgpe_status Engine::check_can_sample(std::size_t k, Error &err) const noexcept
 {
     if (k > phase_size() - asked_)
@@ -273,6 +323,10 @@ npgpe_status Engine::check_can_sample(std::size_t k, Error &err) const noexcept
         return err.fail(NPGPE_ESTATE, "%zu samples are pending and the maximum is %zu "
                         "(npgpe_set_max_pending); tell some returns first", pending_.in_use(),
                         pending_.capacity());
+    if (k > stop_.asks_allowed(asked_ - told_))
+        return err.fail(NPGPE_ESTATE, "the budget of %" PRIu64 " evaluations (npgpe_set_max_evaluations) "
+                        "allows %" PRIu64 " more asks, not %zu", stop_.max_evaluations,
+                        stop_.asks_allowed(asked_ - told_), k);
     return NPGPE_OK;
 }
 
@@ -302,6 +356,7 @@ npgpe_status Engine::sample_batch(std::size_t k, double *thetas, uint64_t *ids, 
             open_pair_ = s;
         }
         dist_.theta(z, 1.0, thetas + n * dim());
+        box_.map(thetas + n * dim());
         ids[n] = pending_.id(s);
         ++seq_;
         ++asked_;
@@ -350,6 +405,10 @@ npgpe_status Engine::tell_batch(std::size_t k, const uint64_t *ids, const double
 
 void Engine::tell_slot(std::int32_t s, double ret) noexcept
 {
+    if (stop_.observe(ret)) { // a new best: its theta, as the host was given it
+        dist_.theta(pending_.z(s), 1.0, stop_.best_theta().data());
+        box_.map(stop_.best_theta().data());
+    }
     const bool regression = opt_.estimator == NPGPE_ESTIMATOR_REGRESSION;
     if (phase_ == candidates) { // running mean of the candidate's returns
         const std::size_t k = pending_.index(s) / opt_.candidate_evaluations;
@@ -408,7 +467,12 @@ npgpe_status Engine::step(Error &err) noexcept
     if (told_ < phase_size())
         return err.fail(NPGPE_ESTATE, "a step needs all %zu returns of the %s; %zu told", phase_size(),
                         phase_ == sampling ? "batch" : "step-length phase", told_);
-    return phase_ == sampling ? step_sampling(err) : step_candidates(err);
+    const std::size_t before = iteration_;
+    stop_.begin_step(dist_.mu, dist_.sigma);
+    const npgpe_status s = phase_ == sampling ? step_sampling(err) : step_candidates(err);
+    if (s == NPGPE_OK && iteration_ != before)
+        stop_.end_iteration(dist_.mu, (last_flags_ & NPGPE_FLAG_STEP_REJECTED) != 0);
+    return s;
 }
 
 // The end of a batch: estimate, then move (unit step) or start the search for

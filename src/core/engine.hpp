@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "core/box_transform.hpp"
 #include "core/error.hpp"
 #include "core/gaussian.hpp"
 #include "core/generator.hpp"
@@ -18,6 +19,7 @@
 #include "core/pending_samples.hpp"
 #include "core/regression_estimator.hpp"
 #include "core/score_estimator.hpp"
+#include "core/stop_criteria.hpp"
 #include "core/trust_region.hpp"
 
 namespace libnpgpe {
@@ -55,6 +57,18 @@ public:
     npgpe_status step(Error &err) noexcept;
     void discard_batch() noexcept;
 
+    // Stop criteria, best so far and bounds (core/stop_criteria.hpp,
+    // core/box_transform.hpp): the engine feeds them, the C API reads them.
+    StopCriteria &stop_criteria() noexcept { return stop_; }
+    const StopCriteria &stop_criteria() const noexcept { return stop_; }
+    const BoxTransform &box() const noexcept { return box_; }
+    // Validates and sets the box; the mean keeps its image in the box.
+    npgpe_status set_bounds(const double *lower, const double *upper, Error &err);
+    // The mean as the host sees it: T(mu), dim doubles.
+    void host_mean(double *out) const noexcept;
+    // The id and theta of a pending sample not yet told, if there is one.
+    bool first_untold(uint64_t *id, double *theta) const noexcept;
+
     const Options &options() const noexcept { return opt_; }
     const Gaussian &distribution() const noexcept { return dist_; }
     std::size_t dim() const noexcept { return static_cast<std::size_t>(dist_.dim()); }
@@ -70,7 +84,8 @@ public:
     double last_step_length() const noexcept { return last_t_; }
     // Asks the current phase still wants: what is left of the batch, or of a
     // line-search or trust-region evaluation.
-    std::size_t asks_left() const noexcept { return phase_size() - asked_; }
+    // A budget (npgpe_set_max_evaluations) caps it.
+    std::size_t asks_left() const noexcept;
 
     static constexpr std::size_t max_newton_dim = 4096;
     static constexpr double max_abs_mean = 1e300;
@@ -107,6 +122,8 @@ private:
     LineSearch line_search_;
     TrustRegion trust_region_;
     NewtonDirection newton_;
+    StopCriteria stop_;
+    BoxTransform box_;
     std::size_t batch_;
     std::size_t asked_ = 0, told_ = 0; // samples of the current batch
     std::uint64_t seq_ = 1;            // sequence number of the next id

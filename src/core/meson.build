@@ -11,4 +11,7 @@ core_sources = files(
   'regression_estimator.cpp',
   'sample_bound.cpp',
   'sigma_adaptation.cpp',
+  'box_transform.cpp',
+  'stop_criteria.cpp',
+  'optimize_loop.cpp',
 )

@@ -45,4 +45,13 @@ std::int32_t PendingSamples::find_untold(std::uint64_t id) const noexcept
     return static_cast<std::int32_t>(s);
 }
 
+std::int32_t PendingSamples::first_untold() const noexcept
+{
+    std::int32_t best = none;
+    for (std::size_t s = 0; s < capacity(); ++s)
+        if (ids_[s] != 0 && !told_[s] && (best == none || index_[s] < index_[best]))
+            best = static_cast<std::int32_t>(s);
+    return best;
+}
+
 } // namespace libnpgpe

@@ -34,6 +34,8 @@ public:
 
     // The slot of a pending, not yet told sample, or `none`.
     std::int32_t find_untold(std::uint64_t id) const noexcept;
+    // The occupied, untold slot with the lowest place in its batch, or `none`.
+    std::int32_t first_untold() const noexcept;
 
     std::uint64_t id(std::int32_t s) const noexcept { return ids_[s]; }
     std::size_t index(std::int32_t s) const noexcept { return index_[s]; }

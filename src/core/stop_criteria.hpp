@@ -1,0 +1,72 @@
+// When an optimization should end (npgpe_should_stop): the settings of the
+// stop criteria, the count of returns told, the best return told so far and
+// its theta, the length of the last accepted step and the iterations since the
+// best last improved. The engine reports each told return and each completed
+// iteration; the reason is a pure function of this state.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "core/error.hpp"
+#include "npgpe.h"
+
+namespace libnpgpe {
+
+class StopCriteria {
+    friend class Checkpoint; // serializes settings and state (core/checkpoint.hpp)
+
+public:
+    static constexpr std::size_t default_patience = 20;
+
+    explicit StopCriteria(Eigen::Index dim); // throws std::bad_alloc
+
+    // Settings (0, +inf, 0 and 0 switch a criterion off).
+    std::uint64_t max_evaluations = 0;
+    double target = INFINITY;
+    double xtol = 0.0;
+    std::size_t patience = default_patience; // iterations without a new best
+
+    // Checked setters: NPGPE_EINVAL with a message outside the domain.
+    npgpe_status set_target(double t, Error &err) noexcept;
+    npgpe_status set_xtol(double tol, Error &err) noexcept;
+
+    // Whether any criterion can end a run.
+    bool any_set() const noexcept
+    {
+        return max_evaluations > 0 || target < INFINITY || xtol > 0.0 || patience > 0;
+    }
+
+    // Asks the budget still allows, `outstanding` being asked and not yet told.
+    std::uint64_t asks_allowed(std::uint64_t outstanding) const noexcept;
+
+    // A told return; true if it is a new best, whose theta the caller then
+    // writes to best_theta().
+    bool observe(double ret) noexcept;
+    Eigen::VectorXd &best_theta() noexcept { return best_theta_; }
+    const Eigen::VectorXd &best_theta() const noexcept { return best_theta_; }
+    bool has_best() const noexcept { return has_best_; }
+    double best_return() const noexcept { return best_; }
+    std::uint64_t evaluations() const noexcept { return evaluations_; }
+
+    // Around a step: the mean and sigma before it, then whether it completed
+    // an iteration, the mean after it and whether the step was rejected.
+    void begin_step(const Eigen::VectorXd &mu, const Eigen::VectorXd &sigma) noexcept;
+    void end_iteration(const Eigen::VectorXd &mu, bool rejected) noexcept;
+
+    npgpe_stop_reason reason() const noexcept;
+
+private:
+    std::uint64_t evaluations_ = 0;
+    bool has_best_ = false;
+    double best_ = -INFINITY;
+    Eigen::VectorXd best_theta_;
+    double last_step_ = INFINITY; // max_i |Delta mu_i| / sigma_i of the last accepted step
+    std::size_t stale_ = 0;       // completed iterations since the best last improved
+    bool improved_ = false;       // a new best during the current iteration
+    Eigen::VectorXd mu_before_, sigma_before_;
+};
+
+} // namespace libnpgpe
