@@ -47,6 +47,14 @@ NPGPE_API npgpe_status npgpe_lqr_create(npgpe_lqr **out, size_t n, size_t m, con
                                         const double *B, const double *Q, const double *R,
                                         const double *x0, double gamma, size_t horizon);
 
+/** Why npgpe_lqr_create refuses these arguments, in msg (the validate twin of
+ * a create function, see npgpe_validate_create): returns what it would (but
+ * NPGPE_ENOMEM), makes nothing, writes "" for arguments it accepts. */
+NPGPE_API npgpe_status npgpe_lqr_validate_create(size_t n, size_t m, const double *A,
+                                                 const double *B, const double *Q, const double *R,
+                                                 const double *x0, double gamma, size_t horizon,
+                                                 char *msg, size_t msg_cap);
+
 /* Releases the handle. NULL is a no-op. */
 NPGPE_API void npgpe_lqr_destroy(npgpe_lqr *q);
 
@@ -213,6 +221,11 @@ typedef enum {
  * (NULL out, unknown distance), NPGPE_ENOMEM.
  */
 NPGPE_API npgpe_status npgpe_quadrotor_create(npgpe_quadrotor **out, npgpe_distance d);
+
+/** Why npgpe_quadrotor_create refuses d, in msg (the validate twin of a
+ * create function, see npgpe_validate_create): returns what it would (but
+ * NPGPE_ENOMEM), makes nothing, writes "" for a d it accepts. */
+NPGPE_API npgpe_status npgpe_quadrotor_validate_create(npgpe_distance d, char *msg, size_t msg_cap);
 
 /* Releases the handle. NULL is a no-op. */
 NPGPE_API void npgpe_quadrotor_destroy(npgpe_quadrotor *q);

@@ -62,6 +62,16 @@ npgpe_status evaluate(const npgpe_lqr *q, const double *theta, double *ret, Eval
     });
 }
 
+// What npgpe_lqr_create refuses, and why (npgpe_lqr_validate_create).
+npgpe_status check_create(libnpgpe::Error &err, size_t n, size_t m, const double *A, const double *B,
+                          const double *Q, const double *R, const double *x0, double gamma,
+                          size_t horizon)
+{
+    if (const char *why = LqrProblem::check(n, m, A, B, Q, R, x0, gamma, horizon))
+        return err.fail(NPGPE_EINVAL, "%s", why);
+    return NPGPE_OK;
+}
+
 } // namespace
 
 extern "C" {
@@ -70,19 +80,18 @@ npgpe_status npgpe_lqr_create(npgpe_lqr **out, size_t n, size_t m, const double 
                               const double *B, const double *Q, const double *R,
                               const double *x0, double gamma, size_t horizon)
 {
-    if (!out)
-        return NPGPE_EINVAL;
-    *out = nullptr;
-    try {
-        if (LqrProblem::check(n, m, A, B, Q, R, x0, gamma, horizon))
-            return NPGPE_EINVAL;
-        *out = new npgpe_lqr(n, m, A, B, Q, R, x0, gamma, horizon);
-        return NPGPE_OK;
-    } catch (const std::bad_alloc &) {
-        return NPGPE_ENOMEM;
-    } catch (...) {
-        return NPGPE_EINTERNAL;
-    }
+    return libnpgpe::create_checked(
+        out, [&](libnpgpe::Error &err) { return check_create(err, n, m, A, B, Q, R, x0, gamma, horizon); },
+        n, m, A, B, Q, R, x0, gamma, horizon);
+}
+
+npgpe_status npgpe_lqr_validate_create(size_t n, size_t m, const double *A, const double *B,
+                                       const double *Q, const double *R, const double *x0,
+                                       double gamma, size_t horizon, char *msg, size_t msg_cap)
+{
+    return libnpgpe::explain(msg, msg_cap, [&](libnpgpe::Error &err) {
+        return check_create(err, n, m, A, B, Q, R, x0, gamma, horizon);
+    });
 }
 
 void npgpe_lqr_destroy(npgpe_lqr *q) { delete q; }

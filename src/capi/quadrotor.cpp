@@ -47,18 +47,26 @@ npgpe_status check_gains(libnpgpe::Error &err, const double *gains) noexcept
     return NPGPE_OK;
 }
 
+// What npgpe_quadrotor_create refuses, and why (npgpe_quadrotor_validate_create).
+npgpe_status check_create(libnpgpe::Error &err, npgpe_distance d) noexcept
+{
+    if (!Quadrotor::valid_distance(raw_enum(d)))
+        return err.fail(NPGPE_EINVAL, "unknown distance d = %ld", raw_enum(d));
+    return NPGPE_OK;
+}
+
 } // namespace
 
 extern "C" {
 
 npgpe_status npgpe_quadrotor_create(npgpe_quadrotor **out, npgpe_distance d)
 {
-    if (!out)
-        return NPGPE_EINVAL;
-    *out = nullptr;
-    if (!Quadrotor::valid_distance(raw_enum(d)))
-        return NPGPE_EINVAL;
-    return libnpgpe::create_handle(out, d);
+    return libnpgpe::create_checked(out, [&](libnpgpe::Error &err) { return check_create(err, d); }, d);
+}
+
+npgpe_status npgpe_quadrotor_validate_create(npgpe_distance d, char *msg, size_t msg_cap)
+{
+    return libnpgpe::explain(msg, msg_cap, [&](libnpgpe::Error &err) { return check_create(err, d); });
 }
 
 void npgpe_quadrotor_destroy(npgpe_quadrotor *q) { delete q; }

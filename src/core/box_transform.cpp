@@ -43,7 +43,7 @@ double BoxTransform::map1(double u, double lo, double hi) noexcept
         return lo;
     const double al = margin(lo, hi, lo), au = margin(lo, hi, hi);
     // Fold u into [lo - al, hi + au]: mirror images about its ends.
-    if (has_lo && has_hi) {
+    if (has_lo && has_hi && (u < lo - al || u > hi + au)) { // (exact inside)
         const double a = lo - al, period = 2.0 * (hi + au - a);
         double v = std::fmod(u - a, period);
         if (v < 0.0)

@@ -34,13 +34,25 @@ const char *LqrProblem::check(std::size_t n, std::size_t m, const double *A, con
                               const double *Q, const double *R, const double *x0, double gamma,
                               std::size_t horizon)
 {
-    if (n < 1 || m < 1 || n > max_dim || m > max_dim)
-        return "n and m must lie in [1, 1000]";
-    if (!A || !B || !Q || !R || !x0)
-        return "a matrix or x0 is NULL";
-    if (!finite(A, n * n) || !finite(B, n * m) || !finite(Q, n * n) || !finite(R, m * m) ||
-        !finite(x0, n))
-        return "a matrix or x0 has a non-finite entry";
+    if (n < 1 || n > max_dim)
+        return "n (states) must lie in [1, 1000]";
+    if (m < 1 || m > max_dim)
+        return "m (inputs) must lie in [1, 1000]";
+    const struct {
+        const double *p;
+        std::size_t count;
+        const char *null, *not_finite;
+    } arrays[] = {{A, n * n, "A is NULL", "A has a non-finite entry"},
+                  {B, n * m, "B is NULL", "B has a non-finite entry"},
+                  {Q, n * n, "Q is NULL", "Q has a non-finite entry"},
+                  {R, m * m, "R is NULL", "R has a non-finite entry"},
+                  {x0, n, "x0 is NULL", "x0 has a non-finite entry"}};
+    for (const auto &a : arrays) {
+        if (!a.p)
+            return a.null;
+        if (!finite(a.p, a.count))
+            return a.not_finite;
+    }
     if (!(gamma >= 0.0 && gamma <= 1.0))
         return "gamma must lie in [0, 1]";
     if (horizon < 1)

@@ -102,8 +102,20 @@ static void expect_create_refused(npgpe_method m, size_t dim, const double *mu, 
     const npgpe_status s = npgpe_create(&h, m, dim, mu, sigma, batch, 1);
     if (s != NPGPE_EINVAL || h != NULL)
         fail_msg("create with %s: %s, handle %p", what, npgpe_status_string(s), (void *)h);
+    /* npgpe_validate_create gives the same status and a reason naming the argument. */
+    char msg[256] = "";
+    const npgpe_status v = npgpe_validate_create(m, dim, mu, sigma, batch, 1, msg, sizeof msg);
+    if (v != s)
+        fail_msg("create with %s: validate gave %d, create %d", what, (int)v, (int)s);
+    const char *names[] = {"mean0", "sigma", "batch_size", "method", "dim"};
+    for (size_t k = 0; k < sizeof names / sizeof *names; ++k)
+        if (strstr(what, names[k])) {
+            if (!strstr(msg, names[k]))
+                fail_msg("create with %s: the reason \"%s\" does not name %s", what, msg, names[k]);
+            break;
+        }
     if (print_messages)
-        print_message("create with %-58s %-18s (no handle: status only)\n", what, npgpe_status_string(s));
+        print_message("create with %-58s %-18s %s\n", what, npgpe_status_string(s), msg);
 }
 
 static void test_create_refuses_bad_arguments(void **state)
@@ -182,6 +194,22 @@ static void test_null_handle_is_einval_everywhere(void **state)
     assert_int_equal(npgpe_get_step_flags(NULL, &flags), NPGPE_EINVAL);
     assert_int_equal(npgpe_get_step_length(NULL, v), NPGPE_EINVAL);
     assert_int_equal(npgpe_save(NULL, NULL, 0, &n), NPGPE_EINVAL);
+    uint64_t u64;
+    npgpe_stop_reason why;
+    assert_int_equal(npgpe_set_max_evaluations(NULL, 5), NPGPE_EINVAL);
+    assert_int_equal(npgpe_set_target_return(NULL, 1.0), NPGPE_EINVAL);
+    assert_int_equal(npgpe_set_xtol(NULL, 1e-3), NPGPE_EINVAL);
+    assert_int_equal(npgpe_set_no_progress_iterations(NULL, 3), NPGPE_EINVAL);
+    assert_int_equal(npgpe_get_max_evaluations(NULL, &u64), NPGPE_EINVAL);
+    assert_int_equal(npgpe_get_target_return(NULL, v), NPGPE_EINVAL);
+    assert_int_equal(npgpe_get_xtol(NULL, v), NPGPE_EINVAL);
+    assert_int_equal(npgpe_get_no_progress_iterations(NULL, &n), NPGPE_EINVAL);
+    assert_int_equal(npgpe_get_best(NULL, v, v + 1), NPGPE_EINVAL);
+    assert_int_equal(npgpe_set_bounds(NULL, v, v), NPGPE_EINVAL);
+    assert_int_equal(npgpe_get_bounds(NULL, v, v), NPGPE_EINVAL);
+    assert_int_equal(npgpe_optimize(NULL, NULL, NULL, &why), NPGPE_EINVAL);
+    assert_int_equal(npgpe_should_stop(NULL), NPGPE_STOP_NONE);
+    assert_int_equal(npgpe_evaluations(NULL), 0);
     assert_int_equal(npgpe_iteration(NULL), 0);
     assert_int_equal(npgpe_dim(NULL), 0);
     assert_int_equal(npgpe_batch_size(NULL), 0);
@@ -191,6 +219,7 @@ static void test_null_handle_is_einval_everywhere(void **state)
     assert_true(npgpe_last_error(NULL)[0] != '\0');
     npgpe_destroy(NULL);
     assert_string_equal(npgpe_status_string((npgpe_status)12345), "unknown status");
+    assert_string_equal(npgpe_stop_reason_string((npgpe_stop_reason)12345), "unknown stop reason");
     assert_non_null(npgpe_version_string());
 }
 
