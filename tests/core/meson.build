@@ -6,6 +6,7 @@ core_tests = [
   'test_newton_options',
   'test_sample_bound',
   'test_stop_criteria',
+  'test_bounds',
 ]
 foreach t : core_tests
   exe = executable(t, t + '.c', 'helpers.c',
@@ -17,4 +18,11 @@ endforeach
 test('test_newton_direction',
   executable('test_newton_direction', 'test_newton_direction.cpp',
     dependencies : [npgpe_internal_dep, cmocka]),
+  suite : 'core')
+
+# Reads the checkpoint envelope with the helpers of tests/reliability.
+test('test_stop_checkpoint',
+  executable('test_stop_checkpoint', 'test_stop_checkpoint.c', 'helpers.c',
+    include_directories : include_directories('../reliability'),
+    dependencies : [npgpe_dep, cmocka, gsl, m_dep]),
   suite : 'core')

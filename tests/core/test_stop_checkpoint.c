@@ -1,0 +1,218 @@
+/* Checkpoints of the stop settings, the best so far and the bounds (format
+ * version 2): they survive save/load mid-batch and the loaded handle goes on
+ * exactly as the saved one; a version-1 blob still loads, with the settings
+ * of a new handle. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "helpers.h"
+#include "blob_layout.h"
+
+static unsigned char *save(const npgpe *h, size_t *len)
+{
+    assert_int_equal(npgpe_save(h, NULL, 0, len), NPGPE_OK);
+    unsigned char *b = malloc(*len);
+    assert_non_null(b);
+    assert_int_equal(npgpe_save(h, b, *len, NULL), NPGPE_OK);
+    return b;
+}
+
+static double box_objective(const void *ctx, const double *theta)
+{
+    (void)ctx;
+    return -(theta[0] - 2.0) * (theta[0] - 2.0) - (theta[1] + 0.5) * (theta[1] + 0.5);
+}
+
+static void ask_tell_n(npgpe *h, int n, double *last_theta)
+{
+    for (int k = 0; k < n; ++k) {
+        uint64_t id;
+        assert_int_equal(npgpe_sample(h, last_theta, &id), NPGPE_OK);
+        assert_int_equal(npgpe_report_return(h, id, box_objective(NULL, last_theta)), NPGPE_OK);
+    }
+}
+
+static void assert_same_settings(const npgpe *a, const npgpe *b)
+{
+    uint64_t na, nb;
+    double ta, tb, xa, xb, la[2], lb[2], ua[2], ub[2], ba[2], bb[2], ra, rb;
+    size_t pa, pb;
+    npgpe_get_max_evaluations(a, &na);
+    npgpe_get_max_evaluations(b, &nb);
+    npgpe_get_target_return(a, &ta);
+    npgpe_get_target_return(b, &tb);
+    npgpe_get_xtol(a, &xa);
+    npgpe_get_xtol(b, &xb);
+    npgpe_get_no_progress_iterations(a, &pa);
+    npgpe_get_no_progress_iterations(b, &pb);
+    npgpe_get_bounds(a, la, ua);
+    npgpe_get_bounds(b, lb, ub);
+    assert_true(na == nb && ta == tb && xa == xb && pa == pb);
+    assert_memory_equal(la, lb, sizeof la);
+    assert_memory_equal(ua, ub, sizeof ua);
+    assert_int_equal(npgpe_evaluations(a), npgpe_evaluations(b));
+    assert_int_equal(npgpe_should_stop(a), npgpe_should_stop(b));
+    assert_int_equal(npgpe_get_best(a, ba, &ra), npgpe_get_best(b, bb, &rb));
+    if (npgpe_evaluations(a) > 0) {
+        assert_memory_equal(ba, bb, sizeof ba);
+        assert_true(ra == rb);
+    }
+}
+
+/* Saved mid-batch and mid-line-search with every setting changed, a loaded
+ * handle reports the same settings, best and stop reason, and its run
+ * continues identically to the original's up to the budget. */
+static void test_settings_best_and_bounds_survive_save_and_load(void **state)
+{
+    (void)state;
+    const double mu0[2] = {0.5, 0.0}, sigma[2] = {0.3, 0.3}, lo[2] = {0.0, -INFINITY}, hi[2] = {1.0, 0.0};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, mu0, sigma, 20, 77), NPGPE_OK);
+    assert_int_equal(npgpe_set_bounds(h, lo, hi), NPGPE_OK);
+    assert_int_equal(npgpe_set_step_control(h, NPGPE_STEP_LINE_SEARCH), NPGPE_OK);
+    assert_int_equal(npgpe_set_max_evaluations(h, 300), NPGPE_OK);
+    assert_int_equal(npgpe_set_target_return(h, 10.0), NPGPE_OK);
+    assert_int_equal(npgpe_set_xtol(h, 1e-9), NPGPE_OK);
+    assert_int_equal(npgpe_set_no_progress_iterations(h, 50), NPGPE_OK);
+    double theta[2], ta[2], tb[2];
+    for (int save_at = 0; save_at < 3; ++save_at) {
+        /* 0: fresh; 1: mid-batch; 2: inside the line search */
+        if (save_at == 1)
+            ask_tell_n(h, 7, theta);
+        if (save_at == 2) {
+            ask_tell_n(h, 13, theta);
+            assert_int_equal(npgpe_step(h), NPGPE_OK);
+            ask_tell_n(h, 1, theta);
+        }
+        size_t len;
+        unsigned char *blob = save(h, &len);
+        npgpe *g = NULL;
+        assert_int_equal(npgpe_load(&g, blob, len), NPGPE_OK);
+        free(blob);
+        assert_same_settings(h, g);
+        /* Both run on to the budget in lockstep; the original is kept. */
+        size_t len2;
+        unsigned char *keep = save(h, &len2);
+        npgpe *a = NULL;
+        assert_int_equal(npgpe_load(&a, keep, len2), NPGPE_OK);
+        free(keep);
+        while (npgpe_should_stop(a) == NPGPE_STOP_NONE) {
+            assert_int_equal(npgpe_asks_left(a), npgpe_asks_left(g));
+            if (npgpe_asks_left(a) > 0) {
+                ask_tell_n(a, 1, ta);
+                ask_tell_n(g, 1, tb);
+                assert_memory_equal(ta, tb, sizeof ta);
+            } else {
+                assert_int_equal(npgpe_step(a), npgpe_step(g));
+            }
+            assert_same_settings(a, g);
+        }
+        assert_int_equal(npgpe_should_stop(g), NPGPE_STOP_MAX_EVALUATIONS);
+        npgpe_destroy(a);
+        npgpe_destroy(g);
+    }
+    npgpe_destroy(h);
+}
+
+/* A version-1 blob (the version-2 blob of a handle with default settings,
+ * without the fields version 2 appends: 67 + 8 dim bytes) loads, and the
+ * handle has the settings of a new one and continues as the saved one. */
+static void test_a_version_1_blob_loads_with_default_settings(void **state)
+{
+    (void)state;
+    quadratic q = quadratic_make(2);
+    const double mu0[2] = {0.1, 0.2}, sigma[2] = {0.3, 0.3};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, mu0, sigma, 20, 5), NPGPE_OK);
+    assert_int_equal(run_batch(h, quadratic_objective, &q, NULL, NULL), NPGPE_OK);
+    double theta[2];
+    uint64_t id;
+    assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
+    size_t len;
+    unsigned char *blob = save(h, &len);
+    const size_t tail = 67 + 8 * 2, v1_len = len - tail;
+    /* The appended fields end with the bounds flag, 0 without bounds; strip
+     * them and rewrite the envelope as version 1. */
+    assert_int_equal(blob[len - 4 - 1], 0);
+    memmove(blob + v1_len - 4, blob + len - 4, 4);
+    put_u32(blob + BLOB_VERSION, 1);
+    put_u64(blob + BLOB_PAYLOAD_LEN, v1_len - BLOB_HEADER - 4);
+    fix_crc(blob, v1_len);
+    npgpe *g = NULL;
+    char msg[256];
+    assert_int_equal(npgpe_validate_checkpoint(blob, v1_len, msg, sizeof msg), NPGPE_OK);
+    assert_int_equal(npgpe_load(&g, blob, v1_len), NPGPE_OK);
+    free(blob);
+    uint64_t n;
+    double t, x, b[2];
+    size_t p;
+    npgpe_get_max_evaluations(g, &n);
+    npgpe_get_target_return(g, &t);
+    npgpe_get_xtol(g, &x);
+    npgpe_get_no_progress_iterations(g, &p);
+    assert_true(n == 0 && t == INFINITY && x == 0.0 && p == 20);
+    assert_int_equal(npgpe_evaluations(g), 0);
+    assert_int_equal(npgpe_get_best(g, b, NULL), NPGPE_ESTATE);
+    assert_int_equal(npgpe_report_return(g, id, quadratic_value(&q, theta)), NPGPE_OK);
+    assert_int_equal(npgpe_report_return(h, id, quadratic_value(&q, theta)), NPGPE_OK);
+    for (int it = 0; it < 2; ++it) {
+        while (npgpe_asks_left(h) > 0) {
+            double a[2], c[2];
+            uint64_t ia, ic;
+            assert_int_equal(npgpe_sample(h, a, &ia), NPGPE_OK);
+            assert_int_equal(npgpe_sample(g, c, &ic), NPGPE_OK);
+            assert_memory_equal(a, c, sizeof a);
+            assert_int_equal(npgpe_report_return(h, ia, quadratic_value(&q, a)), NPGPE_OK);
+            assert_int_equal(npgpe_report_return(g, ic, quadratic_value(&q, c)), NPGPE_OK);
+        }
+        assert_int_equal(npgpe_step(h), NPGPE_OK);
+        assert_int_equal(npgpe_step(g), NPGPE_OK);
+    }
+    double ma[2], mb[2];
+    npgpe_get_mean(h, ma);
+    npgpe_get_mean(g, mb);
+    assert_memory_equal(ma, mb, sizeof ma);
+    npgpe_destroy(g);
+    npgpe_destroy(h);
+}
+
+/* A best theta outside the saved bounds is a state no run produces. */
+static void test_a_best_outside_the_bounds_is_corrupt(void **state)
+{
+    (void)state;
+    const double mu0[1] = {0.5}, sigma[1] = {0.3}, lo[1] = {0.0}, hi[1] = {1.0};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create(&h, NPGPE_PGPE, 1, mu0, sigma, 4, 3), NPGPE_OK);
+    assert_int_equal(npgpe_set_bounds(h, lo, hi), NPGPE_OK);
+    double theta[1];
+    uint64_t id;
+    assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
+    assert_int_equal(npgpe_report_return(h, id, -theta[0] * theta[0]), NPGPE_OK);
+    size_t len;
+    unsigned char *blob = save(h, &len);
+    /* The tail: ... best_theta (8) last_step (8) stale (8) improved (1) | set (1) lower (8) upper (8) | crc */
+    const size_t best_theta_at = len - 4 - 17 - 1 - 8 - 8 - 8;
+    assert_true(get_f64(blob + best_theta_at) == theta[0]);
+    put_f64(blob + best_theta_at, 1.5);
+    fix_crc(blob, len);
+    char msg[256];
+    assert_int_equal(npgpe_validate_checkpoint(blob, len, msg, sizeof msg), NPGPE_ECORRUPT);
+    assert_non_null(strstr(msg, "best"));
+    free(blob);
+    npgpe_destroy(h);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_settings_best_and_bounds_survive_save_and_load),
+        cmocka_unit_test(test_a_version_1_blob_loads_with_default_settings),
+        cmocka_unit_test(test_a_best_outside_the_bounds_is_corrupt),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
