@@ -7,6 +7,7 @@ core_tests = [
   'test_sample_bound',
   'test_stop_criteria',
   'test_bounds',
+  'test_create_messages',
 ]
 foreach t : core_tests
   exe = executable(t, t + '.c', 'helpers.c',
