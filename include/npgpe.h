@@ -445,6 +445,10 @@ NPGPE_API npgpe_status npgpe_set_bounds(npgpe *h, const double *lower, const dou
 /** The bounds (dim doubles each, +-INFINITY where unbounded); either pointer may be NULL. */
 NPGPE_API npgpe_status npgpe_get_bounds(const npgpe *h, double *lower, double *upper);
 
+/** The objective of npgpe_optimize: the return of theta (dim doubles), to be
+ * maximized; NaN or an infinity stops the loop (see npgpe_optimize). */
+typedef double (*npgpe_objective)(const double *theta, void *user);
+
 /**
  * The whole loop, for hosts that need no ask/tell: asks, calls
  * objective(theta, user) for each sample (theta: dim doubles, valid during the
@@ -464,8 +468,8 @@ NPGPE_API npgpe_status npgpe_get_bounds(const npgpe *h, double *lower, double *u
  * objective and reason must not be NULL (NPGPE_EINVAL). Allocates dim doubles
  * once per call.
  */
-NPGPE_API npgpe_status npgpe_optimize(npgpe *h, double (*objective)(const double *theta, void *user),
-                                      void *user, npgpe_stop_reason *reason);
+NPGPE_API npgpe_status npgpe_optimize(npgpe *h, npgpe_objective objective, void *user,
+                                      npgpe_stop_reason *reason);
 
 /* ---- checkpoint ----------------------------------------------------------- */
 

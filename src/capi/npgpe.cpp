@@ -402,8 +402,7 @@ npgpe_status npgpe_get_bounds(const npgpe *h, double *lower, double *upper)
     });
 }
 
-npgpe_status npgpe_optimize(npgpe *h, double (*objective)(const double *theta, void *user), void *user,
-                            npgpe_stop_reason *reason)
+npgpe_status npgpe_optimize(npgpe *h, npgpe_objective objective, void *user, npgpe_stop_reason *reason)
 {
     return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (!objective)

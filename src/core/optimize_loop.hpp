@@ -8,7 +8,7 @@
 
 namespace libnpgpe {
 
-using Objective = double (*)(const double *theta, void *user);
+using Objective = npgpe_objective;
 
 // NPGPE_OK with *reason the criterion that ended the run; otherwise the
 // failing call's status and message, *reason NPGPE_STOP_NONE, and the engine

@@ -5,7 +5,7 @@ Julia ccalls, the Fortran interfaces, the Python prototypes) gets it from
 here, so that a function added to include/*.h is picked up without editing
 any list. The parser knows the subset of C the public headers use: NPGPE_API
 function declarations, typedef'd enums with explicit values, opaque struct
-typedefs, object-like integer #defines. Anything it does not understand in a
+typedefs, function pointer typedefs (callbacks), object-like integer #defines. Anything it does not understand in a
 declaration is an error, not a guess.
 """
 
@@ -42,7 +42,8 @@ class HeaderError(Exception):
 class CType:
     """A parameter or return type: base name, constness of the base, pointer depth.
 
-    kind is 'builtin', 'enum' or 'opaque' (a struct known only by pointer).
+    kind is 'builtin', 'enum', 'opaque' (a struct known only by pointer) or
+    'callback' (a function pointer typedef, api.callbacks[base], at depth 0).
     Top-level const (double *const p) does not change the ABI and is dropped;
     an array parameter (double x[12]) is the pointer it decays to.
     """
@@ -89,6 +90,7 @@ class Api:
         self.functions = {}   # name -> Function, in declaration order
         self.enums = {}       # typedef name -> Enum
         self.opaque = set()   # typedef names of opaque structs
+        self.callbacks = {}   # typedef name -> Function, of function pointer typedefs
         self.structs = []     # (name, first member declaration, header, line) of defined structs
         self.defines = {}     # NAME -> int, object-like integer macros
         self.headers = []
@@ -143,7 +145,7 @@ def parse_type(decl, api, allow_name=True):
         last = tokens[-1]
         words_before = [t for t in tokens[:-1] if t != '*' and t not in _QUALIFIERS]
         if words_before and last not in _TYPE_WORDS and last not in api.enums \
-                and last not in api.opaque:
+                and last not in api.opaque and last not in api.callbacks:
             name = last
             tokens = tokens[:-1]
     const = False
@@ -176,6 +178,8 @@ def parse_type(decl, api, allow_name=True):
         base, kind = words[0], 'enum'
     elif len(words) == 1 and words[0] in api.opaque:
         base, kind = words[0], 'opaque'
+    elif len(words) == 1 and words[0] in api.callbacks:
+        base, kind = words[0], 'callback'
     else:
         joined = ' '.join(words)
         if any(w not in _TYPE_WORDS for w in words):
@@ -235,6 +239,11 @@ def parse_header(path, api):
     for m in re.finditer(r'\b(?:typedef\s+)?struct\s+(\w+)\s*\{([^}]*)\}', text):
         first = m.group(2).split(';', 1)[0].strip()
         api.structs.append((m.group(1), first, header, _line_of(text, m.start())))
+
+    for m in re.finditer(r'\btypedef\s+([^;(){}]+?)\(\s*\*\s*(\w+)\s*\)\s*\(([^()]*)\)\s*;', text):
+        ret, _ = parse_type(m.group(1), api, allow_name=False)
+        api.callbacks[m.group(2)] = Function(m.group(2), ret, _parse_params(m.group(3), api), header,
+                                             _line_of(text, m.start()))
 
     for m in re.finditer(r'\bNPGPE_API\b', text):
         end = text.find(';', m.end())
