@@ -7,7 +7,7 @@ python_test_env = {
   'NPGPE_HEADER_API' : meson.project_source_root() / 'tests' / 'abi',
   'PYTHONDONTWRITEBYTECODE' : '1',
 }
-foreach t : ['test_prototypes', 'test_optimizer', 'test_models']
+foreach t : ['test_prototypes', 'test_optimizer', 'test_models', 'test_stop_and_bounds']
   test('python-' + t.substring(5).replace('_', '-'), bindings_python,
     args : [files('tests/run.py'), t],
     env : python_test_env,

@@ -8,11 +8,7 @@ A ctypes binding (no compilation step) of the C library libnpgpe.so.1:
         return -np.sum((theta - 1.0) ** 2)
 
     with npgpe.Optimizer(np.zeros(3), np.full(3, 0.5), batch_size=200) as opt:
-        for _ in range(10):
-            for _ in range(opt.batch_size):
-                theta, sid = opt.ask()
-                opt.tell(sid, J(theta))
-            opt.step()
+        opt.optimize(J, iterations=10)  # maximizes J; minimize=True for a cost
         print(opt.mean)                 # close to [1, 1, 1]
 
 The library is found through $NPGPE_LIBRARY, else ctypes.util.find_library.
@@ -25,12 +21,12 @@ from ._lib import (ABI_MAJOR, CorruptCheckpointError, InternalError, InvalidArgu
                    UnknownIdError)
 from .models import LQR, Distance, FlightOutcome, Quadrotor, QuadrotorParameter
 from .optimizer import (Baseline, Estimator, Method, Optimizer, StepControl, StepFlags,
-                        hessian_sample_bound, library_version, version_string)
+                        StopReason, hessian_sample_bound, library_version, version_string)
 
 __all__ = [
     'ABI_MAJOR', 'Baseline', 'CorruptCheckpointError', 'Distance', 'Estimator',
     'FlightOutcome', 'InternalError', 'InvalidArgumentError', 'LQR', 'Method', 'NPGPEError',
     'NumericError', 'Optimizer', 'OutOfMemoryError', 'Quadrotor', 'QuadrotorParameter',
-    'StateError', 'Status', 'StepControl', 'StepFlags', 'UnknownIdError',
+    'StateError', 'Status', 'StepControl', 'StepFlags', 'StopReason', 'UnknownIdError',
     'hessian_sample_bound', 'library_version', 'version_string',
 ]

@@ -26,6 +26,8 @@ P = ctypes.POINTER
 handle = c_void_p            # npgpe *, npgpe_lqr *, npgpe_quadrotor *
 handle_out = P(c_void_p)     # npgpe **
 enum_t = c_int               # every public enum is passed as int
+# npgpe_objective: double (*)(const double *theta, void *user)
+objective_t = ctypes.CFUNCTYPE(c_double, P(c_double), c_void_p)
 
 # name: (return type, argument types), as declared in include/*.h.
 PROTOTYPES = {
@@ -75,11 +77,32 @@ PROTOTYPES = {
     'npgpe_last_error': (c_char_p, [handle]),
     'npgpe_version_string': (c_char_p, []),
     'npgpe_version': (None, [P(c_int), P(c_int), P(c_int)]),
+    # stop criteria, best so far, bounds, whole loop
+    'npgpe_validate_create': (enum_t, [enum_t, c_size_t, P(c_double), P(c_double), c_size_t,
+                                       c_uint64, c_char_p, c_size_t]),
+    'npgpe_set_max_evaluations': (enum_t, [handle, c_uint64]),
+    'npgpe_get_max_evaluations': (enum_t, [handle, P(c_uint64)]),
+    'npgpe_set_target_return': (enum_t, [handle, c_double]),
+    'npgpe_get_target_return': (enum_t, [handle, P(c_double)]),
+    'npgpe_set_xtol': (enum_t, [handle, c_double]),
+    'npgpe_get_xtol': (enum_t, [handle, P(c_double)]),
+    'npgpe_set_no_progress_iterations': (enum_t, [handle, c_size_t]),
+    'npgpe_get_no_progress_iterations': (enum_t, [handle, P(c_size_t)]),
+    'npgpe_should_stop': (enum_t, [handle]),
+    'npgpe_stop_reason_string': (c_char_p, [enum_t]),
+    'npgpe_evaluations': (c_uint64, [handle]),
+    'npgpe_get_best': (enum_t, [handle, P(c_double), P(c_double)]),
+    'npgpe_set_bounds': (enum_t, [handle, P(c_double), P(c_double)]),
+    'npgpe_get_bounds': (enum_t, [handle, P(c_double), P(c_double)]),
+    'npgpe_optimize': (enum_t, [handle, objective_t, c_void_p, P(enum_t)]),
     'npgpe_hessian_sample_bound': (c_double, [c_size_t, P(c_double), c_double, c_size_t,
                                               c_double, c_double, c_double, c_double]),
     # LQR
     'npgpe_lqr_create': (enum_t, [handle_out, c_size_t, c_size_t, P(c_double), P(c_double),
                                   P(c_double), P(c_double), P(c_double), c_double, c_size_t]),
+    'npgpe_lqr_validate_create': (enum_t, [c_size_t, c_size_t, P(c_double), P(c_double),
+                                           P(c_double), P(c_double), P(c_double), c_double,
+                                           c_size_t, c_char_p, c_size_t]),
     'npgpe_lqr_destroy': (None, [handle]),
     'npgpe_lqr_return': (enum_t, [handle, P(c_double), P(c_double)]),
     'npgpe_lqr_closed_form_return': (enum_t, [handle, P(c_double), P(c_double)]),
@@ -90,6 +113,7 @@ PROTOTYPES = {
     'npgpe_lqr_last_error': (c_char_p, [handle]),
     # quadrotor
     'npgpe_quadrotor_create': (enum_t, [handle_out, enum_t]),
+    'npgpe_quadrotor_validate_create': (enum_t, [enum_t, c_char_p, c_size_t]),
     'npgpe_quadrotor_destroy': (None, [handle]),
     'npgpe_quadrotor_return': (enum_t, [handle, P(c_double), P(c_double)]),
     'npgpe_quadrotor_trajectory': (enum_t, [handle, P(c_double), P(c_double), c_size_t,
@@ -244,6 +268,15 @@ def call(name, *args, message=None):
         if not text:
             text = status_string(s)
         raise ERRORS.get(s, NPGPEError)(s, text, name)
+
+
+def refusal(validate, *args):
+    """Why a create function refused args: its validate twin's message
+    (npgpe_validate_create and the like take the create arguments but `out`,
+    then a message buffer)."""
+    msg = ctypes.create_string_buffer(512)
+    lib()(validate)(*args, msg, len(msg))
+    return as_str(msg.value)
 
 
 def status_string(s):

@@ -78,8 +78,9 @@ class LQR(Handle):
         h = ctypes.c_void_p()
         call('npgpe_lqr_create', ctypes.byref(h), n, m, _dptr(A), _dptr(B), _dptr(Q), _dptr(R),
              _dptr(x0), float(gamma), int(horizon),
-             message=lambda: 'npgpe_lqr_create refused the problem (n=%d, m=%d, gamma=%g, '
-                             'horizon=%d); see npgpe_models.h' % (n, m, gamma, horizon))
+             message=lambda: _lib.refusal('npgpe_lqr_validate_create', n, m, _dptr(A), _dptr(B),
+                                          _dptr(Q), _dptr(R), _dptr(x0), float(gamma),
+                                          int(horizon)))
         self._h, self.n, self.m = h, n, m
 
     def _gain(self, K):
@@ -132,7 +133,7 @@ class Quadrotor(Handle):
         self._h = None
         h = ctypes.c_void_p()
         call('npgpe_quadrotor_create', ctypes.byref(h), int(distance),
-             message=lambda: 'npgpe_quadrotor_create refused distance %r' % (distance,))
+             message=lambda: _lib.refusal('npgpe_quadrotor_validate_create', int(distance)))
         self._h = h
 
     def flight_return(self, gains):

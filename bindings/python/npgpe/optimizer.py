@@ -35,6 +35,15 @@ class StepControl(enum.IntEnum):
     TRUST_REGION = 2
 
 
+class StopReason(enum.IntEnum):
+    """npgpe_stop_reason: why Optimizer.should_stop() says a run is over."""
+    NONE = 0
+    MAX_EVALUATIONS = 1
+    TARGET = 2
+    XTOL = 3
+    NO_PROGRESS = 4
+
+
 class StepFlags(enum.IntFlag):
     """NPGPE_FLAG_* bits of Optimizer.step_flags."""
     HESSIAN_MODIFIED = 1
@@ -44,11 +53,41 @@ class StepFlags(enum.IntFlag):
     STEP_REJECTED = 16
 
 
-def _vector(x, n, name):
-    a = np.ascontiguousarray(x, dtype=np.float64).reshape(-1)
+def _vector(x, n, name, scalar_ok=False):
+    """x as a contiguous 1-D float64 array of n elements (any n if None); a
+    number is repeated n times if scalar_ok. TypeError / ValueError name `name`."""
+    if x is None:
+        raise TypeError('%s must be %s, not None' % (name, 'a sequence of numbers' if n is None
+                                                        else '%d numbers' % n))
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError('%s must be numbers, got %r' % (name, type(x).__name__)) from None
+    if a.ndim == 0 and scalar_ok and n is not None:
+        a = np.full(n, float(a))
+    if a.ndim != 1:
+        raise ValueError('%s must be 1-D, got shape %s' % (name, a.shape))
     if n is not None and a.size != n:
         raise ValueError('%s must have %d elements, not %d' % (name, n, a.size))
-    return a
+    return np.ascontiguousarray(a)
+
+
+def _number(x, name):
+    """x as a float; TypeError naming `name` if it is not a real number."""
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, float, np.integer, np.floating)):
+        try:
+            return float(np.asarray(x, dtype=np.float64).item())
+        except (TypeError, ValueError):
+            raise TypeError('%s must be a real number, got %r' % (name, type(x).__name__)) from None
+    return float(x)
+
+
+def _integer(x, name, lo=0, hi=2**64):
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
+        raise TypeError('%s must be an integer, got %r' % (name, type(x).__name__))
+    if not lo <= int(x) < hi:
+        raise ValueError('%s must be in [%d, %d), got %d' % (name, lo, hi, int(x)))
+    return int(x)
 
 
 def _dptr(a):
@@ -58,33 +97,45 @@ def _dptr(a):
 class Optimizer(Handle):
     """A search distribution N(mu, diag(sigma^2)) driven by ask/tell.
 
-        with Optimizer(mean0, sigma, batch_size=200) as opt:   # Newton PGPE
-            for _ in range(10):
-                for _ in range(opt.batch_size):
+    libnpgpe MAXIMIZES the returns told; with minimize=True every value going
+    in (tell, tell_batch, optimize's objective, target_return) and coming out
+    (best) is a cost instead, negated at the boundary.
+
+        with Optimizer(mean0, sigma, batch_size=200, max_evaluations=5000) as opt:
+            while opt.should_stop() == StopReason.NONE:   # Newton PGPE
+                if opt.asks_left > 0:
                     theta, id = opt.ask()
                     opt.tell(id, objective(theta))
-                opt.step()
-            print(opt.mean)
+                else:
+                    opt.step()
+            theta, ret = opt.best
 
-    Options may be given as keywords (step_size=..., antithetic=True, ...) or
-    set later with the set_* methods, before the first ask of a batch.
-    Failures raise NPGPEError subclasses carrying npgpe_last_error's message.
+    or simply opt.optimize(objective, iterations=10). Options may be given as
+    keywords (step_size=..., antithetic=True, bounds=(lower, upper),
+    max_evaluations=..., ...) or set later with the set_* methods, before
+    the first ask of a batch. Failures raise NPGPEError subclasses carrying
+    the library's message; a refused create says which argument.
     """
 
-    def __init__(self, mean0, sigma, batch_size, method=Method.NEWTON, seed=0, **options):
-        mean0 = _vector(mean0, None, 'mean0')
-        sigma = _vector(sigma, mean0.size, 'sigma')
+    def __init__(self, mean0, sigma, batch_size, method=Method.NEWTON, seed=0, minimize=False,
+                 **options):
         self._h = None
-        if not 0 <= int(seed) < 2**64:
-            raise ValueError('seed must be in [0, 2^64)')
+        mean0 = _vector(mean0, None, 'mean0')
+        sigma = _vector(sigma, mean0.size, 'sigma', scalar_ok=True)
+        batch_size = _integer(batch_size, 'batch_size')
+        seed = _integer(seed, 'seed')
+        try:
+            method = int(Method(method))
+        except ValueError:
+            raise ValueError('method must be one of %s, got %r'
+                             % (', '.join(m.name for m in Method), method)) from None
         h = ctypes.c_void_p()
-        call('npgpe_create', ctypes.byref(h), int(Method(method)), mean0.size, _dptr(mean0),
-             _dptr(sigma), int(batch_size), int(seed),
-             message=lambda: 'npgpe_create refused its arguments (method %s, dim %d, '
-                             'batch_size %d); see npgpe.h' % (Method(method).name, mean0.size,
-                                                              int(batch_size)))
+        args = (method, mean0.size, _dptr(mean0), _dptr(sigma), batch_size, seed)
+        call('npgpe_create', ctypes.byref(h), *args,
+             message=lambda: _lib.refusal('npgpe_validate_create', *args))
         self._h = h
         self._dim = mean0.size
+        self._sign = -1.0 if minimize else 1.0
         try:
             self.configure(**options)
         except Exception:
@@ -92,11 +143,17 @@ class Optimizer(Handle):
             raise
 
     @classmethod
-    def _adopt(cls, h):
+    def _adopt(cls, h, minimize=False):
         self = cls.__new__(cls)
         self._h = h
         self._dim = lib()('npgpe_dim')(h)
+        self._sign = -1.0 if minimize else 1.0
         return self
+
+    @property
+    def minimize(self):
+        """Whether values in and out are costs (negated returns)."""
+        return self._sign < 0
 
     _destroy, _last_error = 'npgpe_destroy', 'npgpe_last_error'
 
@@ -147,6 +204,79 @@ class Optimizer(Handle):
     def set_sigma_adaptation(self, on):
         self._call('npgpe_set_sigma_adaptation', int(bool(on)))
 
+    # ---- stop criteria, best so far, bounds ----------------------------------
+
+    def set_max_evaluations(self, n):
+        """At most n returns told (0: no limit); asks_left never passes it."""
+        self._call('npgpe_set_max_evaluations', _integer(n, 'max_evaluations'))
+
+    def set_target_return(self, target):
+        """Stop once a told value reaches target (a cost at or below it under minimize)."""
+        self._call('npgpe_set_target_return', self._sign * _number(target, 'target_return'))
+
+    def set_xtol(self, tol):
+        """Stop once the last accepted step is below tol sigma in every coordinate (0: off)."""
+        self._call('npgpe_set_xtol', _number(tol, 'xtol'))
+
+    def set_no_progress_iterations(self, n):
+        """Stop after n iterations without a new best (default 20, 0: off)."""
+        self._call('npgpe_set_no_progress_iterations', _integer(n, 'no_progress_iterations'))
+
+    def set_bounds(self, bounds):
+        """bounds = (lower, upper), each None, a number or dim numbers (+-inf allowed)."""
+        try:
+            lower, upper = bounds
+        except (TypeError, ValueError):
+            raise TypeError('bounds must be a pair (lower, upper)') from None
+        lo = None if lower is None else _vector(lower, self._dim, 'lower bounds', scalar_ok=True)
+        hi = None if upper is None else _vector(upper, self._dim, 'upper bounds', scalar_ok=True)
+        self._call('npgpe_set_bounds', None if lo is None else _dptr(lo),
+                   None if hi is None else _dptr(hi))
+
+    def _scalar_getter(self, name, ctype):
+        v = ctype()
+        self._call(name, ctypes.byref(v))
+        return v.value
+
+    @property
+    def max_evaluations(self):
+        return self._scalar_getter('npgpe_get_max_evaluations', c_uint64)
+
+    @property
+    def target_return(self):
+        return self._sign * self._scalar_getter('npgpe_get_target_return', c_double)
+
+    @property
+    def xtol(self):
+        return self._scalar_getter('npgpe_get_xtol', c_double)
+
+    @property
+    def no_progress_iterations(self):
+        return self._scalar_getter('npgpe_get_no_progress_iterations', c_size_t)
+
+    @property
+    def bounds(self):
+        """(lower, upper), arrays of dim values, +-inf where unbounded."""
+        lo, hi = np.empty(self._dim), np.empty(self._dim)
+        self._call('npgpe_get_bounds', _dptr(lo), _dptr(hi))
+        return lo, hi
+
+    def should_stop(self):
+        """The StopReason that ends the run, NONE to go on; valid between asks too."""
+        return StopReason(lib()('npgpe_should_stop')(self._handle()))
+
+    @property
+    def evaluations(self):
+        """Returns told over the optimizer's life (what max_evaluations counts)."""
+        return lib()('npgpe_evaluations')(self._handle())
+
+    @property
+    def best(self):
+        """(theta, value): the best value told so far and the theta it was told for."""
+        theta, r = np.empty(self._dim), c_double()
+        self._call('npgpe_get_best', _dptr(theta), ctypes.byref(r))
+        return theta, self._sign * r.value
+
     # ---- ask / tell --------------------------------------------------------
 
     def ask(self):
@@ -157,8 +287,9 @@ class Optimizer(Handle):
         return theta, sid.value
 
     def tell(self, sample_id, ret):
-        """Reports the return of the sample `sample_id`, in any order."""
-        self._call('npgpe_report_return', int(sample_id), float(ret))
+        """Reports the return (the cost under minimize) of `sample_id`, in any order."""
+        self._call('npgpe_report_return', _integer(sample_id, 'sample_id'),
+                   self._sign * _number(ret, 'ret'))
 
     def ask_batch(self, k):
         """(thetas, ids): k samples at once, thetas of shape (k, dim), ids uint64."""
@@ -170,8 +301,10 @@ class Optimizer(Handle):
 
     def tell_batch(self, ids, returns):
         """Reports many returns at once, all or nothing."""
-        ids = np.ascontiguousarray(ids, dtype=np.uint64).reshape(-1)
-        returns = _vector(returns, ids.size, 'returns')
+        ids = np.ascontiguousarray(ids, dtype=np.uint64)
+        if ids.ndim != 1:
+            raise ValueError('ids must be 1-D, got shape %s' % (ids.shape,))
+        returns = self._sign * _vector(returns, ids.size, 'returns')
         self._call('npgpe_report_batch', ids.size, ids.ctypes.data_as(P(c_uint64)),
                    _dptr(returns))
 
@@ -186,13 +319,21 @@ class Optimizer(Handle):
     def asks_left(self):
         return lib()('npgpe_asks_left')(self._handle())
 
-    def optimize(self, objective, iterations):
-        """Runs `iterations` ask/tell/step rounds on objective(theta) -> float; returns mean."""
-        for _ in range(int(iterations)):
-            while self.asks_left > 0:
+    def optimize(self, objective, iterations=None):
+        """Runs the ask/tell/step loop on objective(theta) -> float (a cost under
+        minimize) until `iterations` more iterations are complete (as
+        Optimizer.iteration counts them: a line search or trust region takes
+        several steps per iteration) or should_stop() gives a reason; with
+        iterations=None, only the stop criteria end it. Returns the mean."""
+        if not callable(objective):
+            raise TypeError('objective must be callable, got %r' % type(objective).__name__)
+        end = None if iterations is None else self.iteration + _integer(iterations, 'iterations')
+        while (end is None or self.iteration < end) and self.should_stop() == StopReason.NONE:
+            if self.asks_left > 0:
                 theta, sid = self.ask()
                 self.tell(sid, objective(theta))
-            self.step()
+            else:
+                self.step()
         return self.mean
 
     # ---- getters -----------------------------------------------------------
@@ -284,8 +425,8 @@ class Optimizer(Handle):
                                                  'npgpe_validate_checkpoint')
 
     @classmethod
-    def load(cls, blob):
-        """An optimizer restored from Optimizer.save()."""
+    def load(cls, blob, minimize=False):
+        """An optimizer restored from Optimizer.save() (the blob holds no minimize flag)."""
         blob = bytes(blob)
         h = ctypes.c_void_p()
         s = lib()('npgpe_load')(ctypes.byref(h), blob, len(blob))
@@ -295,7 +436,7 @@ class Optimizer(Handle):
             lib()('npgpe_validate_checkpoint')(blob, len(blob), msg, len(msg))
             raise _lib.ERRORS.get(s, NPGPEError)(s, _lib.as_str(msg.value) or
                                                  _lib.status_string(s), 'npgpe_load')
-        return cls._adopt(h)
+        return cls._adopt(h, minimize)
 
     def __repr__(self):
         if self.closed:

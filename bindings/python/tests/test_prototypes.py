@@ -42,6 +42,11 @@ def matches(py, c):
     """Whether the ctypes type py passes the C type c (a header_api.CType)."""
     if py is None:
         return c.base == 'void' and c.depth == 0
+    if c.kind == 'callback':  # a ctypes.CFUNCTYPE of the typedef's signature
+        cb = API.callbacks[c.base]
+        return (isinstance(py, type) and issubclass(py, ctypes._CFuncPtr) and
+                matches(py._restype_, cb.ret) and len(py._argtypes_) == len(cb.params) and
+                all(matches(a, p) for a, (p, _) in zip(py._argtypes_, cb.params)))
     if py is ctypes.c_char_p:
         return c.base == 'char' and c.depth == 1
     if py is ctypes.c_void_p:
