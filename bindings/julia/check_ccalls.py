@@ -140,6 +140,8 @@ def tuple_items(text):
 def julia_matches(jt, c):
     """Whether Julia type jt (text) passes C type c (header_api.CType)."""
     jt = re.sub(r'\s+', '', jt)
+    if c.kind == 'callback':  # a function pointer, from @cfunction
+        return jt == 'Ptr{Cvoid}'
     m = re.fullmatch(r'(Ptr|Ref)\{(.+)\}', jt)
     if m:
         if c.depth == 0:

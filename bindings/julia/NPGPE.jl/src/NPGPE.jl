@@ -4,7 +4,11 @@
 Julia binding of libnpgpe (Newton policy gradients with parameter
 exploration) through `ccall`. The search distribution N(μ, diag(σ²)) lives in
 an [`Optimizer`](@ref) that owns the C handle; the host drives it with
-[`ask!`](@ref), [`tell!`](@ref) and [`step!`](@ref).
+[`ask!`](@ref), [`tell!`](@ref) and [`step!`](@ref), or hands the whole loop
+over with [`optimize!`](@ref) / [`run!`](@ref).
+
+libnpgpe MAXIMIZES the returns told; `Optimizer(...; minimize=true)` takes
+costs instead (every value in and out is negated at the boundary).
 
 The library is `libnpgpe.so.1` found by the dynamic loader, or the file named
 by `ENV["NPGPE_LIBRARY"]` when the package is loaded.
@@ -24,7 +28,11 @@ export Optimizer, NPGPEError, ask!, tell!, step!, ask_batch!, tell_batch!, disca
        validate_checkpoint, library_version, hessian_sample_bound,
        PGPEMethod, PGPE, NATURAL, NEWTON, Baseline, BASELINE_NONE, BASELINE_OPTIMAL,
        Estimator, ESTIMATOR_SCORE, ESTIMATOR_REGRESSION,
-       StepControl, STEP_UNIT, STEP_LINE_SEARCH, STEP_TRUST_REGION, Status
+       StepControl, STEP_UNIT, STEP_LINE_SEARCH, STEP_TRUST_REGION, Status,
+       StopReason, STOP_NONE, STOP_MAX_EVALUATIONS, STOP_TARGET, STOP_XTOL, STOP_NO_PROGRESS,
+       should_stop, evaluations, best, bounds, run!, set_max_evaluations!, set_target_return!,
+       set_xtol!, set_no_progress_iterations!, set_bounds!, max_evaluations, target_return,
+       xtol, no_progress_iterations
 
 const ABI_MAJOR = 1
 # The SONAME: ABI 1 whatever the release. When NPGPE_LIBRARY names a file,
@@ -49,6 +57,13 @@ end
 @enum Baseline::Cint BASELINE_NONE = 0 BASELINE_OPTIMAL = 1
 @enum Estimator::Cint ESTIMATOR_SCORE = 0 ESTIMATOR_REGRESSION = 1
 @enum StepControl::Cint STEP_UNIT = 0 STEP_LINE_SEARCH = 1 STEP_TRUST_REGION = 2
+@enum StopReason::Cint begin
+    STOP_NONE = 0
+    STOP_MAX_EVALUATIONS = 1
+    STOP_TARGET = 2
+    STOP_XTOL = 3
+    STOP_NO_PROGRESS = 4
+end
 
 # NPGPE_FLAG_* bits of step_flags
 const FLAG_HESSIAN_MODIFIED = Cuint(1)
@@ -114,32 +129,54 @@ Owns an `npgpe *` handle, released by `close(opt)` or the finalizer.
 Options (before the first ask of a batch): `step_size`, `gradient_baseline`,
 `hessian_baseline`, `double_sampling`, `antithetic`, `max_pending`,
 `eigen_floor`, `estimator`, `step_control`, `candidate_evaluations`,
-`sigma_adaptation`; each is also a `set_<name>!(opt, value)` function.
+`sigma_adaptation`, and the stop criteria and bounds `max_evaluations`,
+`target_return`, `xtol`, `no_progress_iterations`, `bounds` (a pair
+`(lower, upper)`); each is also a `set_<name>!(opt, value)` function.
+With `minimize=true` the values told (and `best`, `target_return`) are costs.
+A refused create throws an `NPGPEError` whose message names the argument.
 """
 mutable struct Optimizer
     ptr::Ptr{Cvoid}
     dim::Int
+    sign::Float64 # -1 under minimize: returns are negated costs
 
-    function Optimizer(ptr::Ptr{Cvoid})
+    function Optimizer(ptr::Ptr{Cvoid}; minimize::Bool=false)
         ptr == C_NULL && throw(ArgumentError("NULL npgpe handle"))
-        opt = new(ptr, Int(ccall((:npgpe_dim, libnpgpe), Csize_t, (Ptr{Cvoid},), ptr)))
+        opt = new(ptr, Int(ccall((:npgpe_dim, libnpgpe), Csize_t, (Ptr{Cvoid},), ptr)),
+                  minimize ? -1.0 : 1.0)
         finalizer(close, opt)
     end
 end
 
+"""Why a create function refused: the message of its validate twin, given the
+create's arguments but `out` (`npgpe_validate_create` and the like)."""
+function refusal(validate::Function)
+    msg = zeros(UInt8, 512)
+    GC.@preserve msg begin
+        validate(pointer(msg), length(msg))
+        unsafe_string(pointer(msg))
+    end
+end
+
 function Optimizer(mean0::AbstractVector{<:Real}, sigma::AbstractVector{<:Real},
-                   batch_size::Integer; method::PGPEMethod=NEWTON, seed::Integer=0, options...)
+                   batch_size::Integer; method::PGPEMethod=NEWTON, seed::Integer=0,
+                   minimize::Bool=false, options...)
     length(mean0) == length(sigma) ||
         throw(DimensionMismatch("mean0 has $(length(mean0)) values, sigma $(length(sigma))"))
     out = Ref{Ptr{Cvoid}}(C_NULL)
+    m, s0 = Vector{Cdouble}(mean0), Vector{Cdouble}(sigma)
     s = ccall((:npgpe_create, libnpgpe), Cint,
               (Ref{Ptr{Cvoid}}, Cint, Csize_t, Ptr{Cdouble}, Ptr{Cdouble}, Csize_t, UInt64),
-              out, Cint(method), length(mean0), Vector{Cdouble}(mean0), Vector{Cdouble}(sigma),
-              batch_size, UInt64(seed))
-    s == 0 || throw(NPGPEError(s, "npgpe_create refused its arguments (method $(method), " *
-                                  "dim $(length(mean0)), batch_size $(batch_size)): " *
-                                  status_string(s), :npgpe_create))
-    opt = Optimizer(out[])
+              out, Cint(method), length(m), m, s0, batch_size, UInt64(seed))
+    if s != 0
+        why = refusal((buf, cap) -> ccall((:npgpe_validate_create, libnpgpe), Cint,
+                                          (Cint, Csize_t, Ptr{Cdouble}, Ptr{Cdouble}, Csize_t,
+                                           UInt64, Ptr{UInt8}, Csize_t),
+                                          Cint(method), length(m), m, s0, batch_size,
+                                          UInt64(seed), buf, cap))
+        throw(NPGPEError(s, isempty(why) ? status_string(s) : why, :npgpe_create))
+    end
+    opt = Optimizer(out[]; minimize=minimize)
     try
         for (name, value) in options
             setter = get(SETTERS, name, nothing)
@@ -162,13 +199,13 @@ function Optimizer(f::Function, args...; kwargs...)
     end
 end
 
-function Optimizer(blob::AbstractVector{UInt8})
+function Optimizer(blob::AbstractVector{UInt8}; minimize::Bool=false)
     data = Vector{UInt8}(blob)
     out = Ref{Ptr{Cvoid}}(C_NULL)
     s = ccall((:npgpe_load, libnpgpe), Cint, (Ref{Ptr{Cvoid}}, Ptr{Cvoid}, Csize_t),
               out, data, length(data))
     s == 0 || throw(NPGPEError(s, checkpoint_problem(data), :npgpe_load))
-    Optimizer(out[])
+    Optimizer(out[]; minimize=minimize)
 end
 
 """Releases the handle; further calls throw. Safe to call twice."""
@@ -190,7 +227,8 @@ end
 
 """The message of the handle's last failure (`npgpe_last_error`), "" after a success."""
 last_error(opt::Optimizer) =
-    unsafe_string(ccall((:npgpe_last_error, libnpgpe), Cstring, (Ptr{Cvoid},), opt))
+    GC.@preserve opt unsafe_string(ccall((:npgpe_last_error, libnpgpe), Cstring, (Ptr{Cvoid},),
+                                         opt))
 
 function check(opt::Optimizer, s::Cint, func::Symbol)
     s == 0 || throw(NPGPEError(s, last_error(opt), func))
@@ -239,7 +277,98 @@ const SETTERS = Dict{Symbol,Function}(
     :antithetic => set_antithetic!, :max_pending => set_max_pending!,
     :eigen_floor => set_eigen_floor!, :estimator => set_estimator!,
     :step_control => set_step_control!, :candidate_evaluations => set_candidate_evaluations!,
-    :sigma_adaptation => set_sigma_adaptation!)
+    :sigma_adaptation => set_sigma_adaptation!,
+    :max_evaluations => (o, v) -> set_max_evaluations!(o, v),
+    :target_return => (o, v) -> set_target_return!(o, v),
+    :xtol => (o, v) -> set_xtol!(o, v),
+    :no_progress_iterations => (o, v) -> set_no_progress_iterations!(o, v),
+    :bounds => (o, v) -> set_bounds!(o, v...))
+
+# ---- stop criteria, best so far, bounds ---------------------------------------
+
+"""At most `n` returns told (0: no limit); `asks_left` never passes it."""
+set_max_evaluations!(opt::Optimizer, n::Integer) = check(opt,
+    ccall((:npgpe_set_max_evaluations, libnpgpe), Cint, (Ptr{Cvoid}, UInt64), opt, n),
+    :npgpe_set_max_evaluations)
+"""Stop once a told value reaches `target` (a cost at or below it under minimize)."""
+set_target_return!(opt::Optimizer, target::Real) = check(opt,
+    ccall((:npgpe_set_target_return, libnpgpe), Cint, (Ptr{Cvoid}, Cdouble), opt,
+          opt.sign * target), :npgpe_set_target_return)
+"""Stop once the last accepted step is below `tol` σ in every coordinate (0: off)."""
+set_xtol!(opt::Optimizer, tol::Real) = check(opt,
+    ccall((:npgpe_set_xtol, libnpgpe), Cint, (Ptr{Cvoid}, Cdouble), opt, tol), :npgpe_set_xtol)
+"""Stop after `n` iterations without a new best (default 20, 0: off)."""
+set_no_progress_iterations!(opt::Optimizer, n::Integer) = check(opt,
+    ccall((:npgpe_set_no_progress_iterations, libnpgpe), Cint, (Ptr{Cvoid}, Csize_t), opt, n),
+    :npgpe_set_no_progress_iterations)
+
+"""
+    set_bounds!(opt, lower, upper)
+
+Box bounds, each `nothing`, a number or `dim` numbers (±Inf allowed); every θ
+asked lies in the box (see npgpe_set_bounds).
+"""
+function set_bounds!(opt::Optimizer, lower, upper)
+    side(v, name) = v === nothing ? nothing : v isa Real ? fill(Cdouble(v), opt.dim) :
+        length(v) == opt.dim ? Vector{Cdouble}(v) :
+        throw(DimensionMismatch("$(name) has $(length(v)) values, the optimizer $(opt.dim)"))
+    lo, hi = side(lower, "lower"), side(upper, "upper")
+    check(opt, ccall((:npgpe_set_bounds, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}, Ptr{Cdouble}),
+                     opt, lo === nothing ? C_NULL : lo, hi === nothing ? C_NULL : hi),
+          :npgpe_set_bounds)
+end
+
+"""(lower, upper) of the box, ±Inf where unbounded."""
+function bounds(opt::Optimizer)
+    lo, hi = Vector{Cdouble}(undef, opt.dim), Vector{Cdouble}(undef, opt.dim)
+    check(opt, ccall((:npgpe_get_bounds, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}, Ptr{Cdouble}),
+                     opt, lo, hi), :npgpe_get_bounds)
+    (lo, hi)
+end
+
+function max_evaluations(opt::Optimizer)
+    n = Ref{UInt64}(0)
+    check(opt, ccall((:npgpe_get_max_evaluations, libnpgpe), Cint, (Ptr{Cvoid}, Ref{UInt64}),
+                     opt, n), :npgpe_get_max_evaluations)
+    Int(n[])
+end
+function target_return(opt::Optimizer)
+    t = Ref{Cdouble}(0)
+    check(opt, ccall((:npgpe_get_target_return, libnpgpe), Cint, (Ptr{Cvoid}, Ref{Cdouble}),
+                     opt, t), :npgpe_get_target_return)
+    opt.sign * t[]
+end
+function xtol(opt::Optimizer)
+    t = Ref{Cdouble}(0)
+    check(opt, ccall((:npgpe_get_xtol, libnpgpe), Cint, (Ptr{Cvoid}, Ref{Cdouble}), opt, t),
+          :npgpe_get_xtol)
+    t[]
+end
+function no_progress_iterations(opt::Optimizer)
+    n = Ref{Csize_t}(0)
+    check(opt, ccall((:npgpe_get_no_progress_iterations, libnpgpe), Cint,
+                     (Ptr{Cvoid}, Ref{Csize_t}), opt, n), :npgpe_get_no_progress_iterations)
+    Int(n[])
+end
+
+"""The `StopReason` that ends the run (`STOP_NONE`: go on); valid between asks too."""
+should_stop(opt::Optimizer) =
+    StopReason(ccall((:npgpe_should_stop, libnpgpe), Cint, (Ptr{Cvoid},), opt))
+
+stop_reason_string(r::StopReason) =
+    unsafe_string(ccall((:npgpe_stop_reason_string, libnpgpe), Cstring, (Cint,), Cint(r)))
+
+"""Returns told over the optimizer's life (what `max_evaluations` counts)."""
+evaluations(opt::Optimizer) =
+    Int(ccall((:npgpe_evaluations, libnpgpe), UInt64, (Ptr{Cvoid},), opt))
+
+"""(theta, value): the best value told so far (a cost under minimize) and its θ."""
+function best(opt::Optimizer)
+    theta, r = Vector{Cdouble}(undef, opt.dim), Ref{Cdouble}(0)
+    check(opt, ccall((:npgpe_get_best, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}, Ref{Cdouble}),
+                     opt, theta, r), :npgpe_get_best)
+    (theta, opt.sign * r[])
+end
 
 # ---- ask / tell ---------------------------------------------------------------
 
@@ -262,8 +391,8 @@ end
 Reports the return of sample `id`, in any order.
 """
 tell!(opt::Optimizer, id::Integer, ret::Real) = check(opt,
-    ccall((:npgpe_report_return, libnpgpe), Cint, (Ptr{Cvoid}, UInt64, Cdouble), opt, id, ret),
-    :npgpe_report_return)
+    ccall((:npgpe_report_return, libnpgpe), Cint, (Ptr{Cvoid}, UInt64, Cdouble), opt, id,
+          opt.sign * ret), :npgpe_report_return)
 
 """
     ask_batch!(opt, k) -> (thetas::Matrix{Float64} (dim × k), ids::Vector{UInt64})
@@ -289,7 +418,8 @@ function tell_batch!(opt::Optimizer, ids::AbstractVector{<:Integer},
     length(ids) == length(returns) || throw(DimensionMismatch("ids and returns differ in length"))
     check(opt, ccall((:npgpe_report_batch, libnpgpe), Cint,
                      (Ptr{Cvoid}, Csize_t, Ptr{UInt64}, Ptr{Cdouble}), opt, length(ids),
-                     Vector{UInt64}(ids), Vector{Cdouble}(returns)), :npgpe_report_batch)
+                     Vector{UInt64}(ids), opt.sign .* Vector{Cdouble}(returns)),
+          :npgpe_report_batch)
 end
 
 """
@@ -307,19 +437,62 @@ discard_batch!(opt::Optimizer) =
 asks_left(opt::Optimizer) = Int(ccall((:npgpe_asks_left, libnpgpe), Csize_t, (Ptr{Cvoid},), opt))
 
 """
-    optimize!(f, opt, iterations) -> mean(opt)
+    optimize!(f, opt, iterations=nothing) -> mean(opt)
 
-`iterations` rounds of ask!/tell!/step! on the objective `f(theta)::Real`.
+The ask!/tell!/step! loop on `f(theta)::Real` (a cost under minimize) until
+`iterations` more iterations are complete, as `iteration(opt)` counts them (a
+line search or trust region takes several steps per iteration), or
+`should_stop(opt)` gives a reason; with `nothing`, only the stop criteria end it.
 """
-function optimize!(f, opt::Optimizer, iterations::Integer)
-    for _ in 1:iterations
-        while asks_left(opt) > 0
+function optimize!(f, opt::Optimizer, iterations::Union{Integer,Nothing}=nothing)
+    stop_at = iterations === nothing ? nothing : iteration(opt) + iterations
+    while (stop_at === nothing || iteration(opt) < stop_at) && should_stop(opt) == STOP_NONE
+        if asks_left(opt) > 0
             theta, id = ask!(opt)
             tell!(opt, id, f(theta))
+        else
+            step!(opt)
         end
-        step!(opt)
     end
     mean(opt)
+end
+
+# npgpe_optimize's callback: the Julia objective and the exception it threw.
+mutable struct Objective
+    f::Any
+    dim::Int
+    sign::Float64
+    error::Any
+end
+
+function objective_trampoline(theta::Ptr{Cdouble}, user::Ptr{Cvoid})::Cdouble
+    o = unsafe_pointer_to_objref(user)::Objective
+    try
+        Cdouble(o.sign * o.f(copy(unsafe_wrap(Array, theta, o.dim))))
+    catch e
+        o.error = e
+        NaN # ends npgpe_optimize, which keeps the sample pending
+    end
+end
+
+"""
+    run!(f, opt) -> StopReason
+
+The whole loop in libnpgpe (`npgpe_optimize`) until a stop criterion holds.
+An exception thrown by `f`, or a NaN it returns, ends it and is rethrown (an
+`NPGPEError` ENUMERIC for NaN); nothing is lost: `run!` again evaluates the
+failed sample first.
+"""
+function run!(f, opt::Optimizer)
+    o = Objective(f, opt.dim, opt.sign, nothing)
+    cb = @cfunction(objective_trampoline, Cdouble, (Ptr{Cdouble}, Ptr{Cvoid}))
+    reason = Ref{Cint}(0)
+    s = GC.@preserve o ccall((:npgpe_optimize, libnpgpe), Cint,
+                             (Ptr{Cvoid}, Ptr{Cvoid}, Ptr{Cvoid}, Ref{Cint}),
+                             opt, cb, pointer_from_objref(o), reason)
+    o.error === nothing || throw(o.error)
+    check(opt, s, :npgpe_optimize)
+    StopReason(reason[])
 end
 
 # ---- getters ------------------------------------------------------------------
@@ -339,7 +512,7 @@ function get_vector(opt::Optimizer, n::Int, f::Symbol)
     v
 end
 
-"""The mean μ of the search distribution."""
+"""The mean μ of the search distribution (with bounds, its image in the box)."""
 mean(opt::Optimizer) = get_vector(opt, opt.dim, :npgpe_get_mean)
 """The standard deviations σ."""
 sigma(opt::Optimizer) = get_vector(opt, opt.dim, :npgpe_get_sigma)
@@ -417,7 +590,7 @@ function checkpoint_problem(data::Vector{UInt8})
     msg = zeros(UInt8, 512)
     s = ccall((:npgpe_validate_checkpoint, libnpgpe), Cint,
               (Ptr{Cvoid}, Csize_t, Ptr{UInt8}, Csize_t), data, length(data), msg, length(msg))
-    text = unsafe_string(pointer(msg))
+    text = GC.@preserve msg unsafe_string(pointer(msg))
     s == 0 ? "" : (isempty(text) ? status_string(s) : text)
 end
 

@@ -60,6 +60,78 @@ quadratic(theta) = 5.0 - 0.5 * (theta - T)' * M * (theta - T)
         @test_throws NPGPEError Optimizer(blob)
     end
 
+    @testset "optimize! counts iterations under every step control" begin
+        for control in instances(StepControl)
+            Optimizer(zeros(3), fill(0.5, 3), 60; seed=3, step_control=control,
+                      no_progress_iterations=0) do opt
+                optimize!(quadratic, opt, 10)
+                @test iteration(opt) == 10
+                optimize!(quadratic, opt, 2)
+                @test iteration(opt) == 12
+            end
+        end
+    end
+
+    @testset "stop criteria, best, minimize" begin
+        Optimizer(zeros(3), fill(0.5, 3), 10; max_evaluations=25) do opt
+            optimize!(quadratic, opt)
+            @test should_stop(opt) == STOP_MAX_EVALUATIONS
+            @test evaluations(opt) == 25 && iteration(opt) == 2 && asks_left(opt) == 0
+        end
+        cost(theta) = -quadratic(theta)
+        Optimizer(zeros(3), fill(0.5, 3), 60; seed=4, minimize=true) do opt
+            set_target_return!(opt, -4.9)
+            @test target_return(opt) == -4.9
+            @test run!(cost, opt) == STOP_TARGET
+            theta, value = best(opt)
+            @test value <= -4.9 && value ≈ cost(theta)
+        end
+    end
+
+    @testset "run! with a failing objective loses nothing" begin
+        Optimizer(zeros(3), fill(0.5, 3), 20; seed=5, max_evaluations=100) do opt
+            calls = Ref(0)
+            f(theta) = (calls[] += 1) == 7 ? error("flaky") : quadratic(theta)
+            @test_throws ErrorException run!(f, opt)
+            @test evaluations(opt) == 6 && pending(opt) == 1
+            @test run!(f, opt) == STOP_MAX_EVALUATIONS
+            @test evaluations(opt) == 100 && calls[] == 101
+        end
+    end
+
+    @testset "bounds: no sample outside, the face optimum reached" begin
+        Optimizer([0.0, 0.0], [0.3, 0.3], 100; seed=6, bounds=([-1.0, -1.0], [0.5, 1.0]),
+                  step_control=STEP_LINE_SEARCH, sigma_adaptation=true, max_evaluations=15000,
+                  no_progress_iterations=0) do opt
+            f(theta) = -sum((theta .- [1.0, -2.0]) .^ 2)
+            while should_stop(opt) == STOP_NONE
+                if asks_left(opt) > 0
+                    theta, id = ask!(opt)
+                    @test all(theta .>= [-1.0, -1.0]) && all(theta .<= [0.5, 1.0])
+                    tell!(opt, id, f(theta))
+                else
+                    step!(opt)
+                end
+            end
+            @test maximum(abs.(mean(opt) .- [0.5, -1.0])) < 1e-3
+        end
+    end
+
+    @testset "create refusals name the argument" begin
+        err = try
+            Optimizer([0.0, NaN], [1.0, 1.0], 10)
+        catch e
+            e
+        end
+        @test err isa NPGPEError && occursin("mean0[1]", err.message)
+        err = try
+            Optimizer([0.0], [1.0], 1)
+        catch e
+            e
+        end
+        @test occursin("batch_size", err.message)
+    end
+
     @testset "Theorem IV.4" begin
         sigma = [0.5, 2.0]
         s = sum(1 / (sigma[i]^2 * sigma[j]^2) for i in 1:2 for j in i:2)
