@@ -129,6 +129,9 @@ def dummy_matches(du, c):
     """Whether dummy argument du passes C parameter type c; a reason if not."""
     if du.type is None:
         return 'not declared'
+    if c.kind == 'callback':  # a function pointer: type(c_funptr), value (from c_funloc)
+        return None if du.type == ('type', 'c_funptr') and du.value else \
+            'a C function pointer is passed as type(c_funptr), value'
     if du.value:
         if du.array:
             return 'an array cannot be passed by value'

@@ -31,6 +31,8 @@ module npgpe
     integer(c_int), parameter, public :: NPGPE_ESTIMATOR_SCORE = 0, NPGPE_ESTIMATOR_REGRESSION = 1
     integer(c_int), parameter, public :: NPGPE_STEP_UNIT = 0, NPGPE_STEP_LINE_SEARCH = 1, &
         NPGPE_STEP_TRUST_REGION = 2
+    integer(c_int), parameter, public :: NPGPE_STOP_NONE = 0, NPGPE_STOP_MAX_EVALUATIONS = 1, &
+        NPGPE_STOP_TARGET = 2, NPGPE_STOP_XTOL = 3, NPGPE_STOP_NO_PROGRESS = 4
     integer(c_int), parameter, public :: NPGPE_FLAG_HESSIAN_MODIFIED = 1, &
         NPGPE_FLAG_SCORE_FALLBACK = 2, NPGPE_FLAG_STEP_SHORTENED = 4, &
         NPGPE_FLAG_STEP_EXTENDED = 8, NPGPE_FLAG_STEP_REJECTED = 16
@@ -325,6 +327,126 @@ module npgpe
             real(c_double) :: c_npgpe_hessian_sample_bound
         end function
 
+        ! stop criteria, best so far, bounds, whole loop
+        function c_npgpe_validate_create(method, dim, mean0, sigma, batch_size, seed, msg, &
+                msg_cap) bind(c, name='npgpe_validate_create')
+            import
+            integer(c_int), value :: method
+            integer(c_size_t), value :: dim
+            real(c_double), intent(in) :: mean0(*), sigma(*)
+            integer(c_size_t), value :: batch_size
+            integer(c_int64_t), value :: seed
+            character(kind=c_char), intent(out) :: msg(*)
+            integer(c_size_t), value :: msg_cap
+            integer(c_int) :: c_npgpe_validate_create
+        end function
+
+        function c_npgpe_set_max_evaluations(h, n) bind(c, name='npgpe_set_max_evaluations')
+            import
+            type(c_ptr), value :: h
+            integer(c_int64_t), value :: n
+            integer(c_int) :: c_npgpe_set_max_evaluations
+        end function
+
+        function c_npgpe_get_max_evaluations(h, n) bind(c, name='npgpe_get_max_evaluations')
+            import
+            type(c_ptr), value :: h
+            integer(c_int64_t), intent(out) :: n
+            integer(c_int) :: c_npgpe_get_max_evaluations
+        end function
+
+        function c_npgpe_set_target_return(h, target) bind(c, name='npgpe_set_target_return')
+            import
+            type(c_ptr), value :: h
+            real(c_double), value :: target
+            integer(c_int) :: c_npgpe_set_target_return
+        end function
+
+        function c_npgpe_get_target_return(h, target) bind(c, name='npgpe_get_target_return')
+            import
+            type(c_ptr), value :: h
+            real(c_double), intent(out) :: target
+            integer(c_int) :: c_npgpe_get_target_return
+        end function
+
+        function c_npgpe_set_xtol(h, tol) bind(c, name='npgpe_set_xtol')
+            import
+            type(c_ptr), value :: h
+            real(c_double), value :: tol
+            integer(c_int) :: c_npgpe_set_xtol
+        end function
+
+        function c_npgpe_get_xtol(h, tol) bind(c, name='npgpe_get_xtol')
+            import
+            type(c_ptr), value :: h
+            real(c_double), intent(out) :: tol
+            integer(c_int) :: c_npgpe_get_xtol
+        end function
+
+        function c_npgpe_set_no_progress_iterations(h, n) &
+                bind(c, name='npgpe_set_no_progress_iterations')
+            import
+            type(c_ptr), value :: h
+            integer(c_size_t), value :: n
+            integer(c_int) :: c_npgpe_set_no_progress_iterations
+        end function
+
+        function c_npgpe_get_no_progress_iterations(h, n) &
+                bind(c, name='npgpe_get_no_progress_iterations')
+            import
+            type(c_ptr), value :: h
+            integer(c_size_t), intent(out) :: n
+            integer(c_int) :: c_npgpe_get_no_progress_iterations
+        end function
+
+        function c_npgpe_should_stop(h) bind(c, name='npgpe_should_stop')
+            import
+            type(c_ptr), value :: h
+            integer(c_int) :: c_npgpe_should_stop
+        end function
+
+        function c_npgpe_stop_reason_string(r) bind(c, name='npgpe_stop_reason_string')
+            import
+            integer(c_int), value :: r
+            type(c_ptr) :: c_npgpe_stop_reason_string
+        end function
+
+        function c_npgpe_evaluations(h) bind(c, name='npgpe_evaluations')
+            import
+            type(c_ptr), value :: h
+            integer(c_int64_t) :: c_npgpe_evaluations
+        end function
+
+        function c_npgpe_get_best(h, theta, ret) bind(c, name='npgpe_get_best')
+            import
+            type(c_ptr), value :: h
+            real(c_double), intent(out) :: theta(*), ret
+            integer(c_int) :: c_npgpe_get_best
+        end function
+
+        function c_npgpe_set_bounds(h, lower, upper) bind(c, name='npgpe_set_bounds')
+            import
+            type(c_ptr), value :: h
+            real(c_double), intent(in) :: lower(*), upper(*)
+            integer(c_int) :: c_npgpe_set_bounds
+        end function
+
+        function c_npgpe_get_bounds(h, lower, upper) bind(c, name='npgpe_get_bounds')
+            import
+            type(c_ptr), value :: h
+            real(c_double), intent(out) :: lower(*), upper(*)
+            integer(c_int) :: c_npgpe_get_bounds
+        end function
+
+        function c_npgpe_optimize(h, objective, user, reason) bind(c, name='npgpe_optimize')
+            import
+            type(c_ptr), value :: h
+            type(c_funptr), value :: objective
+            type(c_ptr), value :: user
+            integer(c_int), intent(out) :: reason
+            integer(c_int) :: c_npgpe_optimize
+        end function
+
         ! from the C library, to measure the strings above
         function c_strlen(s) bind(c, name='strlen')
             import
@@ -344,7 +466,13 @@ module npgpe
         c_npgpe_get_hessian_modified, c_npgpe_get_step_flags, c_npgpe_get_step_length, &
         c_npgpe_iteration, c_npgpe_dim, c_npgpe_batch_size, c_npgpe_pending, c_npgpe_save, &
         c_npgpe_load, c_npgpe_validate_checkpoint, c_npgpe_status_string, c_npgpe_last_error, &
-        c_npgpe_version_string, c_npgpe_version, c_npgpe_hessian_sample_bound
+        c_npgpe_version_string, c_npgpe_version, c_npgpe_hessian_sample_bound, &
+        c_npgpe_validate_create, c_npgpe_set_max_evaluations, c_npgpe_get_max_evaluations, &
+        c_npgpe_set_target_return, c_npgpe_get_target_return, c_npgpe_set_xtol, &
+        c_npgpe_get_xtol, c_npgpe_set_no_progress_iterations, &
+        c_npgpe_get_no_progress_iterations, c_npgpe_should_stop, c_npgpe_stop_reason_string, &
+        c_npgpe_evaluations, c_npgpe_get_best, c_npgpe_set_bounds, c_npgpe_get_bounds, &
+        c_npgpe_optimize
 
     public :: npgpe_create, npgpe_destroy, npgpe_set_step_size, npgpe_set_gradient_baseline, &
         npgpe_set_hessian_baseline, npgpe_set_double_sampling, npgpe_set_antithetic, &
@@ -356,7 +484,10 @@ module npgpe
         npgpe_get_step_flags, npgpe_get_step_length, npgpe_iteration, npgpe_dim, &
         npgpe_batch_size, npgpe_pending, npgpe_save, npgpe_load, npgpe_validate_checkpoint, &
         npgpe_status_string, npgpe_last_error, npgpe_version_string, npgpe_version, &
-        npgpe_hessian_sample_bound
+        npgpe_hessian_sample_bound, npgpe_set_max_evaluations, npgpe_set_target_return, &
+        npgpe_set_xtol, npgpe_set_no_progress_iterations, npgpe_should_stop, &
+        npgpe_stop_reason_string, npgpe_evaluations, npgpe_get_best, npgpe_set_bounds, &
+        npgpe_get_bounds, npgpe_optimize
 
 contains
 
@@ -386,22 +517,58 @@ contains
 
     ! ---- lifetime -------------------------------------------------------------
 
-    !> Creates an optimizer over size(mean0) parameters; h is c_null_ptr on failure.
-    integer function npgpe_create(h, method, mean0, sigma, batch_size, seed) result(status)
+    ! The text of a NUL-terminated character buffer.
+    function buffer_to_f_string(buf) result(s)
+        character(kind=c_char), intent(in) :: buf(:)
+        character(len=:), allocatable :: s
+        integer :: i, n
+        n = 0
+        do while (n < size(buf))
+            if (buf(n + 1) == c_null_char) exit
+            n = n + 1
+        end do
+        allocate (character(len=n) :: s)
+        do i = 1, n
+            s(i:i) = buf(i)
+        end do
+    end function
+
+    !> Creates an optimizer over size(mean0) parameters; h is c_null_ptr on
+    !> failure, and then msg (if present) says why, naming the argument
+    !> (npgpe_validate_create); "" on success.
+    integer function npgpe_create(h, method, mean0, sigma, batch_size, seed, msg) result(status)
         type(c_ptr), intent(out) :: h
         integer, intent(in) :: method, batch_size
         real(c_double), intent(in) :: mean0(:), sigma(:)
         integer(c_int64_t), intent(in), optional :: seed
+        character(len=:), allocatable, intent(out), optional :: msg
         integer(c_int64_t) :: s
+        character(kind=c_char) :: buf(512)
+        character(len=64) :: sizes
         h = c_null_ptr
+        if (present(msg)) msg = ''
         if (size(sigma) /= size(mean0) .or. batch_size < 0) then
             status = NPGPE_EINVAL
+            if (size(sigma) /= size(mean0)) then
+                write (sizes, '(a, i0, a, i0)') 'sigma has ', size(sigma), ' values, mean0 ', &
+                    size(mean0)
+            else
+                write (sizes, '(a, i0)') 'batch_size must not be negative, got ', batch_size
+            end if
+            if (present(msg)) msg = trim(sizes)
             return
         end if
         s = 0
         if (present(seed)) s = seed
         status = c_npgpe_create(h, int(method, c_int), int(size(mean0), c_size_t), mean0, &
                                 sigma, int(batch_size, c_size_t), s)
+        if (status /= NPGPE_OK .and. present(msg)) then
+            buf = c_null_char
+            status = c_npgpe_validate_create(int(method, c_int), int(size(mean0), c_size_t), &
+                                             mean0, sigma, int(batch_size, c_size_t), s, buf, &
+                                             int(size(buf), c_size_t))
+            msg = buffer_to_f_string(buf)
+        end if
     end function
 
     !> Releases the handle and sets it to c_null_ptr (a null handle is a no-op).
@@ -670,19 +837,93 @@ contains
         integer(c_int8_t), intent(in) :: blob(:)
         character(len=:), allocatable, intent(out) :: msg
         character(kind=c_char) :: buf(512)
-        integer :: i, n
         buf = c_null_char
         status = c_npgpe_validate_checkpoint(blob, int(size(blob), c_size_t), buf, &
                                              int(size(buf), c_size_t))
-        n = 0
-        do while (n < size(buf))
-            if (buf(n + 1) == c_null_char) exit
-            n = n + 1
-        end do
-        allocate (character(len=n) :: msg)
-        do i = 1, n
-            msg(i:i) = buf(i)
-        end do
+        msg = buffer_to_f_string(buf)
+    end function
+
+    ! ---- stop criteria, best so far, bounds, whole loop --------------------------
+
+    !> At most n returns told (0: no limit); npgpe_asks_left never passes it.
+    integer function npgpe_set_max_evaluations(h, n) result(status)
+        type(c_ptr), intent(in) :: h
+        integer(c_int64_t), intent(in) :: n
+        status = c_npgpe_set_max_evaluations(h, n)
+    end function
+
+    !> Stop once a told return is >= target (the library maximizes).
+    integer function npgpe_set_target_return(h, target) result(status)
+        type(c_ptr), intent(in) :: h
+        real(c_double), intent(in) :: target
+        status = c_npgpe_set_target_return(h, target)
+    end function
+
+    !> Stop once the last accepted step is below tol sigma in every coordinate.
+    integer function npgpe_set_xtol(h, tol) result(status)
+        type(c_ptr), intent(in) :: h
+        real(c_double), intent(in) :: tol
+        status = c_npgpe_set_xtol(h, tol)
+    end function
+
+    !> Stop after n iterations without a new best (default 20, 0: off).
+    integer function npgpe_set_no_progress_iterations(h, n) result(status)
+        type(c_ptr), intent(in) :: h
+        integer, intent(in) :: n
+        status = c_npgpe_set_no_progress_iterations(h, int(n, c_size_t))
+    end function
+
+    !> NPGPE_STOP_* reason the run should end, NPGPE_STOP_NONE to go on.
+    integer function npgpe_should_stop(h) result(reason)
+        type(c_ptr), intent(in) :: h
+        reason = int(c_npgpe_should_stop(h))
+    end function
+
+    function npgpe_stop_reason_string(reason) result(s)
+        integer, intent(in) :: reason
+        character(len=:), allocatable :: s
+        s = c_to_f_string(c_npgpe_stop_reason_string(int(reason, c_int)))
+    end function
+
+    !> Returns told over the handle's life.
+    integer(c_int64_t) function npgpe_evaluations(h) result(n)
+        type(c_ptr), intent(in) :: h
+        n = c_npgpe_evaluations(h)
+    end function
+
+    !> The best return told so far and its theta (size(theta) = dim).
+    integer function npgpe_get_best(h, theta, ret) result(status)
+        type(c_ptr), intent(in) :: h
+        real(c_double), intent(out) :: theta(:), ret
+        status = c_npgpe_get_best(h, theta, ret)
+    end function
+
+    !> Box bounds, +-huge or ieee infinities for no bound (size dim each).
+    integer function npgpe_set_bounds(h, lower, upper) result(status)
+        type(c_ptr), intent(in) :: h
+        real(c_double), intent(in) :: lower(:), upper(:)
+        status = c_npgpe_set_bounds(h, lower, upper)
+    end function
+
+    integer function npgpe_get_bounds(h, lower, upper) result(status)
+        type(c_ptr), intent(in) :: h
+        real(c_double), intent(out) :: lower(:), upper(:)
+        status = c_npgpe_get_bounds(h, lower, upper)
+    end function
+
+    !> The whole loop: objective is a bind(c) function
+    !>     real(c_double) function f(theta, user) bind(c)
+    !>         real(c_double), intent(in) :: theta(*)   (dim values)
+    !>         type(c_ptr), value :: user
+    !> passed as c_funloc(f); reason receives the NPGPE_STOP_* that ended it.
+    integer function npgpe_optimize(h, objective, user, reason) result(status)
+        type(c_ptr), intent(in) :: h
+        type(c_funptr), intent(in) :: objective
+        type(c_ptr), intent(in) :: user
+        integer, intent(out) :: reason
+        integer(c_int) :: r
+        status = c_npgpe_optimize(h, objective, user, r)
+        reason = int(r)
     end function
 
     ! ---- errors, version, theory ----------------------------------------------
