@@ -56,6 +56,7 @@ program test_quadratic
     integer :: it, j, major, minor, patch, control, reason
     logical :: modified
     real(c_double) :: best_theta(d), best_ret
+    type(c_funptr) :: f
 
     call npgpe_version(major, minor, patch)
     print '(a, i0, ".", i0, ".", i0, a, a)', 'libnpgpe ', major, minor, patch, ', ', &
@@ -155,7 +156,8 @@ program test_quadratic
     call expect(npgpe_set_step_control(h, NPGPE_STEP_LINE_SEARCH), NPGPE_OK, 'set_step_control')
     call expect(npgpe_set_max_evaluations(h, 300_c_int64_t), NPGPE_OK, 'set_max_evaluations')
     calls = 0
-    call expect(npgpe_optimize(h, c_funloc(c_objective), c_null_ptr, reason), NPGPE_OK, 'optimize')
+    f = c_funloc(c_objective)
+    call expect(npgpe_optimize(h, f, c_null_ptr, reason), NPGPE_OK, 'optimize')
     if (reason /= NPGPE_STOP_MAX_EVALUATIONS) error stop 'optimize: wrong stop reason'
     if (calls /= 300) error stop 'optimize: objective calls'
     if (npgpe_evaluations(h) /= 300_c_int64_t) error stop 'optimize: evaluations'
