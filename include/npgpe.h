@@ -357,8 +357,10 @@ typedef enum {
  * (default). With a budget npgpe_asks_left never exceeds what is left of it
  * (counting samples asked and not yet told) and asking past it is
  * NPGPE_ESTATE; once n returns are told npgpe_should_stop gives
- * NPGPE_STOP_MAX_EVALUATIONS, even mid-batch (the partial batch is then not
- * stepped). A budget below the count already told stops at once. */
+ * NPGPE_STOP_MAX_EVALUATIONS unless a step is due (every return of the
+ * current batch or phase told: that step costs no evaluation and is taken
+ * first). Mid-batch the partial batch is not stepped. A budget below the
+ * count already told stops at once. */
 NPGPE_API npgpe_status npgpe_set_max_evaluations(npgpe *h, uint64_t n);
 /** Writes the budget set (0: none); NPGPE_EINVAL for a NULL pointer. */
 NPGPE_API npgpe_status npgpe_get_max_evaluations(const npgpe *h, uint64_t *n);

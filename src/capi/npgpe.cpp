@@ -351,7 +351,7 @@ npgpe_status npgpe_get_no_progress_iterations(const npgpe *h, size_t *n)
 
 npgpe_stop_reason npgpe_should_stop(const npgpe *h)
 {
-    return h ? h->engine.stop_criteria().reason() : NPGPE_STOP_NONE;
+    return h ? h->engine.should_stop() : NPGPE_STOP_NONE;
 }
 
 const char *npgpe_stop_reason_string(npgpe_stop_reason r)

@@ -62,6 +62,7 @@ public:
     StopCriteria &stop_criteria() noexcept { return stop_; }
     const StopCriteria &stop_criteria() const noexcept { return stop_; }
     const BoxTransform &box() const noexcept { return box_; }
+    npgpe_stop_reason should_stop() const noexcept { return stop_.reason(told_ == phase_size()); }
     // Validates and sets the box; the mean keeps its image in the box.
     npgpe_status set_bounds(const double *lower, const double *upper, Error &err);
     // The mean as the host sees it: T(mu), dim doubles.

@@ -33,7 +33,7 @@ npgpe_status optimize(Engine &e, Objective f, void *user, npgpe_stop_reason *rea
         if (npgpe_status s = evaluate(e, f, user, theta.data(), id, err))
             return s;
     for (;;) {
-        if ((*reason = e.stop_criteria().reason()) != NPGPE_STOP_NONE)
+        if ((*reason = e.should_stop()) != NPGPE_STOP_NONE)
             return NPGPE_OK;
         npgpe_status s;
         if (e.asks_left() > 0) {

@@ -66,11 +66,11 @@ void StopCriteria::end_iteration(const Eigen::VectorXd &mu, bool rejected) noexc
 
 // In this order when several hold: the target, the budget, the step length,
 // the stagnation.
-npgpe_stop_reason StopCriteria::reason() const noexcept
+npgpe_stop_reason StopCriteria::reason(bool step_due) const noexcept
 {
     if (has_best_ && best_ >= target)
         return NPGPE_STOP_TARGET;
-    if (max_evaluations > 0 && evaluations_ >= max_evaluations)
+    if (max_evaluations > 0 && evaluations_ >= max_evaluations && !step_due)
         return NPGPE_STOP_MAX_EVALUATIONS;
     if (xtol > 0.0 && last_step_ < xtol)
         return NPGPE_STOP_XTOL;

@@ -56,7 +56,9 @@ public:
     void begin_step(const Eigen::VectorXd &mu, const Eigen::VectorXd &sigma) noexcept;
     void end_iteration(const Eigen::VectorXd &mu, bool rejected) noexcept;
 
-    npgpe_stop_reason reason() const noexcept;
+    // step_due: every return of the current phase is told, so that a step
+    // needs no more evaluations (the budget then lets it be taken).
+    npgpe_stop_reason reason(bool step_due) const noexcept;
 
 private:
     std::uint64_t evaluations_ = 0;

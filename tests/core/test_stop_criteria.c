@@ -144,6 +144,27 @@ static void test_budget_caps_asks_mid_batch(void **state)
     npgpe_destroy(h);
 }
 
+/* A budget of exactly two batches: once the second batch is told its step is
+ * still due (it costs no evaluation), and only after it does the run stop. */
+static void test_budget_lets_the_paid_for_step_be_taken(void **state)
+{
+    (void)state;
+    quadratic q = quadratic_make(2);
+    npgpe *h = make(NPGPE_NEWTON, 2, 10, 3);
+    assert_int_equal(npgpe_set_max_evaluations(h, 20), NPGPE_OK);
+    double theta[2];
+    for (int it = 0; it < 2; ++it) {
+        for (int k = 0; k < 10; ++k)
+            ask_tell(h, &q, theta);
+        assert_int_equal(npgpe_should_stop(h), NPGPE_STOP_NONE);
+        assert_int_equal(npgpe_asks_left(h), 0);
+        assert_int_equal(npgpe_step(h), NPGPE_OK);
+    }
+    assert_int_equal(npgpe_should_stop(h), NPGPE_STOP_MAX_EVALUATIONS);
+    assert_int_equal(npgpe_iteration(h), 2);
+    npgpe_destroy(h);
+}
+
 /* A budget that ends inside a line search: after the batch of 10 the search
  * wants its candidates, the budget allows one, and then the run stops with
  * the iteration unfinished. */
@@ -406,6 +427,7 @@ int main(void)
         cmocka_unit_test(test_defaults_getters_and_domains),
         cmocka_unit_test(test_best_is_the_largest_return_told_and_its_theta),
         cmocka_unit_test(test_budget_caps_asks_mid_batch),
+        cmocka_unit_test(test_budget_lets_the_paid_for_step_be_taken),
         cmocka_unit_test(test_budget_hit_mid_line_search),
         cmocka_unit_test(test_target_stops_right_after_the_return_that_reaches_it),
         cmocka_unit_test(test_xtol_matches_the_step_measured_from_the_means),
