@@ -226,9 +226,12 @@ function Base.unsafe_convert(::Type{Ptr{Cvoid}}, opt::Optimizer)
 end
 
 """The message of the handle's last failure (`npgpe_last_error`), "" after a success."""
-last_error(opt::Optimizer) =
-    GC.@preserve opt unsafe_string(ccall((:npgpe_last_error, libnpgpe), Cstring, (Ptr{Cvoid},),
-                                         opt))
+function last_error(opt::Optimizer)
+    GC.@preserve opt begin # the text is the handle's, valid while it lives
+        p = ccall((:npgpe_last_error, libnpgpe), Cstring, (Ptr{Cvoid},), opt)
+        unsafe_string(p)
+    end
+end
 
 function check(opt::Optimizer, s::Cint, func::Symbol)
     s == 0 || throw(NPGPEError(s, last_error(opt), func))
@@ -390,9 +393,11 @@ end
 
 Reports the return of sample `id`, in any order.
 """
-tell!(opt::Optimizer, id::Integer, ret::Real) = check(opt,
-    ccall((:npgpe_report_return, libnpgpe), Cint, (Ptr{Cvoid}, UInt64, Cdouble), opt, id,
-          opt.sign * ret), :npgpe_report_return)
+function tell!(opt::Optimizer, id::Integer, ret::Real)
+    ret = opt.sign * ret # a cost under minimize; libnpgpe maximizes
+    check(opt, ccall((:npgpe_report_return, libnpgpe), Cint,
+                     (Ptr{Cvoid}, UInt64, Cdouble), opt, id, ret), :npgpe_report_return)
+end
 
 """
     ask_batch!(opt, k) -> (thetas::Matrix{Float64} (dim × k), ids::Vector{UInt64})
