@@ -27,3 +27,10 @@ test('test_stop_checkpoint',
     include_directories : include_directories('../reliability'),
     dependencies : [npgpe_dep, cmocka, gsl, m_dep]),
   suite : 'core')
+
+# With the allocation counter of tests/reliability.
+test('test_stop_no_alloc',
+  executable('test_stop_no_alloc', 'test_stop_no_alloc.c', '../reliability/alloc_counter.cpp',
+    include_directories : include_directories('../reliability'),
+    dependencies : [npgpe_dep, cmocka]),
+  suite : 'core')
