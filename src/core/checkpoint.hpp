@@ -80,6 +80,8 @@ private:
     template <class Io, class S> static void variance_fields(Io &io, S &est);
     template <class Io, class G> static void generator_fields(Io &io, G &gen);
     template <class Io, class E> static void regression_fields(Io &io, E &e);
+    template <class Io, class B> static void bounds_fields(Io &io, B &box, std::size_t dim);
+    template <class Io, class S> static void stop_fields(Io &io, S &stop);
 };
 
 } // namespace libnpgpe

@@ -6,6 +6,9 @@ core_tests = [
   'test_newton_options',
   'test_noise_safeguard',
   'test_sample_bound',
+  'test_stop_criteria',
+  'test_bounds',
+  'test_create_messages',
 ]
 foreach t : core_tests
   exe = executable(t, t + '.c', 'helpers.c',
@@ -22,4 +25,18 @@ test('test_newton_direction',
 test('test_symmetric_eigen',
   executable('test_symmetric_eigen', 'test_symmetric_eigen.cpp',
     dependencies : [npgpe_internal_dep, cmocka]),
+  suite : 'core')
+
+# Reads the checkpoint envelope with the helpers of tests/reliability.
+test('test_stop_checkpoint',
+  executable('test_stop_checkpoint', 'test_stop_checkpoint.c', 'helpers.c',
+    include_directories : include_directories('../reliability'),
+    dependencies : [npgpe_dep, cmocka, gsl, m_dep]),
+  suite : 'core')
+
+# With the allocation counter of tests/reliability.
+test('test_stop_no_alloc',
+  executable('test_stop_no_alloc', 'test_stop_no_alloc.c', '../reliability/alloc_counter.cpp',
+    include_directories : include_directories('../reliability'),
+    dependencies : [npgpe_dep, cmocka]),
   suite : 'core')
