@@ -44,7 +44,6 @@ static const double (*paper_column(int m))[2]
 {
     switch (m) {
     case M_BH: return paper_bh;
-    case M_BH_PAPER: return paper_bh;
     case M_B0: return paper_b0;
     case M_NAT: return paper_nat;
     }

@@ -24,6 +24,7 @@ COLORS = {
     "npgpe_0": "#1f77b4",
     "npgpe_bh_antithetic": "#ff7f0e",
     "npgpe_bh_tr": "#8c564b",
+    "npgpe_bh_paper": "#e377c2",
 }
 
 
