@@ -6,3 +6,4 @@ subdir('paper')
 parallel_quadrotor = executable('parallel_quadrotor', 'parallel_quadrotor.c',
   dependencies : [npgpe_dep, m_dep, thread_dep])
 subdir('mpi')
+subdir('embedded')
