@@ -4,7 +4,11 @@ subdir('capi')
 
 version_script = meson.current_source_dir() / 'npgpe.map'
 
-npgpe_cpp_args = ['-DNPGPE_BUILDING', '-DEIGEN_NO_DEBUG', '-DEIGEN_MPL2_ONLY']
+# -ffp-contract=off: g++ fuses a * b + c into one FMA instruction where the
+# target has one (AArch64, s390x, x86-64 with -march=haswell), even under
+# -std=c++17, and the fused result is rounded once instead of twice. The
+# same seed must give the same trajectory bit for bit on every platform.
+npgpe_cpp_args = ['-DNPGPE_BUILDING', '-DEIGEN_NO_DEBUG', '-DEIGEN_MPL2_ONLY', '-ffp-contract=off']
 
 # The C API translation units are compiled with -g whatever the build type:
 # abidiff (tests/abi) reads the exported functions' signatures from their

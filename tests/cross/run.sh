@@ -62,7 +62,9 @@ for pc in "$sysroot/usr/lib/$triplet/pkgconfig/"*.pc; do
 done
 cp /usr/share/pkgconfig/eigen3.pc "$pcdir/"
 runtime_libs=$sysroot/usr/lib/$triplet
-wrapper=("$qemu" -L "/usr/$triplet" -E "LD_LIBRARY_PATH=$runtime_libs")
+# QEMU_LD_PREFIX in the guest's environment serves a child the test execs
+# (through binfmt_misc, where registered).
+wrapper=("$qemu" -L "/usr/$triplet" -E "LD_LIBRARY_PATH=$runtime_libs" -E "QEMU_LD_PREFIX=/usr/$triplet")
 cat >"$dir/cross.ini" <<EOF
 [binaries]
 c = '$triplet-gcc'
@@ -70,7 +72,7 @@ cpp = '$triplet-g++'
 ar = '$triplet-ar'
 strip = '$triplet-strip'
 pkgconfig = 'pkg-config'
-exe_wrapper = ['$qemu', '-L', '/usr/$triplet', '-E', 'LD_LIBRARY_PATH=$runtime_libs']
+exe_wrapper = ['$(IFS="|"; echo "${wrapper[*]}" | sed "s/|/', '/g")']
 
 [properties]
 pkg_config_libdir = ['$pcdir']
@@ -111,11 +113,30 @@ ninja -C "$dir/build" -j "${NPGPE_JOBS:-2}" "${targets[@]}" >"$dir/ninja.log" ||
 echo "$arch: cross-built the library and ${#targets[@]} programs ($((SECONDS - t0)) s)"
 
 # ---- the suites under qemu-user --------------------------------------------
+# test_checkpoint re-executes itself to resume in a new process: the kernel
+# runs a target binary only where binfmt_misc has qemu registered (Debian's
+# qemu-user-static does so under systemd; a container may lack it). Without
+# it that test runs on its own, and only its re-executing case may fail, with
+# exec's status 127; the portability checks below resume across processes
+# (and platforms) anyway.
+can_exec=0
+grep -qs enabled "/proc/sys/fs/binfmt_misc/qemu-$cpu_family" && can_exec=1
 status=0
 for suite in "${suites[@]}"; do
     t0=$SECONDS
     log=$dir/test-$suite.log
-    if meson test -C "$dir/build" --no-rebuild --suite "$suite" --num-processes 2 \
+    mapfile -t names < <(meson introspect --tests "$dir/build" | python3 -c '
+import json, sys
+s = sys.argv[1]
+for t in json.load(sys.stdin):
+    if s in {x.split(":")[-1] for x in t["suite"]}:
+        print(t["name"])' "$suite")
+    alone=()
+    if [ $can_exec = 0 ] && printf '%s\n' "${names[@]}" | grep -qx test_checkpoint; then
+        alone=(test_checkpoint)
+        mapfile -t names < <(printf '%s\n' "${names[@]}" | grep -vx test_checkpoint)
+    fi
+    if meson test -C "$dir/build" --no-rebuild "${names[@]}" --num-processes 2 \
         --timeout-multiplier 10 --print-errorlogs >"$log" 2>&1; then
         verdict=passed
     else
@@ -126,6 +147,20 @@ for suite in "${suites[@]}"; do
         sed 's/://g')
     echo "$arch suite $suite: $verdict ($counts; $((SECONDS - t0)) s)"
     [ "$verdict" = passed ] || grep -E '^ *[0-9]+/[0-9]+ .*(FAIL|TIMEOUT)' "$log" >&2 || true
+    for t in "${alone[@]}"; do
+        out=$dir/test-$t.log
+        "${wrapper[@]}" "$dir/build/tests/reliability/$t" >"$out" 2>&1 || true
+        failed=$(sed -n 's/^\[  FAILED  \] \(test_[a-z_]*\)$/\1/p' "$out" | sort -u)
+        passed=$(grep -c '^\[       OK \]' "$out" || true)
+        if [ "$failed" = test_resumed_run_continues_bit_identically_in_a_new_process ] &&
+            grep -q 'the resuming process failed (status 32512)' "$out"; then
+            echo "$arch   $t: $passed cases passed; the one that re-executes itself cannot" \
+                "exec a $arch binary without binfmt_misc here (resume across processes: see below)"
+        else
+            echo "$arch   $t: FAILED (see $out)"
+            status=1
+        fi
+    done
 done
 
 # ---- portability against this machine --------------------------------------
