@@ -17,7 +17,9 @@
  *
  * Stack: every call of the first iterations runs on a thread whose stack is
  * painted with a pattern beforehand; the deepest byte overwritten, less that
- * of a thread making no call, is the call's stack depth.
+ * of a thread making no call, is the call's stack depth. Run it with
+ * LD_BIND_NOW=1 (run.sh does), else the first call into a lazily bound
+ * function counts the dynamic linker's resolver.
  *
  * Prints Markdown tables (docs/embedded.md holds a run of them).
  */
@@ -37,7 +39,7 @@
 #define STACK_BYTES (1 << 20)
 #define STACK_ITERATIONS 6
 #define PAINT 0xa5
-#define ROW_SECONDS 40 /* a row stops early after this long */
+#define ROW_SECONDS 30 /* a row stops early after this long */
 
 typedef struct {
     size_t dim;
@@ -259,8 +261,8 @@ int main(int argc, char **argv)
     const long long floor_ns = timer_floor();
 
     const size_t dims[] = {2, 6, 20};
-    printf("Timer floor (subtracted): %lld ns; %zu calls of each function per row%s.\n\n", floor_ns,
-           calls, fifo ? ", SCHED_FIFO" : "");
+    printf("CLOCK_MONOTONIC, its floor (subtracted) %lld ns; up to %zu calls of each function per row%s.\n\n",
+           floor_ns, calls, fifo ? ", SCHED_FIFO" : "");
     printf("| d | estimator | step control | batch | call | calls | median (us) | 99.9%% (us) | "
            "max (us) | stack (bytes) |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for (size_t di = 0; di < sizeof dims / sizeof dims[0]; ++di)

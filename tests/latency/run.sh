@@ -33,12 +33,17 @@ echo
 
 echo "## Largest stack frames of the core (-fstack-usage, $(uname -m))"
 echo
-echo "| bytes | kind | function |"
-echo "|---|---|---|"
-find "$build/tests/latency" -name '*.su' -exec cat {} + | sort -t$'\t' -k2,2nr | head -8 |
-    awk -F'\t' '{ f = $1; sub(/^.*:[0-9]+:[0-9]+:/, "", f); printf "| %s | %s | `%s` |\n", $2, $3, f }'
+echo "| bytes | kind | function | at |"
+echo "|---|---|---|---|"
+find "$build/tests/latency" -name '*.su' -exec cat {} + | sort -t$'\t' -k2,2nr | awk -F'\t' '
+    { split($1, at, ":"); sub(/^.*\//, "", at[1]); f = $1; sub(/^[^:]*:[0-9]+:[0-9]+:/, "", f)
+      sub(/\(.*/, "", f); sub(/<.*/, "", f); n = split(f, w, " "); name = n ? w[n] : "?"
+      if (name == "" || name == ")") name = "?"
+      if (!seen[name at[1]]++ && shown++ < 8) printf "| %s | %s | `%s` | %s:%s |\n", $2, $3, name, at[1], at[2] }'
 echo
 
 echo "## Latency and stack depth per call ($(uname -m), $(nproc) cores)"
 echo
-"$build/tests/latency/npgpe-latency" "$@"
+# Every symbol bound at start, GSL's own calls included: a lazily bound first
+# call runs the dynamic linker's resolver, whose stack is not the library's.
+LD_BIND_NOW=1 "$build/tests/latency/npgpe-latency" "$@"
