@@ -3,7 +3,7 @@
  * to budget: npgpe_sample, npgpe_report_return and npgpe_step of Newton PGPE
  * for d = 2, 6, 20, each step control, each estimator. Not a pass/fail test.
  *
- *   npgpe-latency [--calls N] [--fifo] [--stack-only]
+ *   npgpe-latency [--calls N] [--dim D] [--fifo] [--stack-only]
  *
  * Latency: each call is timed alone (CLOCK_MONOTONIC around it, the timer's
  * own cost measured and reported as the floor); the median, 99.9th
@@ -21,6 +21,8 @@
  * LD_BIND_NOW=1 (run.sh does), else the first call into a lazily bound
  * function counts the dynamic linker's resolver.
  *
+ * --dim D runs the rows of one d only.
+ *
  * Prints Markdown tables (docs/embedded.md holds a run of them).
  */
 #define _GNU_SOURCE
@@ -36,7 +38,7 @@
 #include <npgpe.h>
 
 #define MAX_DIM 20
-#define STACK_BYTES (1 << 20)
+#define STACK_BYTES (1 << 16) /* painted before each call: the calls use a few KiB */
 #define STACK_ITERATIONS 6
 #define PAINT 0xa5
 #define ROW_SECONDS 30 /* a row stops early after this long */
@@ -229,6 +231,7 @@ int main(int argc, char **argv)
 {
     size_t calls = 100000;
     int fifo = 0, stack_only = 0;
+    size_t only_dim = 0;
     for (int i = 1; i < argc; ++i) {
         if (strcmp(argv[i], "--calls") == 0 && i + 1 < argc)
             calls = (size_t)strtoul(argv[++i], NULL, 10);
@@ -236,8 +239,10 @@ int main(int argc, char **argv)
             fifo = 1;
         else if (strcmp(argv[i], "--stack-only") == 0)
             stack_only = 1;
+        else if (strcmp(argv[i], "--dim") == 0 && i + 1 < argc)
+            only_dim = (size_t)strtoul(argv[++i], NULL, 10);
         else {
-            fprintf(stderr, "usage: %s [--calls N] [--fifo] [--stack-only]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--calls N] [--dim D] [--fifo] [--stack-only]\n", argv[0]);
             return 2;
         }
     }
@@ -266,7 +271,7 @@ int main(int argc, char **argv)
     printf("| d | estimator | step control | batch | call | calls | median (us) | 99.9%% (us) | "
            "max (us) | stack (bytes) |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for (size_t di = 0; di < sizeof dims / sizeof dims[0]; ++di)
-        for (int e = 0; e < 2; ++e)
+        for (int e = 0; e < 2 && (only_dim == 0 || only_dim == dims[di]); ++e)
             for (int ctl = 0; ctl < 3; ++ctl) {
                 const config c = {dims[di], (npgpe_estimator)e, (npgpe_step_control)ctl};
                 memset(r.n, 0, sizeof r.n);
