@@ -16,5 +16,5 @@ meson test -C build --print-errorlogs --num-processes 2
 # thread tests under TSan, then each libFuzzer target for FUZZ_SECONDS (60).
 NPGPE_BUILD=build bash tests/sanitize/run.sh
 bash tests/fuzz/run.sh
-# Cross suites under qemu-user, opt-in (about TIME each, see docs/embedded.md): NPGPE_CROSS="arm64 s390x".
+# Cross suites under qemu-user, opt-in (half an hour each here; docs/embedded.md): NPGPE_CROSS="arm64 s390x".
 for arch in ${NPGPE_CROSS:-}; do bash tests/cross/run.sh "$arch"; done
