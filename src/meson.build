@@ -8,7 +8,12 @@ version_script = meson.current_source_dir() / 'npgpe.map'
 # target has one (AArch64, s390x, x86-64 with -march=haswell), even under
 # -std=c++17, and the fused result is rounded once instead of twice. The
 # same seed must give the same trajectory bit for bit on every platform.
-npgpe_cpp_args = ['-DNPGPE_BUILDING', '-DEIGEN_NO_DEBUG', '-DEIGEN_MPL2_ONLY', '-ffp-contract=off']
+# The same seed gives the same trajectory on every platform: no fused
+# multiply-add (g++ contracts a*b+c on AArch64 and s390x) and no explicit SIMD in
+# Eigen (SSE2 packets on x86-64, NEON fused multiply-adds on AArch64, scalar code
+# on s390x sum in different orders).
+npgpe_cpp_args = ['-DNPGPE_BUILDING', '-DEIGEN_NO_DEBUG', '-DEIGEN_MPL2_ONLY', '-ffp-contract=off',
+                  '-DEIGEN_DONT_VECTORIZE']
 
 # The C API translation units are compiled with -g whatever the build type:
 # abidiff (tests/abi) reads the exported functions' signatures from their
