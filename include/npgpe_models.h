@@ -156,7 +156,20 @@ NPGPE_API const char *npgpe_lqr_last_error(const npgpe_lqr *q);
  *   tau_phi = k_phi (phi_set - phi - 0.2 phidot), likewise theta,
  *   tau_psi = k_psi (0 - psi - 0.2 psidot),
  * mixed into Omega_i^2 and clipped to [0, Omega_max^2]. e = reference - position.
- * rho0 = [1, -1, 80, 0.8, 0.8, 1.6] flies the default reference stably.
+ *
+ * Built-in references (npgpe_quadrotor_reference), both 40 s, 801 points at
+ * 0.05 s, starting at rest at the origin with a 5 s take-off to (0, 0, 1):
+ *   NPGPE_QUADROTOR_REFERENCE_WAYPOINTS (the default): then ten 0.75 s moves
+ *     between waypoints at 1 m altitude, one every 3.5 s from 5 s: to
+ *     (0.175, 0), twice round the diamond (0.175, 0) -> (0, 0.175) ->
+ *     (-0.175, 0) -> (0, -0.175) -> (0.175, 0) m, and back to the origin.
+ *     Calibrated so that rho0 = [1, -1, 80, 0.8, 0.8, 1.6] scores the paper's
+ *     Table II returns of rho0 (R = -225.6 for d1, -14.45 for d2) within 5 %
+ *     (see docs/table2.md).
+ *   NPGPE_QUADROTOR_REFERENCE_FIGURE_EIGHT: then two figure-eights
+ *     x = 2 sin a, y = sin 2a (a = 4 pi s, s a quintic smoothstep from 5 to
+ *     35 s) climbing to 2 m, and a hold at (0, 0, 2) until 40 s.
+ * rho0 flies both stably.
  *
  * Divergence: a flight ends early when the state is not finite, |phi| or
  * |theta| exceeds 1.4 rad, a position coordinate is farther than the maximum
@@ -200,13 +213,19 @@ typedef enum {
     NPGPE_FLIGHT_DIVERGED_INTEGRATOR = 5 /* rk8pd could not meet its tolerance */
 } npgpe_flight_outcome;
 
+/* The built-in references; enum values are part of the ABI and never renumbered. */
+typedef enum {
+    NPGPE_QUADROTOR_REFERENCE_WAYPOINTS = 1,   /* the default, calibrated for Table II */
+    NPGPE_QUADROTOR_REFERENCE_FIGURE_EIGHT = 2 /* two climbing figure-eights */
+} npgpe_quadrotor_reference;
+
 /* Columns of a trajectory row: t, the 12 states, the 3 reference coordinates. */
 #define NPGPE_QUADROTOR_TRAJECTORY_COLUMNS 16
 
 /*
- * Creates a quadrotor with the OS4 parameters, the default reference (take-off
- * to 1 m in 5 s, two climbing figure-eights to 2 m until 35 s, hold until
- * 40 s; see npgpe_quadrotor_get_reference), the start at rest on the
+ * Creates a quadrotor with the OS4 parameters, the default reference
+ * (NPGPE_QUADROTOR_REFERENCE_WAYPOINTS, see above and
+ * npgpe_quadrotor_get_reference), the start at rest on the
  * reference's first point and the distance d for the reward. All GSL
  * workspaces are allocated here, none during a flight.
  * On failure *out is set to NULL (if out is not NULL). Returns NPGPE_EINVAL
@@ -302,6 +321,15 @@ NPGPE_API npgpe_status npgpe_quadrotor_set_distance(npgpe_quadrotor *q, npgpe_di
  */
 NPGPE_API npgpe_status npgpe_quadrotor_set_reference(npgpe_quadrotor *q, size_t n, const double *t,
                                                      const double *xyz);
+
+/*
+ * Replaces the reference by a built-in one (NPGPE_QUADROTOR_REFERENCE_*,
+ * described above), as npgpe_quadrotor_set_reference would with its points:
+ * the default start state follows its first point. NPGPE_EINVAL for an
+ * unknown value, NPGPE_ENOMEM possible; on failure the reference is unchanged.
+ */
+NPGPE_API npgpe_status npgpe_quadrotor_use_reference(npgpe_quadrotor *q,
+                                                     npgpe_quadrotor_reference which);
 
 /*
  * Copies the reference's points out. With t and xyz both NULL, *n receives the

@@ -27,60 +27,87 @@ static const char *distance_text[N_DIST] = {"d₁ = ‖·‖₁", "d₂ = ‖·�
 /* The paper's Table II: return of rho0, then PGPE, N-PGPE(b_H*), N-PGPE(0), natural. */
 static const double paper_rho0[N_DIST] = {-225.6, -14.45};
 
-enum { M_PGPE, M_BH, M_B0, M_NAT, M_BH_TR, N_METHODS };
+enum { M_PGPE, M_BH, M_B0, M_NAT, M_BH_TR, M_BH_LS, M_BH_ANTI, M_BH_REG, N_METHODS };
 typedef struct {
     const char *label, *key;
     npgpe_method method;
     int hessian_baseline_none;
     npgpe_step_control step_control;
-    double alpha[N_DIST]; /* PGPE and natural: the paper's step size per distance */
+    int antithetic;
+    npgpe_estimator estimator;
+    double alpha[N_DIST];       /* PGPE and natural: the step size per distance, tuned here */
+    double paper_alpha[N_DIST]; /* the paper's */
     double paper[N_DIST];
 } method_spec;
+/* PGPE and natural alpha: the best of the grid of --alpha-grid on the default
+ * task (docs/table2.md, "Step sizes"). */
 static const method_spec methods[N_METHODS] = {
-    {"PGPE", "pgpe", NPGPE_PGPE, 0, NPGPE_STEP_UNIT, {1e-4, 1e-2}, {-187, -13.58}},
-    {"N-PGPE(b_H*)", "npgpe_bh", NPGPE_NEWTON, 0, NPGPE_STEP_UNIT, {0, 0}, {-152, -11.7}},
-    {"N-PGPE(0)", "npgpe_0", NPGPE_NEWTON, 1, NPGPE_STEP_UNIT, {0, 0}, {-204.9, -12.9}},
-    {"natural PGPE", "natural", NPGPE_NATURAL, 0, NPGPE_STEP_UNIT, {1, 5}, {-192, -11.5}},
-    /* Beyond the paper: the library's trust region on the Newton step. */
-    {"N-PGPE(b_H*) trust region", "npgpe_bh_tr", NPGPE_NEWTON, 0, NPGPE_STEP_TRUST_REGION, {0, 0},
-     {NAN, NAN}},
+    {"PGPE", "pgpe", NPGPE_PGPE, 0, NPGPE_STEP_UNIT, 0, NPGPE_ESTIMATOR_SCORE, {1e-4, 1e-2},
+     {1e-4, 1e-2}, {-187, -13.58}},
+    {"N-PGPE(b_H*)", "npgpe_bh", NPGPE_NEWTON, 0, NPGPE_STEP_UNIT, 0, NPGPE_ESTIMATOR_SCORE, {0, 0},
+     {0, 0}, {-152, -11.7}},
+    {"N-PGPE(0)", "npgpe_0", NPGPE_NEWTON, 1, NPGPE_STEP_UNIT, 0, NPGPE_ESTIMATOR_SCORE, {0, 0},
+     {0, 0}, {-204.9, -12.9}},
+    {"natural PGPE", "natural", NPGPE_NATURAL, 0, NPGPE_STEP_UNIT, 0, NPGPE_ESTIMATOR_SCORE, {1, 5},
+     {1, 5}, {-192, -11.5}},
+    /* Beyond the paper: the library's step controls, sampling and estimator options. */
+    {"N-PGPE(b_H*) trust region", "npgpe_bh_tr", NPGPE_NEWTON, 0, NPGPE_STEP_TRUST_REGION, 0,
+     NPGPE_ESTIMATOR_SCORE, {0, 0}, {0, 0}, {NAN, NAN}},
+    {"N-PGPE(b_H*) line search", "npgpe_bh_ls", NPGPE_NEWTON, 0, NPGPE_STEP_LINE_SEARCH, 0,
+     NPGPE_ESTIMATOR_SCORE, {0, 0}, {0, 0}, {NAN, NAN}},
+    {"N-PGPE(b_H*) antithetic", "npgpe_bh_anti", NPGPE_NEWTON, 0, NPGPE_STEP_UNIT, 1,
+     NPGPE_ESTIMATOR_SCORE, {0, 0}, {0, 0}, {NAN, NAN}},
+    {"N-PGPE regression", "npgpe_reg", NPGPE_NEWTON, 0, NPGPE_STEP_UNIT, 0,
+     NPGPE_ESTIMATOR_REGRESSION, {0, 0}, {0, 0}, {NAN, NAN}},
 };
+/* The step-size grid of --alpha-grid: the paper's alpha times these. */
+static const double alpha_grid[] = {0.1, 0.3, 1, 3, 10, 30};
+#define N_GRID (sizeof alpha_grid / sizeof *alpha_grid)
 
 static const char usage[] =
     "npgpe-table2 — Table II of the paper: PD gains of the quadrotor.\n"
     "\n"
     "The library's 6-DoF quadrotor (Eq. (3), OS4 parameters, rk8pd, 0.01 s zero-order\n"
-    "hold) flies its default 40 s reference under the cascaded PD controller with gains\n"
+    "hold) flies a 40 s reference under the cascaded PD controller with gains\n"
     "rho = [k_x, k_y, k_z, k_phi, k_theta, k_psi]; the return is -sum_k d(xi_k, xi_ref_k)\n"
     "over the flight (gamma = 1), d1 = |.|_1 or d2 = |.|_2^2 on the position.\n"
     "Search distribution N(rho, 0.01^2 I) from rho0 = [1, -1, 80, 0.8, 0.8, 1.6].\n"
-    "Methods, all with the optimal gradient baseline, step sizes as in the paper:\n"
-    "  PGPE          alpha = 1e-4 (d1), 1e-2 (d2)       mu += alpha grad\n"
-    "  natural PGPE  alpha = 1 (d1), 5 (d2)             mu += alpha Sigma grad\n"
-    "  N-PGPE(b_H*)  no step size, optimal Hessian baseline, double sampling\n"
-    "  N-PGPE(0)     no step size, no Hessian baseline, double sampling\n"
-    "  N-PGPE(b_H*) trust region   beyond the paper: the library's trust-region step\n"
-    "                (NPGPE_STEP_TRUST_REGION), 2 extra flights per iteration\n"
+    "Reference (--reference): waypoints (default; the task calibrated to the paper's\n"
+    "R(rho0), docs/table2.md) or figure-eight (the earlier default).\n"
+    "Methods (--methods KEY,...; all by default), optimal gradient baseline everywhere:\n"
+    "  pgpe           PGPE, mu += alpha grad\n"
+    "  natural        natural PGPE, mu += alpha Sigma grad\n"
+    "  npgpe_bh       N-PGPE(b_H*): no step size, optimal Hessian baseline, double sampling\n"
+    "  npgpe_0        N-PGPE(0): no Hessian baseline\n"
+    "  beyond the paper, N-PGPE(b_H*) with the library's options:\n"
+    "  npgpe_bh_tr    NPGPE_STEP_TRUST_REGION (2 extra flights per iteration)\n"
+    "  npgpe_bh_ls    NPGPE_STEP_LINE_SEARCH (candidate means flown per iteration)\n"
+    "  npgpe_bh_anti  antithetic (mirrored) sampling\n"
+    "  npgpe_reg      NPGPE_ESTIMATOR_REGRESSION (quadratic least-squares fit)\n"
+    "Step sizes: PGPE 1e-4 (d1), 1e-2 (d2); natural 1 (d1), 5 (d2): re-tuned on the\n"
+    "default task by --alpha-grid (see docs/table2.md); --paper-alpha uses the paper's.\n"
     "The same number of flights per step (the batch) for every method; Newton uses half\n"
     "for the gradient and half for the Hessian.\n"
     "\n"
-    "Settings (flights per step, iterations):\n"
-    "  --quick   200 flights, 10 iterations\n"
-    "  --medium  1000 flights, 30 iterations, 3 seeds per method\n"
-    "  --full    4000 flights, 100 iterations (the paper's)\n"
+    "Settings (flights per step, iterations, seeds per method):\n"
+    "  --quick   200 flights, 10 iterations, 1 seed\n"
+    "  --medium  1000 flights, 30 iterations, 3 seeds\n"
+    "  --full    4000 flights, 100 iterations (the paper's), 5 seeds\n"
     "Program flags: --batch B, --iterations I, --repeats K (seeds per method) override\n"
-    "the setting; --methods KEY,... runs only those (pgpe, npgpe_bh, npgpe_0, natural,\n"
-    "npgpe_bh_tr).\n"
+    "the setting; --methods KEY,... runs only those; --reference NAME;\n"
+    "--paper-alpha; --alpha-grid runs PGPE and natural PGPE with the paper's alpha times\n"
+    "0.1, 0.3, 1, 3, 10, 30 instead (table2_alpha_grid.md and .csv); --cost flies one\n"
+    "batch, prints the flights per second and projects the setting's time, and stops.\n"
     "The reported return is that of the mean rho after the last step (one flight; the\n"
-    "flight is deterministic). Seed 0 is the paper's single run; with K > 1 the table adds\n"
-    "the median and range over K seeds. Seeds: repeat r of method m on distance k has seed\n"
-    "splitmix(seed, 300 + m, k, r), m = 0..3 in the order above; the trust region uses\n"
-    "the seeds of N-PGPE(b_H*) (m = 1), so its first batch is the same: a paired comparison.\n"
+    "flight is deterministic). With K > 1 the table adds the mean, 95 % Student-t\n"
+    "interval and range over the K seeds. Seeds: repeat r of method m on distance k has\n"
+    "seed splitmix(seed, 300 + m, k, r), m = 0..3 in the order above; the options beyond\n"
+    "the paper use the seeds of N-PGPE(b_H*) (m = 1): a paired comparison.\n"
     "Output (in --out, default out/table2): table2.md, table2.csv (learning curves: the\n"
     "return of the mean and the mean gains per iteration), table2_flight_d1.csv and\n"
     "table2_flight_d2.csv (rho0 and the best final gains flown: time, state, reference,\n"
-    "reward per step), table2.png (learning curves), table2_flight.png (3-D flight and\n"
-    "per-step reward, as the paper's Figure 4).\n"
+    "reward per step), table2.png (learning curves, mean and 95 % band over the seeds),\n"
+    "table2_flight.png (3-D flight and per-step reward, as the paper's Figure 4).\n"
     "\n";
 
 typedef struct {
@@ -91,6 +118,8 @@ typedef struct {
     double *theta; /* batch x DIM, then the mean as row `batch` */
     double *ret;   /* batch + 1 */
     int error;
+    npgpe_quadrotor_reference reference;
+    const char *reference_name;
 } batch_ctx;
 
 static int fly_task(void *ctx, size_t task, unsigned thread)
@@ -126,7 +155,7 @@ static double flight_return(batch_ctx *b, const double *gains)
     return b->ret[b->batch];
 }
 
-static int run_config(batch_ctx *b, int m, int d, uint64_t seed, config_result *res,
+static int run_config(batch_ctx *b, int m, int d, double alpha, uint64_t seed, config_result *res,
                       paper_progress *prog, double work_before, double work_total)
 {
     const method_spec *ms = &methods[m];
@@ -140,7 +169,11 @@ static int run_config(batch_ctx *b, int m, int d, uint64_t seed, config_result *
         return -1;
     }
     if (ms->method != NPGPE_NEWTON)
-        s = npgpe_set_step_size(h, ms->alpha[d]);
+        s = npgpe_set_step_size(h, alpha);
+    if (s == NPGPE_OK && ms->antithetic)
+        s = npgpe_set_antithetic(h, 1);
+    if (s == NPGPE_OK && ms->estimator != NPGPE_ESTIMATOR_SCORE)
+        s = npgpe_set_estimator(h, ms->estimator);
     if (s == NPGPE_OK && ms->hessian_baseline_none)
         s = npgpe_set_hessian_baseline(h, NPGPE_BASELINE_NONE);
     if (s == NPGPE_OK && ms->step_control != NPGPE_STEP_UNIT)
@@ -272,12 +305,6 @@ static int write_flights(const paper_cli *cli, npgpe_quadrotor *q, int d, const 
     return fclose(f) == 0 ? 0 : -1;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 static double final_return(const config_result *r) { return r->curve[r->steps]; }
 
 /* --methods KEY,KEY,...: the methods to run (all when text is NULL). */
@@ -307,26 +334,207 @@ static int parse_methods(const char *text, int *on)
     return 0;
 }
 
+static int method_on[N_METHODS];
+static int use_paper_alpha;
+
+static double alpha_of(int m, int d)
+{
+    return use_paper_alpha ? methods[m].paper_alpha[d] : methods[m].alpha[d];
+}
+
+/* Repeat k of method m on distance d: the N-PGPE(b_H*) variants draw the
+ * seeds of N-PGPE(b_H*), a paired comparison. */
+static uint64_t run_seed(uint64_t master, int m, int d, size_t k)
+{
+    const int label = m >= M_BH_TR ? M_BH : m;
+    return paper_derive_seed(master, SEED_LABEL + (uint64_t)label, (uint64_t)d, k);
+}
+
+/* Flights of one run of method m: the batch and the mean per iteration, and
+ * the candidate means a step control flies (at most 2 for the trust region,
+ * a few for the line search; counted as 2). */
+static double flights_per_run(int m, const batch_ctx *b)
+{
+    const double extra = methods[m].step_control != NPGPE_STEP_UNIT ? 2.0 : 0.0;
+    return (double)b->iterations * ((double)b->batch + 1.0 + extra) + 1.0;
+}
+
+/* --cost: flies one batch of samples around rho0 on all threads and projects
+ * the setting's cost from the flights per second measured. */
+static int measure_cost(batch_ctx *b, const paper_cli *cli, size_t repeats)
+{
+    double sigma[DIM];
+    for (int i = 0; i < DIM; ++i)
+        sigma[i] = SIGMA;
+    npgpe *h = NULL;
+    uint64_t *ids = malloc(b->batch * sizeof *ids);
+    if (!ids || npgpe_create(&h, NPGPE_PGPE, DIM, rho0, sigma, b->batch, cli->seed) != NPGPE_OK ||
+        npgpe_set_max_pending(h, b->batch) != NPGPE_OK ||
+        npgpe_sample_batch(h, b->batch, b->theta, ids) != NPGPE_OK) {
+        free(ids);
+        npgpe_destroy(h);
+        return 1;
+    }
+    b->dist = D_L1;
+    const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
+    const int rc = paper_parallel_for(b->batch, 4, b->threads, fly_task, b, NULL, NULL);
+    const double wall = paper_now() - t0, cpu = paper_cpu_seconds() - cpu0;
+    free(ids);
+    npgpe_destroy(h);
+    if (rc)
+        return 1;
+    double flights = 0.0;
+    for (int m = 0; m < N_METHODS; ++m)
+        if (method_on[m])
+            flights += N_DIST * (double)repeats * flights_per_run(m, b);
+    const double per_wall = (double)b->batch / wall, per_cpu = (double)b->batch / cpu;
+    char tw[32], tc[32];
+    paper_format_duration(flights / per_wall, tw, sizeof tw);
+    paper_format_duration(flights / per_cpu, tc, sizeof tc);
+    printf("%zu flights of 40 s on %u threads: %.3g s wall, %.3g s CPU: %.1f flights/s wall, "
+           "%.1f flights per CPU-second (%.2f ms CPU per flight).\n"
+           "Setting %s (%zu flights x %zu iterations, %zu seed(s), the methods selected): about "
+           "%.3g flights, %s wall on %u threads at this rate, %s CPU.\n",
+           b->batch, b->threads, wall, cpu, per_wall, per_cpu, 1e3 / per_cpu,
+           paper_setting_name(cli->setting), b->batch, b->iterations, repeats, flights, tw,
+           b->threads, tc);
+    return 0;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* "mean ± ci [min, max]" of the final returns of n runs (sorted on return). */
+static void spread_cell(paper_table *t, size_t row, size_t col, double *finals, size_t n, double J0)
+{
+    const paper_stats st = paper_stats_of(finals, n);
+    qsort(finals, n, sizeof *finals, cmp_double);
+    if (n > 1)
+        paper_table_cell(t, row, col, "%.4g ± %.2g (%+.1f%%) [%.4g, %.4g]", st.mean, st.ci95,
+                         100.0 * (st.mean - J0) / fabs(J0), finals[0], finals[n - 1]);
+    else
+        paper_table_cell(t, row, col, "%.4g (%+.1f%%)", st.mean, 100.0 * (st.mean - J0) / fabs(J0));
+}
+
+/* --alpha-grid: PGPE and natural PGPE with the paper's alpha times each factor
+ * of alpha_grid, the setting's batch, iterations and seeds. */
+static int run_alpha_grid(batch_ctx *b, const paper_cli *cli, size_t repeats, const double *J0)
+{
+    const int grid_methods[2] = {M_PGPE, M_NAT};
+    config_result r;
+    r.curve = malloc((b->iterations + 1) * sizeof(double));
+    r.means = malloc((b->iterations + 1) * DIM * sizeof(double));
+    double *finals = malloc(repeats * sizeof *finals);
+    FILE *f = paper_open_out(cli->out, "table2_alpha_grid.csv");
+    if (!r.curve || !r.means || !finals || !f)
+        return 1;
+    fprintf(f, "distance,method,alpha,repeat,seed,final_return,stopped\n");
+    paper_table t;
+    paper_table_init(&t, 6);
+    char head[64];
+    snprintf(head, sizeof head, "R(final), %zu seed(s)%s", repeats,
+             repeats > 1 ? ": mean ± 95% CI [min, max]" : "");
+    const char *heads[6] = {"distance", "method", "α", "× paper's α", head, "best"};
+    for (size_t c = 0; c < 6; ++c)
+        paper_table_cell(&t, 0, c, "%s", heads[c]);
+    paper_progress prog;
+    paper_progress_init(&prog, "npgpe-table2");
+    const double total = 2.0 * N_DIST * N_GRID * (double)repeats * (double)b->iterations;
+    double done = 0.0;
+    size_t row = 1;
+    const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
+    for (int d = 0; d < N_DIST; ++d)
+        for (int gm = 0; gm < 2; ++gm) {
+            const int m = grid_methods[gm];
+            double best = -INFINITY;
+            size_t best_row = 0;
+            for (size_t g = 0; g < N_GRID; ++g) {
+                const double alpha = methods[m].paper_alpha[d] * alpha_grid[g];
+                for (size_t k = 0; k < repeats; ++k) {
+                    const uint64_t seed = run_seed(cli->seed, m, d, k);
+                    if (run_config(b, m, d, alpha, seed, &r, &prog, done, total))
+                        return 1;
+                    done += (double)b->iterations;
+                    finals[k] = final_return(&r);
+                    fprintf(f, "%s,%s,%g,%zu,%llu,%.10g,%d\n", distance_key[d], methods[m].key,
+                            alpha, k, (unsigned long long)seed, finals[k], r.stopped);
+                }
+                const double mean = paper_stats_of(finals, repeats).mean;
+                paper_table_cell(&t, row, 0, "%s", distance_text[d]);
+                paper_table_cell(&t, row, 1, "%s", methods[m].label);
+                paper_table_cell(&t, row, 2, "%g", alpha);
+                paper_table_cell(&t, row, 3, "%g", alpha_grid[g]);
+                spread_cell(&t, row, 4, finals, repeats, J0[d]);
+                paper_table_cell(&t, row, 5, " ");
+                if (mean > best) {
+                    best = mean;
+                    best_row = row;
+                }
+                ++row;
+            }
+            paper_table_cell(&t, best_row, 5, "best");
+        }
+    paper_progress_done(&prog);
+    fclose(f);
+    char times[96];
+    paper_format_times(t0, cpu0, times, sizeof times);
+    paper_text out = {0};
+    paper_text_printf(&out, "### Table II step sizes — grid (%s setting, %s reference)\n\n",
+                      paper_setting_name(cli->setting), b->reference_name);
+    paper_table_render(&t, &out);
+    paper_text_printf(&out,
+        "\nR(final) = return of the mean after %zu iterations of %zu flights each, from ρ0 "
+        "(R(ρ0) = %.4g on d₁, %.4g on d₂); improvement against R(ρ0) in brackets. The same "
+        "seeds for every α of a method (paired). best = the highest mean R(final) of the "
+        "method on that distance. Master seed %llu, %u threads, %s.\n\n",
+        b->iterations, b->batch, J0[D_L1], J0[D_L2], (unsigned long long)cli->seed,
+        cli->threads, times);
+    paper_emit(cli->out, "table2_alpha_grid.md", out.data);
+    paper_text_free(&out);
+    paper_table_free(&t);
+    free(finals);
+    free(r.curve);
+    free(r.means);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     const char *batch_text = NULL, *iter_text = NULL, *rep_text = NULL, *methods_text = NULL;
+    const char *ref_text = NULL;
+    int grid = 0, cost = 0;
     const paper_option extra[] = {{"--batch", &batch_text, NULL},
                                   {"--iterations", &iter_text, NULL},
                                   {"--repeats", &rep_text, NULL},
-                                  {"--methods", &methods_text, NULL}};
+                                  {"--methods", &methods_text, NULL},
+                                  {"--reference", &ref_text, NULL},
+                                  {"--paper-alpha", NULL, &use_paper_alpha},
+                                  {"--alpha-grid", NULL, &grid},
+                                  {"--cost", NULL, &cost}};
     paper_cli cli;
-    int rc = paper_parse_cli(argc, argv, usage, "out/table2", extra, 4, &cli);
+    int rc = paper_parse_cli(argc, argv, usage, "out/table2", extra, 8, &cli);
     if (rc)
         return rc > 0 ? 0 : 2;
-    int method_on[N_METHODS];
     if (parse_methods(methods_text, method_on))
         return 2;
     batch_ctx b;
     memset(&b, 0, sizeof b);
+    b.reference = NPGPE_QUADROTOR_REFERENCE_WAYPOINTS;
+    b.reference_name = "waypoints";
+    if (ref_text && !strcmp(ref_text, "figure-eight")) {
+        b.reference = NPGPE_QUADROTOR_REFERENCE_FIGURE_EIGHT;
+        b.reference_name = "figure-eight";
+    } else if (ref_text && strcmp(ref_text, "waypoints")) {
+        fprintf(stderr, "--reference: expected waypoints or figure-eight, got '%s'\n", ref_text);
+        return 2;
+    }
     b.threads = cli.threads;
     b.batch = cli.setting == PAPER_FULL ? 4000 : cli.setting == PAPER_MEDIUM ? 1000 : 200;
     b.iterations = cli.setting == PAPER_FULL ? 100 : cli.setting == PAPER_MEDIUM ? 30 : 10;
-    size_t repeats = cli.setting == PAPER_MEDIUM ? 3 : 1;
+    size_t repeats = cli.setting == PAPER_FULL ? 5 : cli.setting == PAPER_MEDIUM ? 3 : 1;
     if (batch_text && paper_parse_size("--batch", batch_text, 4, 1000000, &b.batch))
         return 2;
     if (iter_text && paper_parse_size("--iterations", iter_text, 1, 100000, &b.iterations))
@@ -346,12 +554,26 @@ int main(int argc, char **argv)
     }
     for (unsigned t = 0; t < cli.threads; ++t)
         for (int d = 0; d < N_DIST; ++d) {
-            npgpe_status s = npgpe_quadrotor_create(&b.quad[t * N_DIST + (unsigned)d], distance_id[d]);
+            npgpe_quadrotor **q = &b.quad[t * N_DIST + (unsigned)d];
+            npgpe_status s = npgpe_quadrotor_create(q, distance_id[d]);
+            if (s == NPGPE_OK)
+                s = npgpe_quadrotor_use_reference(*q, b.reference);
             if (s != NPGPE_OK) {
                 fprintf(stderr, "npgpe_quadrotor_create: %s\n", npgpe_status_string(s));
                 return 1;
             }
         }
+    if (cost)
+        return measure_cost(&b, &cli, repeats);
+    double J0[N_DIST];
+    for (int d = 0; d < N_DIST; ++d) {
+        b.dist = d;
+        J0[d] = flight_return(&b, rho0);
+        if (!isfinite(J0[d]))
+            return 1;
+    }
+    if (grid)
+        return run_alpha_grid(&b, &cli, repeats, J0);
 #define RES(d, m, k) (&res[((size_t)(d) * N_METHODS + (size_t)(m)) * repeats + (k)])
     for (size_t i = 0; i < n_res; ++i) {
         res[i].curve = malloc((b.iterations + 1) * sizeof(double));
@@ -366,17 +588,11 @@ int main(int argc, char **argv)
 
     paper_progress prog;
     paper_progress_init(&prog, "npgpe-table2");
-    fprintf(stderr, "[npgpe-table2] setting %s, master seed %llu, %u threads, %zu flights per "
-            "step, %zu iterations, %zu seed(s) per method\n", paper_setting_name(cli.setting),
-            (unsigned long long)cli.seed, cli.threads, b.batch, b.iterations, repeats);
+    fprintf(stderr, "[npgpe-table2] setting %s, %s reference, master seed %llu, %u threads, %zu "
+            "flights per step, %zu iterations, %zu seed(s) per method\n",
+            paper_setting_name(cli.setting), b.reference_name, (unsigned long long)cli.seed,
+            cli.threads, b.batch, b.iterations, repeats);
     const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
-    double J0[N_DIST];
-    for (int d = 0; d < N_DIST; ++d) {
-        b.dist = d;
-        J0[d] = flight_return(&b, rho0);
-        if (!isfinite(J0[d]))
-            return 1;
-    }
     size_t n_on = 0;
     for (int m = 0; m < N_METHODS; ++m)
         n_on += (size_t)method_on[m];
@@ -385,17 +601,19 @@ int main(int argc, char **argv)
     for (int d = 0; d < N_DIST; ++d)
         for (int m = 0; m < N_METHODS; ++m)
             for (size_t k = 0; k < repeats && method_on[m]; ++k) {
-                /* The trust region draws the samples of N-PGPE(b_H*): a paired comparison. */
-                const int label = m == M_BH_TR ? M_BH : m;
-                const uint64_t seed =
-                    paper_derive_seed(cli.seed, SEED_LABEL + (uint64_t)label, (uint64_t)d, k);
                 const double before = (double)configs_done++ * (double)b.iterations;
-                if (run_config(&b, m, d, seed, RES(d, m, k), &prog, before, total))
+                if (run_config(&b, m, d, alpha_of(m, d), run_seed(cli.seed, m, d, k),
+                               RES(d, m, k), &prog, before, total))
                     return 1;
             }
     paper_progress_done(&prog);
+    const double wall = paper_now() - t0, cpu = paper_cpu_seconds() - cpu0;
     char times[96];
     paper_format_times(t0, cpu0, times, sizeof times);
+    double flown = 0.0;
+    for (size_t i = 0; i < n_res; ++i)
+        if (res[i].curve && method_on[(i / repeats) % N_METHODS])
+            flown += (double)res[i].flights + (double)res[i].steps + 1.0;
 
     /* Learning curves. */
     FILE *f = paper_open_out(cli.out, "table2.csv");
@@ -410,7 +628,7 @@ int main(int argc, char **argv)
                 for (size_t it = 0; it <= r->steps; ++it) {
                     const double *mu = &r->means[it * DIM];
                     fprintf(f, "%s,%s,\"%s\",%g,%zu,%llu,%zu,%.10g", distance_key[d],
-                            methods[m].key, methods[m].label, methods[m].alpha[d], k,
+                            methods[m].key, methods[m].label, alpha_of(m, d), k,
                             (unsigned long long)r->seed, it, r->curve[it]);
                     for (int i = 0; i < DIM; ++i)
                         fprintf(f, ",%.8g", mu[i]);
@@ -418,14 +636,14 @@ int main(int argc, char **argv)
                 }
             }
     fclose(f);
-
     /* The table: seed 0 as the paper's single run, and the spread over the seeds. */
     const int spread = repeats > 1;
     const size_t cols = spread ? 12 : 11;
     paper_table t;
     paper_table_init(&t, cols);
     char spread_head[64];
-    snprintf(spread_head, sizeof spread_head, "R(final), %zu seeds: median [min, max]", repeats);
+    snprintf(spread_head, sizeof spread_head, "R(final), %zu seeds: mean ± 95%% CI [min, max]",
+             repeats);
     const char *head[12] = {"distance", "method", "step size", "R(ρ0)", "R(final mean)",
                             "improvement", spread_head, "paper R (ρ0 → final)",
                             "paper improvement", "final gains [k_x, k_y, k_z, k_φ, k_θ, k_ψ]",
@@ -462,7 +680,6 @@ int main(int argc, char **argv)
                     best_k[d] = k;
                 }
             }
-            qsort(finals, repeats, sizeof *finals, cmp_double);
             const double Jf = final_return(r);
             const double *mu = &r->means[r->steps * DIM];
             size_t c = 0;
@@ -471,16 +688,12 @@ int main(int argc, char **argv)
             if (methods[m].method == NPGPE_NEWTON)
                 paper_table_cell(&t, row, c++, "none");
             else
-                paper_table_cell(&t, row, c++, "α = %g", methods[m].alpha[d]);
+                paper_table_cell(&t, row, c++, "α = %g", alpha_of(m, d));
             paper_table_cell(&t, row, c++, "%.4g", J0[d]);
             paper_table_cell(&t, row, c++, "%.4g%s", Jf, r->stopped ? " (stopped)" : "");
             paper_table_cell(&t, row, c++, "%+.1f%%", 100.0 * (Jf - J0[d]) / fabs(J0[d]));
-            if (spread) {
-                const double med = repeats % 2 ? finals[repeats / 2]
-                                               : 0.5 * (finals[repeats / 2 - 1] + finals[repeats / 2]);
-                paper_table_cell(&t, row, c++, "%.4g (%+.1f%%) [%.4g, %.4g]", med,
-                                 100.0 * (med - J0[d]) / fabs(J0[d]), finals[0], finals[repeats - 1]);
-            }
+            if (spread)
+                spread_cell(&t, row, c++, finals, repeats, J0[d]);
             if (isfinite(methods[m].paper[d])) {
                 paper_table_cell(&t, row, c++, "%g → %g", paper_rho0[d], methods[m].paper[d]);
                 paper_table_cell(&t, row, c++, "%+.1f%%",
@@ -504,32 +717,31 @@ int main(int argc, char **argv)
     }
     free(finals);
     paper_text out = {0};
-    paper_text_printf(&out, "### Table II — quadrotor PD gains (%s setting)\n\n",
-                      paper_setting_name(cli.setting));
+    paper_text_printf(&out, "### Table II — quadrotor PD gains (%s setting, %s reference)\n\n",
+                      paper_setting_name(cli.setting), b.reference_name);
     paper_table_render(&t, &out);
     paper_text_printf(&out,
         "\nReturn R = −Σ_k d(ξ_k, ξ̃_k) of one deterministic 40 s flight of the library's "
-        "quadrotor (OS4 parameters, rk8pd, 0.01 s control period, γ = 1) on its default "
+        "quadrotor (OS4 parameters, rk8pd, 0.01 s control period, γ = 1) on its %s "
         "reference, for ρ0 = [1, −1, 80, 0.8, 0.8, 1.6] and for the mean after the last of "
         "%zu iterations; improvement = (R_final − R(ρ0)) / |R(ρ0)|. R(final mean), its "
-        "improvement and the final gains are those of seed 0, a single run per method as in "
-        "the paper%s. Ĥ modified = Newton steps whose Hessian estimate was not negative definite "
-        "and was modified (eigenvalues flipped and floored) to keep an ascent direction, and "
-        "for the trust region those it shortened or rejected%s; flights = flights the optimizer "
-        "asked for in seed 0's run (not counting the one flight of the mean per iteration that "
-        "draws the learning curve). N-PGPE(b_H*) trust region is beyond the paper: the "
-        "library's NPGPE_STEP_TRUST_REGION, which also flies the current mean and the "
-        "radius-limited candidate each iteration and accepts the candidate only if it improves "
-        "by at least 0.1 of the quadratic model's prediction; it draws the same samples as "
-        "N-PGPE(b_H*) (same seeds). "
-        "Σ = 0.01² I, %zu flights per step for every method (N-PGPE: %zu for the gradient, %zu "
-        "for the Hessian); PGPE and natural PGPE with the paper's step sizes per distance, N-PGPE "
-        "with none; optimal gradient baseline everywhere. Absolute returns are not comparable "
-        "with the paper's (our model, reference and controller are our own); the ordering and "
-        "the size of the improvement are. Master seed %llu, %u threads, %s.\n\n",
-        b.iterations, spread ? "; the next column repeats the run with independent seeds" : "",
+        "improvement and the final gains are those of seed 0%s. Ĥ modified = Newton steps "
+        "whose Hessian estimate was not negative definite and was modified to keep an ascent "
+        "direction, and for the step controls those they shortened or rejected%s; flights = "
+        "flights the optimizer asked for in seed 0's run (candidate means included, not the "
+        "one flight of the mean per iteration that draws the learning curve). Rows without a "
+        "paper value are the library's options beyond the paper (NPGPE_STEP_TRUST_REGION, "
+        "NPGPE_STEP_LINE_SEARCH, antithetic sampling, NPGPE_ESTIMATOR_REGRESSION); they draw "
+        "the seeds of N-PGPE(b_H*). Σ = 0.01² I, %zu flights per step for every method "
+        "(N-PGPE: %zu for the gradient, %zu for the Hessian); PGPE and natural PGPE with %s "
+        "step sizes, N-PGPE with none; optimal gradient baseline everywhere. Master seed %llu, "
+        "%u threads, %s; %.4g flights, %.1f flights/s wall, %.1f per CPU-second.\n\n",
+        b.reference_name, b.iterations,
+        spread ? "; the next column gives the mean and 95 % Student-t interval over the seeds"
+               : ", a single run per method as in the paper",
         spread ? " (all seeds)" : "", b.batch, b.batch / 2, b.batch - b.batch / 2,
-        (unsigned long long)cli.seed, cli.threads, times);
+        use_paper_alpha ? "the paper's" : "the re-tuned (--alpha-grid)",
+        (unsigned long long)cli.seed, cli.threads, times, flown, flown / wall, flown / cpu);
     paper_emit(cli.out, "table2.md", out.data);
     paper_text_free(&out);
     paper_table_free(&t);

@@ -218,6 +218,17 @@ npgpe_status npgpe_quadrotor_set_reference(npgpe_quadrotor *q, size_t n, const d
     });
 }
 
+npgpe_status npgpe_quadrotor_use_reference(npgpe_quadrotor *q, npgpe_quadrotor_reference which)
+{
+    return with_handle(q, &npgpe_quadrotor::model, [&](Quadrotor &m, libnpgpe::Error &err) {
+        const long raw = raw_enum(which);
+        if (!Quadrotor::valid_reference(raw))
+            return err.fail(NPGPE_EINVAL, "unknown reference %ld", raw);
+        m.use_reference(static_cast<npgpe_quadrotor_reference>(raw));
+        return NPGPE_OK;
+    });
+}
+
 npgpe_status npgpe_quadrotor_get_reference(const npgpe_quadrotor *q, double *t, double *xyz,
                                            size_t capacity, size_t *n)
 {

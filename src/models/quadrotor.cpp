@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 namespace libnpgpe::models {
 
@@ -118,7 +119,17 @@ const char *Quadrotor::check_reference(std::size_t n, const double *t, const dou
 
 void Quadrotor::set_reference(std::size_t n, const double *t, const double *xyz)
 {
-    setup_.reference = ReferenceTrajectory(n, t, xyz);
+    replace_reference(ReferenceTrajectory(n, t, xyz));
+}
+
+void Quadrotor::use_reference(npgpe_quadrotor_reference which)
+{
+    replace_reference(ReferenceTrajectory(which));
+}
+
+void Quadrotor::replace_reference(ReferenceTrajectory &&ref)
+{
+    setup_.reference = std::move(ref);
     if (default_start_)
         place_default_start();
     forget_last_flight();

@@ -22,6 +22,10 @@ public:
     {
         return d == NPGPE_DISTANCE_L1 || d == NPGPE_DISTANCE_L2_SQUARED;
     }
+    static bool valid_reference(long r)
+    {
+        return r == NPGPE_QUADROTOR_REFERENCE_WAYPOINTS || r == NPGPE_QUADROTOR_REFERENCE_FIGURE_EIGHT;
+    }
     static bool known_parameter(long which)
     {
         return which >= NPGPE_QUADROTOR_MASS && which <= NPGPE_QUADROTOR_MAX_POSITION_ERROR;
@@ -38,6 +42,7 @@ public:
     // nullptr if the points make a reference for the current control period.
     const char *check_reference(std::size_t n, const double *t, const double *xyz) const;
     void set_reference(std::size_t n, const double *t, const double *xyz); // throws bad_alloc
+    void use_reference(npgpe_quadrotor_reference which);                    // throws bad_alloc
     const ReferenceTrajectory &reference() const { return setup_.reference; }
 
     // nullptr if state (12 doubles) can start a flight, else why not.
@@ -54,6 +59,7 @@ public:
 
 private:
     void forget_last_flight() { last_ = FlightResult{}; }
+    void replace_reference(ReferenceTrajectory &&ref);
     void place_default_start();
 
     FlightSetup setup_;

@@ -17,9 +17,41 @@ double smoothstep5(double u) noexcept
 constexpr std::size_t default_points = 801;
 constexpr double default_spacing = 0.05;
 
+// The waypoint path: its moves, their spacing and duration, and the diamond's half-diagonal.
+constexpr int waypoint_moves = 10;
+constexpr double waypoint_start = 5.0, waypoint_every = 3.5, waypoint_move = 0.75;
+constexpr double waypoint_size = 0.175;
+
+// Waypoint k of the path (0 and waypoint_moves: the origin), in units of waypoint_size.
+void waypoint(int k, double *xy) noexcept
+{
+    static const double vx[4] = {1.0, 0.0, -1.0, 0.0}, vy[4] = {0.0, 1.0, 0.0, -1.0};
+    if (k <= 0 || k >= waypoint_moves) {
+        xy[0] = xy[1] = 0.0;
+        return;
+    }
+    xy[0] = vx[(k - 1) % 4];
+    xy[1] = vy[(k - 1) % 4];
+}
+
 } // namespace
 
-void default_reference_position(double t, double *xyz) noexcept
+void waypoint_reference_position(double t, double *xyz) noexcept
+{
+    xyz[0] = xyz[1] = 0.0;
+    xyz[2] = smoothstep5(t / 5.0);
+    if (t < waypoint_start)
+        return;
+    const int k = std::min(int((t - waypoint_start) / waypoint_every), waypoint_moves - 1);
+    const double w = smoothstep5((t - waypoint_start - k * waypoint_every) / waypoint_move);
+    double from[2], to[2];
+    waypoint(k, from);
+    waypoint(k + 1, to);
+    for (int c = 0; c < 2; ++c)
+        xyz[c] = waypoint_size * (from[c] + w * (to[c] - from[c]));
+}
+
+void figure_eight_reference_position(double t, double *xyz) noexcept
 {
     if (t < 5.0) {
         xyz[0] = 0.0;
@@ -34,13 +66,16 @@ void default_reference_position(double t, double *xyz) noexcept
     xyz[2] = 1.0 + s;
 }
 
-ReferenceTrajectory::ReferenceTrajectory()
+ReferenceTrajectory::ReferenceTrajectory(npgpe_quadrotor_reference path)
 {
+    void (*position)(double, double *) noexcept = path == NPGPE_QUADROTOR_REFERENCE_FIGURE_EIGHT
+                                                      ? figure_eight_reference_position
+                                                      : waypoint_reference_position;
     t_.resize(default_points);
     xyz_.resize(3 * default_points);
     for (std::size_t i = 0; i < default_points; ++i) {
         t_[i] = default_spacing * double(i);
-        default_reference_position(t_[i], &xyz_[3 * i]);
+        position(t_[i], &xyz_[3 * i]);
     }
     fit();
 }

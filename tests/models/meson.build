@@ -1,4 +1,4 @@
-foreach t : ['test_lqr', 'test_quadrotor']
+foreach t : ['test_lqr', 'test_quadrotor', 'test_table2_calibration']
   test(t, executable(t, t + '.c', dependencies : [npgpe_dep, cmocka, m_dep]),
     suite : 'models', timeout : 120)
 endforeach

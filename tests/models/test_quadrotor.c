@@ -226,14 +226,14 @@ static void integrator_error_against_100x_tighter_tolerance(void **state)
     npgpe_quadrotor_destroy(q);
 }
 
-/* The documented envelope of rho0 on the default reference (README): the
- * flight completes, every position coordinate stays within 0.3 m of the
- * reference, |phi| and |theta| stay below 0.35 rad, and at 40 s the
- * quadrotor hovers within 2 cm of (0, 0, 2). */
-static void rho0_flies_the_reference_within_its_envelope(void **state)
+/* The documented envelope of rho0 on each built-in reference (README): the
+ * flight completes, every position coordinate stays within `max_error` of the
+ * reference, |phi| and |theta| stay below `max_tilt`, and at 40 s the
+ * quadrotor hovers within `hover` of the reference's last point. */
+static void check_envelope(npgpe_quadrotor *q, double max_error, double max_tilt, double hover,
+                           const double end[3])
 {
-    (void)state;
-    npgpe_quadrotor *q = make(NPGPE_DISTANCE_L1);
+    assert_int_equal(npgpe_quadrotor_set_distance(q, NPGPE_DISTANCE_L1), NPGPE_OK);
     size_t rows = 0;
     assert_int_equal(npgpe_quadrotor_trajectory(q, rho0, NULL, 0, &rows, NULL), NPGPE_OK);
     assert_int_equal(rows, 4001);
@@ -250,8 +250,8 @@ static void rho0_flies_the_reference_within_its_envelope(void **state)
         const double *row = buf + 16 * j;
         assert_true(fabs(row[0] - 0.01 * (double)j) < 1e-9);
         for (int c = 0; c < 3; ++c)
-            assert_true(fabs(row[1 + c] - row[13 + c]) < 0.3);
-        assert_true(fabs(row[7]) < 0.35 && fabs(row[8]) < 0.35);
+            assert_true(fabs(row[1 + c] - row[13 + c]) < max_error);
+        assert_true(fabs(row[7]) < max_tilt && fabs(row[8]) < max_tilt);
         if (j > 0) { /* the reward of step j-1, from the dumped columns */
             for (int c = 0; c < 3; ++c) {
                 const double e = row[1 + c] - row[13 + c];
@@ -261,8 +261,10 @@ static void rho0_flies_the_reference_within_its_envelope(void **state)
         }
     }
     const double *last = buf + 16 * (rows - 1);
-    assert_true(fabs(last[13]) < 1e-12 && fabs(last[14]) < 1e-12 && fabs(last[15] - 2.0) < 1e-12);
-    assert_true(fabs(last[1]) < 0.02 && fabs(last[2]) < 0.02 && fabs(last[3] - 2.0) < 0.02);
+    for (int c = 0; c < 3; ++c) {
+        assert_true(fabs(last[13 + c] - end[c]) < 1e-12);
+        assert_true(fabs(last[1 + c] - end[c]) < hover);
+    }
     /* The return is the sum of the per-step rewards (discount 1). */
     assert_true(fabs(ret + d1) < 1e-9 * d1);
     assert_true(ret < -1.0); /* visibly imperfect */
@@ -271,12 +273,24 @@ static void rho0_flies_the_reference_within_its_envelope(void **state)
     assert_true(fabs(r2 + d2) < 1e-9 * d2);
     assert_true(fabs(fly(q, rho0) - r2) == 0.0); /* deterministic, flight after flight */
     free(buf);
+}
+
+static void rho0_flies_the_reference_within_its_envelope(void **state)
+{
+    (void)state;
+    npgpe_quadrotor *q = make(NPGPE_DISTANCE_L1);
+    const double origin[3] = {0.0, 0.0, 1.0}, top[3] = {0.0, 0.0, 2.0};
+    check_envelope(q, 0.15, 0.3, 0.01, origin); /* the default: waypoints */
+    assert_int_equal(npgpe_quadrotor_use_reference(q, NPGPE_QUADROTOR_REFERENCE_FIGURE_EIGHT),
+                     NPGPE_OK);
+    check_envelope(q, 0.3, 0.35, 0.02, top);
     npgpe_quadrotor_destroy(q);
 }
 
 /* A fixed-seed Gaussian perturbation of rho0 with sigma = 0.01 (the paper's)
  * changes both returns by far more than the integrator error: the landscape
- * is not flat. Larger position gains do better: something to optimize. */
+ * is not flat. Somewhat larger position and attitude gains do better:
+ * something to optimize. */
 static double gauss(uint64_t *s)
 {
     /* splitmix64 and Box-Muller, seeded: the same draw on every platform */
@@ -306,7 +320,7 @@ static void perturbing_rho0_changes_the_return(void **state)
             const double r = fly(q, g);
             assert_true(fabs(r - base) > 1e-5 * fabs(base));
         }
-        const double better[6] = {1.5, -1.5, 80.0, 0.8, 0.8, 1.6};
+        const double better[6] = {1.25, -1.25, 80.0, 1.0, 1.0, 1.6};
         assert_true(fly(q, better) > base);
         npgpe_quadrotor_destroy(q);
     }
@@ -362,23 +376,50 @@ static void user_reference_replaces_the_default(void **state)
     npgpe_quadrotor_destroy(q);
 }
 
-/* The default reference: 801 samples at 0.05 s, starting at the origin and
- * ending on (0, 0, 2), take-off to 1 m at 5 s. */
+static double *reference_points(npgpe_quadrotor *q, double **t)
+{
+    size_t n = 0;
+    assert_int_equal(npgpe_quadrotor_get_reference(q, NULL, NULL, 0, &n), NPGPE_OK);
+    assert_int_equal(n, 801);
+    double *p = malloc(3 * n * sizeof *p);
+    *t = malloc(n * sizeof **t);
+    assert_int_equal(npgpe_quadrotor_get_reference(q, *t, p, n, &n), NPGPE_OK);
+    assert_true((*t)[0] == 0.0 && fabs((*t)[800] - 40.0) < 1e-12);
+    assert_true(p[0] == 0.0 && p[1] == 0.0 && p[2] == 0.0);
+    assert_true(fabs(p[3 * 100 + 2] - 1.0) < 1e-12); /* take-off to 1 m at t = 5 s */
+    return p;
+}
+
+/* The built-in references: 801 samples at 0.05 s from the origin, take-off to
+ * 1 m at 5 s; the default visits the waypoints, the figure-eight climbs. */
 static void default_reference_is_documented_path(void **state)
 {
     (void)state;
     npgpe_quadrotor *q = make(NPGPE_DISTANCE_L1);
-    size_t n = 0;
-    assert_int_equal(npgpe_quadrotor_get_reference(q, NULL, NULL, 0, &n), NPGPE_OK);
-    assert_int_equal(n, 801);
-    double *t = malloc(n * sizeof *t), *p = malloc(3 * n * sizeof *p);
-    assert_int_equal(npgpe_quadrotor_get_reference(q, t, p, n, &n), NPGPE_OK);
-    assert_true(t[0] == 0.0 && fabs(t[800] - 40.0) < 1e-12);
-    assert_true(p[0] == 0.0 && p[1] == 0.0 && p[2] == 0.0);
-    assert_true(fabs(p[3 * 100 + 2] - 1.0) < 1e-12); /* t = 5 s */
+    double *t, *p = reference_points(q, &t);
+    /* waypoints: at 8.5 s the first move (5 - 5.75 s) has reached (0.175, 0, 1);
+     * at 12 s the second (8.5 - 9.25 s) has reached (0, 0.175, 1); back home at 40 s */
+    const double a = 0.175;
+    assert_true(fabs(p[3 * 170] - a) < 1e-12 && fabs(p[3 * 170 + 1]) < 1e-12);
+    assert_true(fabs(p[3 * 240]) < 1e-12 && fabs(p[3 * 240 + 1] - a) < 1e-12);
+    assert_true(fabs(p[3 * 800]) < 1e-12 && fabs(p[3 * 800 + 1]) < 1e-12);
+    for (size_t i = 100; i <= 800; ++i)
+        assert_true(fabs(p[3 * i + 2] - 1.0) < 1e-12);
+    free(t);
+    free(p);
+    assert_int_equal(npgpe_quadrotor_use_reference(q, NPGPE_QUADROTOR_REFERENCE_FIGURE_EIGHT),
+                     NPGPE_OK);
+    p = reference_points(q, &t);
     assert_true(fabs(p[3 * 800 + 2] - 2.0) < 1e-12);
     /* at t = 20 s (halfway through the eights, s = 1/2): x = 2 sin(2 pi), z = 1.5 */
     assert_true(fabs(p[3 * 400 + 0]) < 1e-12 && fabs(p[3 * 400 + 2] - 1.5) < 1e-12);
+    free(t);
+    free(p);
+    /* and back to the default */
+    assert_int_equal(npgpe_quadrotor_use_reference(q, NPGPE_QUADROTOR_REFERENCE_WAYPOINTS),
+                     NPGPE_OK);
+    p = reference_points(q, &t);
+    assert_true(fabs(p[3 * 170] - a) < 1e-12);
     free(t);
     free(p);
     npgpe_quadrotor_destroy(q);
@@ -506,6 +547,10 @@ static void setters_reject_bad_values_and_keep_the_old(void **state)
     assert_int_equal(npgpe_quadrotor_set_reference(q, 2, t_short, p3), NPGPE_EINVAL);
     assert_int_equal(npgpe_quadrotor_set_reference(q, 2, NULL, p3), NPGPE_EINVAL);
     assert_int_equal(npgpe_quadrotor_set_reference(q, 2, t_ok, NULL), NPGPE_EINVAL);
+    assert_int_equal(npgpe_quadrotor_use_reference(q, (npgpe_quadrotor_reference)0), NPGPE_EINVAL);
+    assert_int_equal(npgpe_quadrotor_use_reference(q, (npgpe_quadrotor_reference)3), NPGPE_EINVAL);
+    assert_int_equal(npgpe_quadrotor_use_reference(NULL, NPGPE_QUADROTOR_REFERENCE_WAYPOINTS),
+                     NPGPE_EINVAL);
     size_t n = 0;
     double small_t[2], small_p[6];
     assert_int_equal(npgpe_quadrotor_get_reference(q, small_t, small_p, 2, &n), NPGPE_EINVAL);
