@@ -359,8 +359,8 @@ static double flights_per_run(int m, const batch_ctx *b)
     return (double)b->iterations * ((double)b->batch + 1.0 + extra) + 1.0;
 }
 
-/* --cost: flies one batch of samples around rho0 on all threads and projects
- * the setting's cost from the flights per second measured. */
+/* --cost: flies samples around rho0 (one batch, at most 400) on all threads
+ * and projects the setting's cost from the flights per second measured. */
 static int measure_cost(batch_ctx *b, const paper_cli *cli, size_t repeats)
 {
     double sigma[DIM];
@@ -377,7 +377,8 @@ static int measure_cost(batch_ctx *b, const paper_cli *cli, size_t repeats)
     }
     b->dist = D_L1;
     const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
-    const int rc = paper_parallel_for(b->batch, 4, b->threads, fly_task, b, NULL, NULL);
+    const size_t n = b->batch < 400 ? b->batch : 400;
+    const int rc = paper_parallel_for(n, 4, b->threads, fly_task, b, NULL, NULL);
     const double wall = paper_now() - t0, cpu = paper_cpu_seconds() - cpu0;
     free(ids);
     npgpe_destroy(h);
@@ -387,7 +388,7 @@ static int measure_cost(batch_ctx *b, const paper_cli *cli, size_t repeats)
     for (int m = 0; m < N_METHODS; ++m)
         if (method_on[m])
             flights += N_DIST * (double)repeats * flights_per_run(m, b);
-    const double per_wall = (double)b->batch / wall, per_cpu = (double)b->batch / cpu;
+    const double per_wall = (double)n / wall, per_cpu = (double)n / cpu;
     char tw[32], tc[32];
     paper_format_duration(flights / per_wall, tw, sizeof tw);
     paper_format_duration(flights / per_cpu, tc, sizeof tc);
@@ -395,7 +396,7 @@ static int measure_cost(batch_ctx *b, const paper_cli *cli, size_t repeats)
            "%.1f flights per CPU-second (%.2f ms CPU per flight).\n"
            "Setting %s (%zu flights x %zu iterations, %zu seed(s), the methods selected): about "
            "%.3g flights, %s wall on %u threads at this rate, %s CPU.\n",
-           b->batch, b->threads, wall, cpu, per_wall, per_cpu, 1e3 / per_cpu,
+           n, b->threads, wall, cpu, per_wall, per_cpu, 1e3 / per_cpu,
            paper_setting_name(cli->setting), b->batch, b->iterations, repeats, flights, tw,
            b->threads, tc);
     return 0;
