@@ -23,7 +23,8 @@ with the C library's message.
 from ._lib import (ABI_MAJOR, CorruptCheckpointError, InternalError, InvalidArgumentError,
                    NPGPEError, NumericError, OutOfMemoryError, StateError, Status,
                    UnknownIdError)
-from .models import LQR, Distance, FlightOutcome, Quadrotor, QuadrotorParameter
+from .models import (LQR, Distance, FlightOutcome, Quadrotor, QuadrotorParameter,
+                     QuadrotorReference)
 from .optimizer import (Baseline, Estimator, Method, Optimizer, StepControl, StepFlags,
                         hessian_sample_bound, library_version, version_string)
 
@@ -31,6 +32,7 @@ __all__ = [
     'ABI_MAJOR', 'Baseline', 'CorruptCheckpointError', 'Distance', 'Estimator',
     'FlightOutcome', 'InternalError', 'InvalidArgumentError', 'LQR', 'Method', 'NPGPEError',
     'NumericError', 'Optimizer', 'OutOfMemoryError', 'Quadrotor', 'QuadrotorParameter',
+    'QuadrotorReference',
     'StateError', 'Status', 'StepControl', 'StepFlags', 'UnknownIdError',
     'hessian_sample_bound', 'library_version', 'version_string',
 ]

@@ -101,6 +101,7 @@ PROTOTYPES = {
     'npgpe_quadrotor_get_parameter': (enum_t, [handle, enum_t, P(c_double)]),
     'npgpe_quadrotor_set_distance': (enum_t, [handle, enum_t]),
     'npgpe_quadrotor_set_reference': (enum_t, [handle, c_size_t, P(c_double), P(c_double)]),
+    'npgpe_quadrotor_use_reference': (enum_t, [handle, enum_t]),
     'npgpe_quadrotor_get_reference': (enum_t, [handle, P(c_double), P(c_double), c_size_t,
                                                P(c_size_t)]),
     'npgpe_quadrotor_set_initial_state': (enum_t, [handle, P(c_double)]),

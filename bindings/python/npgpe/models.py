@@ -37,6 +37,12 @@ class QuadrotorParameter(enum.IntEnum):
     MAX_POSITION_ERROR = 14
 
 
+class QuadrotorReference(enum.IntEnum):
+    """npgpe_quadrotor_reference: the built-in references (npgpe_models.h)."""
+    WAYPOINTS = 1
+    FIGURE_EIGHT = 2
+
+
 class FlightOutcome(enum.IntEnum):
     """npgpe_flight_outcome: how the last flight ended."""
     NONE = 0
@@ -193,6 +199,10 @@ class Quadrotor(Handle):
         t = np.ascontiguousarray(t, dtype=np.float64).reshape(-1)
         xyz = _array(xyz, (t.size, 3), 'xyz')
         self._call('npgpe_quadrotor_set_reference', t.size, _dptr(t), _dptr(xyz))
+
+    def use_reference(self, which):
+        """Replaces the reference by a built-in one (a QuadrotorReference)."""
+        self._call('npgpe_quadrotor_use_reference', int(which))
 
     @property
     def reference(self):

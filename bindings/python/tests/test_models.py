@@ -128,6 +128,17 @@ class QuadrotorModel(unittest.TestCase):
         self.assertEqual(ret2, ret, 'the return is a deterministic function of the gains')
         np.testing.assert_allclose(rows[0, 1:4], xyz[0], atol=1e-12)
 
+    def test_builtin_references_are_selected_by_name(self):
+        # The default visits waypoints at 1 m; the figure-eight climbs to 2 m.
+        self.assertAlmostEqual(self.q.reference[1][-1, 2], 1.0, places=12)
+        self.q.use_reference(npgpe.QuadrotorReference.FIGURE_EIGHT)
+        self.assertAlmostEqual(self.q.reference[1][-1, 2], 2.0, places=12)
+        with self.assertRaises(npgpe.InvalidArgumentError):
+            self.q.use_reference(7)
+        self.assertAlmostEqual(self.q.reference[1][-1, 2], 2.0, places=12)
+        self.q.use_reference(npgpe.QuadrotorReference.WAYPOINTS)
+        self.assertAlmostEqual(self.q.reference[1][-1, 2], 1.0, places=12)
+
     def test_parameters_round_trip_and_are_checked(self):
         self.q.set_parameter(npgpe.QuadrotorParameter.MASS, 0.7)
         self.assertEqual(self.q.get_parameter(npgpe.QuadrotorParameter.MASS), 0.7)

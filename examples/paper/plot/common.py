@@ -24,6 +24,9 @@ COLORS = {
     "npgpe_0": "#1f77b4",
     "npgpe_bh_antithetic": "#ff7f0e",
     "npgpe_bh_tr": "#8c564b",
+    "npgpe_bh_ls": "#e377c2",
+    "npgpe_bh_anti": "#ff7f0e",
+    "npgpe_reg": "#17becf",
 }
 
 

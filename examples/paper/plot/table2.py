@@ -6,6 +6,15 @@ from common import COLORS, num, out_dir, plt, read_csv, save, style
 
 TITLE = {"d1": "d₁ = ‖·‖₁", "d2": "d₂ = ‖·‖₂²"}
 
+# Student-t 0.975 quantiles by degrees of freedom (1-30), then the normal's.
+T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+        2.201, 2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
+        2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
+
+
+def t975(dof):
+    return T975[dof - 1] if dof <= len(T975) else 1.96
+
 
 def learning_curves(d, rows):
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
@@ -22,15 +31,30 @@ def learning_curves(d, rows):
             alpha = num(mr[0]["alpha"])
             label = mr[0]["label"] + ("" if alpha == 0 else " α=%g" % alpha)
             repeats = sorted({int(r.get("repeat", 0) or 0) for r in mr})
-            for k in repeats:
-                rr = [r for r in mr if int(r.get("repeat", 0) or 0) == k]
-                ax.plot([num(r["iteration"]) for r in rr], [num(r["return_of_mean"]) for r in rr],
-                        color=COLORS.get(m), marker="." if k == 0 else None, ms=3,
-                        lw=1.4 if k == 0 else 0.7, alpha=1.0 if k == 0 else 0.45,
-                        label=label if k == 0 else None)
+            curves = [[num(r["return_of_mean"]) for r in mr if int(r.get("repeat", 0) or 0) == k]
+                      for k in repeats]
+            its = [num(r["iteration"]) for r in mr if int(r.get("repeat", 0) or 0) == repeats[0]]
+            if len(curves) == 1:
+                ax.plot(its, curves[0], color=COLORS.get(m), marker=".", ms=3, lw=1.4, label=label)
+                continue
+            # Mean over the seeds and its 95 % Student-t interval, at each iteration
+            # every seed reached (a run stopped early ends its curve).
+            n_it = min(len(c) for c in curves)
+            mean, half = [], []
+            for i in range(n_it):
+                vals = [c[i] for c in curves]
+                mu = sum(vals) / len(vals)
+                sd = math.sqrt(sum((v - mu) ** 2 for v in vals) / (len(vals) - 1))
+                mean.append(mu)
+                half.append(t975(len(vals) - 1) * sd / math.sqrt(len(vals)))
+            ax.plot(its[:n_it], mean, color=COLORS.get(m), lw=1.4,
+                    label="%s (mean of %d seeds)" % (label, len(curves)))
+            ax.fill_between(its[:n_it], [a - h for a, h in zip(mean, half)],
+                            [a + h for a, h in zip(mean, half)], color=COLORS.get(m), alpha=0.2,
+                            lw=0)
         if j0 is not None:
             ax.axhline(j0, color="k", ls="--", lw=0.8, label="R(ρ0)")
-        ax.set_title("return of the mean, %s (thin: other seeds)" % TITLE[dist]
+        ax.set_title("return of the mean, %s (band: 95 %% interval over the seeds)" % TITLE[dist]
                      if any(int(r.get("repeat", 0) or 0) > 0 for r in dr)
                      else "return of the mean, %s" % TITLE[dist])
         # A crashed flight scores far below the rest: keep the axis on the flights that fly.
