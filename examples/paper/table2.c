@@ -97,7 +97,9 @@ static const char usage[] =
     "the setting; --methods KEY,... runs only those; --reference NAME;\n"
     "--paper-alpha; --alpha-grid runs PGPE and natural PGPE with the paper's alpha times\n"
     "0.1, 0.3, 1, 3, 10, 30 instead (table2_alpha_grid.md and .csv); --cost flies one\n"
-    "batch, prints the flights per second and projects the setting's time, and stops.\n"
+    "batch, prints the flights per second and projects the setting's time, and stops;\n"
+    "--calibration prints what the default task's calibration rests on\n"
+    "(table2_calibration.md: R(rho0), gradient, one-step gain, gain profiles).\n"
     "The reported return is that of the mean rho after the last step (one flight; the\n"
     "flight is deterministic). With K > 1 the table adds the mean, 95 % Student-t\n"
     "interval and range over the K seeds. Seeds: repeat r of method m on distance k has\n"
@@ -502,11 +504,108 @@ static int run_alpha_grid(batch_ctx *b, const paper_cli *cli, size_t repeats, co
     return 0;
 }
 
+/* --calibration: what the calibration of the default task rests on, for each
+ * built-in reference: R(rho0) against the paper's, the ratio N R_d2 / R_d1^2
+ * (N steps; about 1 when the error is steady on one axis), the gradient by
+ * central differences (h = sigma) and the first-order gain of one step of the
+ * paper's PGPE, alpha |grad|^2 / |R|, against the paper's whole PGPE run, and
+ * the returns along the position and attitude gains scaled together. */
+static int run_calibration(batch_ctx *b, const paper_cli *cli)
+{
+    static const struct { npgpe_quadrotor_reference id; const char *name; } refs[2] = {
+        {NPGPE_QUADROTOR_REFERENCE_WAYPOINTS, "waypoints"},
+        {NPGPE_QUADROTOR_REFERENCE_FIGURE_EIGHT, "figure-eight"}};
+    static const double scales[] = {0.6, 0.8, 1.0, 1.25, 1.5, 2.0};
+    paper_text out = {0};
+    paper_text_printf(&out, "### Calibration of the default task (ρ0 = [1, −1, 80, 0.8, 0.8, 1.6])\n\n");
+    paper_table t, prof;
+    paper_table_init(&t, 7);
+    paper_table_init(&prof, 2 + (sizeof scales / sizeof *scales));
+    const char *head[7] = {"reference", "distance", "R(ρ0) (paper)", "N·R_d2/R_d1²",
+                           "∂R/∂ρ at ρ0 (central differences, h = 0.01)",
+                           "one paper PGPE step, first order", "paper's whole PGPE run"};
+    for (size_t c = 0; c < 7; ++c)
+        paper_table_cell(&t, 0, c, "%s", head[c]);
+    paper_table_cell(&prof, 0, 0, "reference, distance");
+    paper_table_cell(&prof, 0, 1, "gains scaled");
+    for (size_t j = 0; j < sizeof scales / sizeof *scales; ++j)
+        paper_table_cell(&prof, 0, 2 + j, "× %g", scales[j]);
+    size_t row = 1, prow = 1, steps = 0;
+    for (int r = 0; r < 2; ++r) {
+        for (size_t i = 0; i < (size_t)cli->threads * N_DIST; ++i)
+            if (npgpe_quadrotor_use_reference(b->quad[i], refs[r].id) != NPGPE_OK)
+                return 1;
+        double R[N_DIST];
+        for (int d = 0; d < N_DIST; ++d) {
+            b->dist = d;
+            R[d] = flight_return(b, rho0);
+        }
+        if (npgpe_quadrotor_trajectory(b->quad[0], rho0, NULL, 0, &steps, NULL) != NPGPE_OK)
+            return 1;
+        --steps;
+        for (int d = 0; d < N_DIST; ++d) {
+            b->dist = d;
+            /* rows 0..11: rho0 +- h e_i, flown in parallel */
+            for (int i = 0; i < 2 * DIM; ++i) {
+                memcpy(&b->theta[i * DIM], rho0, sizeof rho0);
+                b->theta[i * DIM + i / 2] += i % 2 ? -SIGMA : SIGMA;
+            }
+            if (paper_parallel_for(2 * DIM, 1, b->threads, fly_task, b, NULL, NULL))
+                return 1;
+            double g[DIM], g2 = 0.0;
+            for (int i = 0; i < DIM; ++i) {
+                g[i] = (b->ret[2 * i] - b->ret[2 * i + 1]) / (2.0 * SIGMA);
+                g2 += g[i] * g[i];
+            }
+            const double paper_gain = (methods[M_PGPE].paper[d] - paper_rho0[d]) / fabs(paper_rho0[d]);
+            paper_table_cell(&t, row, 0, "%s", refs[r].name);
+            paper_table_cell(&t, row, 1, "%s", distance_text[d]);
+            paper_table_cell(&t, row, 2, "%.4g (%.4g, %+.1f%%)", R[d], paper_rho0[d],
+                             100.0 * (R[d] / paper_rho0[d] - 1.0));
+            paper_table_cell(&t, row, 3, "%.3f", (double)steps * fabs(R[D_L2]) / (R[D_L1] * R[D_L1]));
+            paper_table_cell(&t, row, 4, "[%.3g, %.3g, %.3g, %.3g, %.3g, %.3g]", g[0], g[1], g[2],
+                             g[3], g[4], g[5]);
+            paper_table_cell(&t, row, 5, "α = %g: %+.1f%%", methods[M_PGPE].paper_alpha[d],
+                             100.0 * methods[M_PGPE].paper_alpha[d] * g2 / fabs(R[d]));
+            paper_table_cell(&t, row, 6, "%+.1f%%", 100.0 * paper_gain);
+            ++row;
+            /* Profiles: (k_x, k_y) and (k_phi, k_theta) scaled together. */
+            for (int which = 0; which < 2; ++which) {
+                const size_t ns = sizeof scales / sizeof *scales;
+                for (size_t j = 0; j < ns; ++j) {
+                    memcpy(&b->theta[j * DIM], rho0, sizeof rho0);
+                    for (int i = 3 * which; i < 3 * which + 2; ++i)
+                        b->theta[j * DIM + i] *= scales[j];
+                }
+                if (paper_parallel_for(ns, 1, b->threads, fly_task, b, NULL, NULL))
+                    return 1;
+                paper_table_cell(&prof, prow, 0, "%s, %s", refs[r].name, distance_key[d]);
+                paper_table_cell(&prof, prow, 1, which ? "k_φ, k_θ" : "k_x, k_y");
+                for (size_t j = 0; j < ns; ++j)
+                    paper_table_cell(&prof, prow, 2 + j, "%.4g", b->ret[j]);
+                ++prow;
+            }
+        }
+    }
+    paper_table_render(&t, &out);
+    paper_text_printf(&out, "\nOne paper PGPE step, first order = α |∂R/∂ρ|² / |R(ρ0)|, the gain "
+                      "of μ += α ∇R; the paper's whole PGPE run is (R_PGPE − R(ρ0)) / |R(ρ0)| of "
+                      "its Table II. N = %zu control steps.\n\nReturns with two gains of ρ0 scaled "
+                      "together (the others at ρ0):\n\n", steps);
+    paper_table_render(&prof, &out);
+    paper_text_printf(&out, "\n");
+    paper_emit(cli->out, "table2_calibration.md", out.data);
+    paper_text_free(&out);
+    paper_table_free(&t);
+    paper_table_free(&prof);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     const char *batch_text = NULL, *iter_text = NULL, *rep_text = NULL, *methods_text = NULL;
     const char *ref_text = NULL;
-    int grid = 0, cost = 0;
+    int grid = 0, cost = 0, calibration = 0;
     const paper_option extra[] = {{"--batch", &batch_text, NULL},
                                   {"--iterations", &iter_text, NULL},
                                   {"--repeats", &rep_text, NULL},
@@ -514,9 +613,10 @@ int main(int argc, char **argv)
                                   {"--reference", &ref_text, NULL},
                                   {"--paper-alpha", NULL, &use_paper_alpha},
                                   {"--alpha-grid", NULL, &grid},
-                                  {"--cost", NULL, &cost}};
+                                  {"--cost", NULL, &cost},
+                                  {"--calibration", NULL, &calibration}};
     paper_cli cli;
-    int rc = paper_parse_cli(argc, argv, usage, "out/table2", extra, 8, &cli);
+    int rc = paper_parse_cli(argc, argv, usage, "out/table2", extra, 9, &cli);
     if (rc)
         return rc > 0 ? 0 : 2;
     if (parse_methods(methods_text, method_on))
@@ -566,6 +666,8 @@ int main(int argc, char **argv)
         }
     if (cost)
         return measure_cost(&b, &cli, repeats);
+    if (calibration)
+        return run_calibration(&b, &cli);
     double J0[N_DIST];
     for (int d = 0; d < N_DIST; ++d) {
         b.dist = d;
