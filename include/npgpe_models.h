@@ -148,8 +148,9 @@ NPGPE_API const char *npgpe_lqr_last_error(const npgpe_lqr *q);
  * (Prince-Dormand 8(7), adaptive) integrates Eq. (3) to the next period. The
  * reward of step k is r_k = -d(xi(t_{k+1}), xi_ref(t_{k+1})), d the chosen
  * distance between position and reference position, and the return is
- * sum_k gamma^k r_k over the reference's duration. The controller, reference
- * and defaults are documented in README.md ("Bundled models"); in short:
+ * sum_k gamma^k r_k over the reference's duration. The controller and
+ * defaults are documented in README.md ("Bundled models"), the calibration of
+ * the default reference in docs/table2.md; in short:
  *   theta_set = 0.5 tanh(k_x (e_x + 0.5 edot_x) / 0.5),   (heading frame)
  *   phi_set   = 0.5 tanh(k_y (e_y + 0.5 edot_y) / 0.5),
  *   U = (m g + k_z (e_z + 0.2 edot_z)) / (cos phi cos theta),

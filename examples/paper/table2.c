@@ -60,9 +60,11 @@ static const method_spec methods[N_METHODS] = {
     {"N-PGPE regression", "npgpe_reg", NPGPE_NEWTON, 0, NPGPE_STEP_UNIT, 0,
      NPGPE_ESTIMATOR_REGRESSION, {0, 0}, {0, 0}, {NAN, NAN}},
 };
-/* The step-size grid of --alpha-grid: the paper's alpha times these. */
-static const double alpha_grid[] = {0.1, 0.3, 1, 3, 10, 30};
-#define N_GRID (sizeof alpha_grid / sizeof *alpha_grid)
+/* The step-size grid of --alpha-grid: the paper's alpha times these
+ * (--alpha-factors F,... runs a subset or other factors). */
+#define MAX_GRID 16
+static double alpha_grid[MAX_GRID] = {0.1, 0.3, 1, 3, 10, 30, 100, 300, 1000};
+static size_t n_grid = 9;
 
 static const char usage[] =
     "npgpe-table2 — Table II of the paper: PD gains of the quadrotor.\n"
@@ -96,7 +98,8 @@ static const char usage[] =
     "Program flags: --batch B, --iterations I, --repeats K (seeds per method) override\n"
     "the setting; --methods KEY,... runs only those; --reference NAME;\n"
     "--paper-alpha; --alpha-grid runs PGPE and natural PGPE with the paper's alpha times\n"
-    "0.1, 0.3, 1, 3, 10, 30 instead (table2_alpha_grid.md and .csv); --cost flies one\n"
+    "0.1, 0.3, 1, ..., 1000 instead (table2_alpha_grid.md and .csv; --alpha-factors\n"
+    "F,F,... other factors, at most 16); --cost flies one\n"
     "batch, prints the flights per second and projects the setting's time, and stops;\n"
     "--calibration prints what the default task's calibration rests on\n"
     "(table2_calibration.md: R(rho0), gradient, one-step gain, gain profiles).\n"
@@ -445,7 +448,7 @@ static int run_alpha_grid(batch_ctx *b, const paper_cli *cli, size_t repeats, co
         paper_table_cell(&t, 0, c, "%s", heads[c]);
     paper_progress prog;
     paper_progress_init(&prog, "npgpe-table2");
-    const double total = 2.0 * N_DIST * N_GRID * (double)repeats * (double)b->iterations;
+    const double total = 2.0 * N_DIST * n_grid * (double)repeats * (double)b->iterations;
     double done = 0.0;
     size_t row = 1;
     const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
@@ -454,7 +457,7 @@ static int run_alpha_grid(batch_ctx *b, const paper_cli *cli, size_t repeats, co
             const int m = grid_methods[gm];
             double best = -INFINITY;
             size_t best_row = 0;
-            for (size_t g = 0; g < N_GRID; ++g) {
+            for (size_t g = 0; g < n_grid; ++g) {
                 const double alpha = methods[m].paper_alpha[d] * alpha_grid[g];
                 for (size_t k = 0; k < repeats; ++k) {
                     const uint64_t seed = run_seed(cli->seed, m, d, k);
@@ -604,7 +607,7 @@ static int run_calibration(batch_ctx *b, const paper_cli *cli)
 int main(int argc, char **argv)
 {
     const char *batch_text = NULL, *iter_text = NULL, *rep_text = NULL, *methods_text = NULL;
-    const char *ref_text = NULL;
+    const char *ref_text = NULL, *factors_text = NULL;
     int grid = 0, cost = 0, calibration = 0;
     const paper_option extra[] = {{"--batch", &batch_text, NULL},
                                   {"--iterations", &iter_text, NULL},
@@ -614,9 +617,10 @@ int main(int argc, char **argv)
                                   {"--paper-alpha", NULL, &use_paper_alpha},
                                   {"--alpha-grid", NULL, &grid},
                                   {"--cost", NULL, &cost},
-                                  {"--calibration", NULL, &calibration}};
+                                  {"--calibration", NULL, &calibration},
+                                  {"--alpha-factors", &factors_text, NULL}};
     paper_cli cli;
-    int rc = paper_parse_cli(argc, argv, usage, "out/table2", extra, 9, &cli);
+    int rc = paper_parse_cli(argc, argv, usage, "out/table2", extra, 10, &cli);
     if (rc)
         return rc > 0 ? 0 : 2;
     if (parse_methods(methods_text, method_on))
@@ -631,6 +635,20 @@ int main(int argc, char **argv)
     } else if (ref_text && strcmp(ref_text, "waypoints")) {
         fprintf(stderr, "--reference: expected waypoints or figure-eight, got '%s'\n", ref_text);
         return 2;
+    }
+    if (factors_text) {
+        n_grid = 0;
+        for (const char *p = factors_text; *p && n_grid < MAX_GRID;) {
+            char *end = NULL;
+            const double v = strtod(p, &end);
+            if (end == p || !(v > 0.0) || !isfinite(v) || (*end && *end != ',')) {
+                fprintf(stderr, "--alpha-factors: expected positive numbers separated by commas, "
+                        "got '%s'\n", factors_text);
+                return 2;
+            }
+            alpha_grid[n_grid++] = v;
+            p = *end ? end + 1 : end;
+        }
     }
     b.threads = cli.threads;
     b.batch = cli.setting == PAPER_FULL ? 4000 : cli.setting == PAPER_MEDIUM ? 1000 : 200;
