@@ -39,17 +39,17 @@ typedef struct {
     double paper_alpha[N_DIST]; /* the paper's */
     double paper[N_DIST];
 } method_spec;
-/* PGPE and natural alpha: the best of the grid of --alpha-grid on the default
- * task (docs/table2.md, "Step sizes"). */
+/* PGPE and natural alpha: the best of the grid of --alpha-grid (quick setting)
+ * on the default task (docs/table2.md, "Step sizes"); d1's at the grid's edge. */
 static const method_spec methods[N_METHODS] = {
-    {"PGPE", "pgpe", NPGPE_PGPE, 0, NPGPE_STEP_UNIT, 0, NPGPE_ESTIMATOR_SCORE, {1e-4, 1e-2},
+    {"PGPE", "pgpe", NPGPE_PGPE, 0, NPGPE_STEP_UNIT, 0, NPGPE_ESTIMATOR_SCORE, {0.1, 1},
      {1e-4, 1e-2}, {-187, -13.58}},
     {"N-PGPE(b_H*)", "npgpe_bh", NPGPE_NEWTON, 0, NPGPE_STEP_UNIT, 0, NPGPE_ESTIMATOR_SCORE, {0, 0},
      {0, 0}, {-152, -11.7}},
     {"N-PGPE(0)", "npgpe_0", NPGPE_NEWTON, 1, NPGPE_STEP_UNIT, 0, NPGPE_ESTIMATOR_SCORE, {0, 0},
      {0, 0}, {-204.9, -12.9}},
-    {"natural PGPE", "natural", NPGPE_NATURAL, 0, NPGPE_STEP_UNIT, 0, NPGPE_ESTIMATOR_SCORE, {1, 5},
-     {1, 5}, {-192, -11.5}},
+    {"natural PGPE", "natural", NPGPE_NATURAL, 0, NPGPE_STEP_UNIT, 0, NPGPE_ESTIMATOR_SCORE,
+     {1000, 5000}, {1, 5}, {-192, -11.5}},
     /* Beyond the paper: the library's step controls, sampling and estimator options. */
     {"N-PGPE(b_H*) trust region", "npgpe_bh_tr", NPGPE_NEWTON, 0, NPGPE_STEP_TRUST_REGION, 0,
      NPGPE_ESTIMATOR_SCORE, {0, 0}, {0, 0}, {NAN, NAN}},
@@ -86,8 +86,9 @@ static const char usage[] =
     "  npgpe_bh_ls    NPGPE_STEP_LINE_SEARCH (candidate means flown per iteration)\n"
     "  npgpe_bh_anti  antithetic (mirrored) sampling\n"
     "  npgpe_reg      NPGPE_ESTIMATOR_REGRESSION (quadratic least-squares fit)\n"
-    "Step sizes: PGPE 1e-4 (d1), 1e-2 (d2); natural 1 (d1), 5 (d2): re-tuned on the\n"
-    "default task by --alpha-grid (see docs/table2.md); --paper-alpha uses the paper's.\n"
+    "Step sizes: PGPE 0.1 (d1), 1 (d2); natural 1000 (d1), 5000 (d2): re-tuned on the\n"
+    "default task by --alpha-grid (see docs/table2.md); --paper-alpha uses the paper's\n"
+    "(PGPE 1e-4, 1e-2; natural 1, 5).\n"
     "The same number of flights per step (the batch) for every method; Newton uses half\n"
     "for the gradient and half for the Hessian.\n"
     "\n"
