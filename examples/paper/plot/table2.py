@@ -54,7 +54,7 @@ def learning_curves(d, rows):
                             lw=0)
         if j0 is not None:
             ax.axhline(j0, color="k", ls="--", lw=0.8, label="R(ρ0)")
-        ax.set_title("return of the mean, %s (band: 95 %% interval over the seeds)" % TITLE[dist]
+        ax.set_title("%s: return of the mean, 95 %% band over seeds" % TITLE[dist]
                      if any(int(r.get("repeat", 0) or 0) > 0 for r in dr)
                      else "return of the mean, %s" % TITLE[dist])
         # A crashed flight scores far below the rest: keep the axis on the flights that fly.
