@@ -19,7 +19,8 @@ with the C library's message.
 from ._lib import (ABI_MAJOR, CorruptCheckpointError, InternalError, InvalidArgumentError,
                    NPGPEError, NumericError, OutOfMemoryError, StateError, Status,
                    UnknownIdError)
-from .models import LQR, Distance, FlightOutcome, Quadrotor, QuadrotorParameter
+from .models import (LQR, Distance, FlightOutcome, Quadrotor, QuadrotorParameter,
+                     QuadrotorReference)
 from .optimizer import (Baseline, Estimator, Method, Optimizer, Safeguard, StepControl,
                         StepFlags, StopReason, hessian_sample_bound, library_version,
                         version_string)
@@ -27,7 +28,8 @@ from .optimizer import (Baseline, Estimator, Method, Optimizer, Safeguard, StepC
 __all__ = [
     'ABI_MAJOR', 'Baseline', 'CorruptCheckpointError', 'Distance', 'Estimator',
     'FlightOutcome', 'InternalError', 'InvalidArgumentError', 'LQR', 'Method', 'NPGPEError',
-    'NumericError', 'Optimizer', 'OutOfMemoryError', 'Quadrotor', 'QuadrotorParameter', 'Safeguard',
+    'NumericError', 'Optimizer', 'OutOfMemoryError', 'Quadrotor', 'QuadrotorParameter',
+    'QuadrotorReference', 'Safeguard',
     'StateError', 'Status', 'StepControl', 'StepFlags', 'StopReason', 'UnknownIdError',
     'hessian_sample_bound', 'library_version', 'version_string',
 ]
