@@ -14,3 +14,11 @@ bench_optimizer = executable('bench_optimizer', 'bench_optimizer.c', 'bench_floo
 # (sample_efficiency.sh runs it beside cmaes_alternative.py).
 bench_sample_efficiency = executable('bench_sample_efficiency', 'bench_sample_efficiency.c',
   dependencies : [npgpe_dep, gsl, m_dep])
+
+# libnpgpe beside CMA-ES (python3-cmaes) and NLopt BOBYQA (python3-nlopt) on
+# test functions, the bundled LQR and the quadrotor, deterministic and noisy
+# (docs/beyond-the-paper.md): `ninja -C build bench-peers`, or
+#   tests/bench/bench_peers.py build/src/libnpgpe.so [--seeds N] [--only TEXT]
+run_target('bench-peers',
+  command : [find_program('python3', '/usr/bin/python3'), files('bench_peers.py'),
+             libnpgpe.get_shared_lib()])
