@@ -108,6 +108,35 @@ NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim
                                     const double *mean0, const double *sigma,
                                     size_t batch_size, uint64_t seed);
 
+/**
+ * Creates a Newton PGPE handle with the library's recommended configuration
+ * and a batch size it chooses; drive it with the ordinary loop
+ *     while (npgpe_asks_left(h) > 0) { ask; evaluate; tell; }  npgpe_step(h);
+ * It sets: the regression estimator (NPGPE_ESTIMATOR_REGRESSION) fitted on
+ * the samples of a ring of 3 (dim+1)(dim+2)/2 past evaluations
+ * (npgpe_set_sample_reuse), antithetic sampling, NPGPE_STEP_LINE_SEARCH with
+ * adaptive candidate evaluations (npgpe_set_adaptive_sampling) and sigma
+ * adaptation (npgpe_set_sigma_adaptation), bounded below by the noise. The
+ * batch is the smallest even number >= max(dim + 1, 4): each step asks for
+ * about dim new returns, and a step that finds too few samples near the mean
+ * to determine the model asks for another batch without completing an
+ * iteration (npgpe_iteration does not advance).
+ * Prefer it for black-box objectives, deterministic or noisy, up to dim ~ 20.
+ * Prefer the paper's method (npgpe_create with NPGPE_NEWTON and its
+ * defaults) to reproduce the paper, for dim > 30 (where the fit's
+ * (dim+1)(dim+2)/2 coefficients are out of reach), or when every batch must
+ * be an independent sample of the current distribution (the statistics of
+ * Eq. (2) and Theorem IV.4 assume it; reused samples are not).
+ *  dim:   1 <= dim <= 30.
+ *  mean0, sigma, seed: as for npgpe_create (sigma is the initial step).
+ * The options may still be changed with the setters before the first sample.
+ * On success *out is a new handle to release with npgpe_destroy; on failure
+ * *out is set to NULL (if out is not NULL) and nothing is allocated. Returns
+ * NPGPE_EINVAL (bad argument, dim > 30), NPGPE_ENOMEM.
+ */
+NPGPE_API npgpe_status npgpe_create_recommended(npgpe **out, size_t dim, const double *mean0,
+                                                const double *sigma, uint64_t seed);
+
 /* Releases a handle and everything it owns. NULL is a no-op. */
 NPGPE_API void npgpe_destroy(npgpe *h);
 
@@ -198,6 +227,59 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * widen the search, short ones (near it) narrow it.
  */
 NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
+
+/* ---- sample reuse and noise -------------------------------------------- */
+
+/**
+ * Sample reuse for the regression estimator (Newton only; valid before the
+ * first sample of a batch, else NPGPE_ESTATE). Every evaluation told from
+ * now on, batch samples and candidate means alike, is kept in a ring of the
+ * last m; each step fits the quadratic model to the samples of the ring that
+ * lie within 2 sqrt(dim) + 1 of the mean in units of sigma,
+ * |(theta - mu) ./ sigma| (the interpolation-set rule of BOBYQA in the
+ * metric of the search distribution), instead of the batch alone. The batch
+ * may then be smaller than the (dim+1)(dim+2)/2 coefficients: a step whose
+ * ring holds too few samples near the mean to determine the model keeps them
+ * and asks for another batch from the same mean, without completing an
+ * iteration. npgpe_discard_batch keeps the ring.
+ *  m: 0 (off, the default: each fit uses its batch alone), or
+ *     max(batch_size, (dim+1)(dim+2)/2) <= m <= 2^20.
+ * Allocates m * (dim + 1) doubles here; the loop allocates nothing. Returns
+ * NPGPE_EINVAL (m out of range, dim > 30, or m = 0 while the regression
+ * estimator needs it), NPGPE_ESTATE.
+ */
+NPGPE_API npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m);
+
+/**
+ * Adaptive candidate evaluations (Newton with step control only matters;
+ * default off; valid before the first sample of a batch, else NPGPE_ESTATE).
+ * On: each line-search or trust-region phase averages
+ *     m = clamp(ceil(2 (s / (kappa pred))^2), m0, 64)
+ * returns per candidate mean, kappa = 1/2, s the noise estimate
+ * (npgpe_get_noise_estimate), pred the increase the quadratic model predicts
+ * for the step and m0 = npgpe_set_candidate_evaluations: the sd of the
+ * difference of two candidate means is then at most kappa pred (adaptive
+ * sampling after ASTRO-DF, Shashaani, Hashemi & Pasupathy 2018). While m > 1
+ * the line search measures f(0) again instead of keeping the value of the
+ * last accepted step, which a comparison under noise biases upwards.
+ * Returns NPGPE_ESTATE for other methods.
+ */
+NPGPE_API npgpe_status npgpe_set_adaptive_sampling(npgpe *h, int on);
+
+/**
+ * The standard deviation of the return noise estimated so far: the residual
+ * variance of the regression fits, s_k^2 = RSS_k / (n_k - p) with p =
+ * (dim+1)(dim+2)/2, pooled over the fits with their degrees of freedom and
+ * weight 1/2 per step of age (repeated candidate evaluations enter through
+ * the ring under sample reuse). On a non-quadratic objective it also holds
+ * the model's misfit, which shrinks with sigma. It sets the noise floor of
+ * sigma adaptation (sigma_i >= min(sqrt(2 s / |H_ii|), sigma0_i), keeping the
+ * curvature signal 1/2 |H_ii| sigma_i^2 above the noise) and adaptive
+ * sampling. Writes it to *sd. NPGPE_ESTATE (nothing written) before a
+ * regression fit with more samples than coefficients, and for handles
+ * without the regression estimator; NPGPE_EINVAL for NULL.
+ */
+NPGPE_API npgpe_status npgpe_get_noise_estimate(const npgpe *h, double *sd);
 
 /* ---- the ask/tell loop ------------------------------------------------- */
 

@@ -8,6 +8,7 @@
 #include "capi/guard.hpp"
 #include "capi/handle.hpp"
 #include "core/engine.hpp"
+#include "core/recommended.hpp"
 #include "core/sample_bound.hpp"
 
 namespace {
@@ -52,6 +53,30 @@ npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim, const do
     if (libnpgpe::Engine::validate(method, dim, mean0, sigma, batch_size, scratch) != NPGPE_OK)
         return NPGPE_EINVAL;
     return libnpgpe::create_handle(out, method, dim, mean0, sigma, batch_size, seed);
+}
+
+npgpe_status npgpe_create_recommended(npgpe **out, size_t dim, const double *mean0, const double *sigma,
+                                      uint64_t seed)
+{
+    if (!out)
+        return NPGPE_EINVAL;
+    *out = nullptr;
+    if (!mean0 || !sigma || dim > libnpgpe::Recommended::max_dim())
+        return NPGPE_EINVAL;
+    const size_t batch = libnpgpe::Recommended::batch_size(dim);
+    libnpgpe::Error scratch;
+    if (libnpgpe::Engine::validate(NPGPE_NEWTON, dim, mean0, sigma, batch, scratch) != NPGPE_OK)
+        return NPGPE_EINVAL;
+    npgpe *h = nullptr;
+    if (npgpe_status s = libnpgpe::create_handle(&h, NPGPE_NEWTON, dim, mean0, sigma, batch, seed))
+        return s;
+    const npgpe_status s = libnpgpe::guarded(h->err, [&] { return libnpgpe::Recommended::apply(h->engine, h->err); });
+    if (s != NPGPE_OK) {
+        delete h;
+        return s;
+    }
+    *out = h;
+    return NPGPE_OK;
 }
 
 void npgpe_destroy(npgpe *h) { delete h; }
@@ -125,6 +150,29 @@ npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m)
 npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on)
 {
     return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_sigma_adaptation(on != 0, err); });
+}
+
+npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m)
+{
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_sample_reuse(m, err); });
+}
+
+npgpe_status npgpe_set_adaptive_sampling(npgpe *h, int on)
+{
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_adaptive_sampling(on != 0, err); });
+}
+
+npgpe_status npgpe_get_noise_estimate(const npgpe *h, double *sd)
+{
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!sd)
+            return null_argument(err, "sd");
+        if (!e.noise().known())
+            return err.fail(NPGPE_ESTATE, "no noise estimate yet: it comes from regression fits with "
+                            "more samples than coefficients");
+        *sd = e.noise().sd();
+        return NPGPE_OK;
+    });
 }
 
 size_t npgpe_asks_left(const npgpe *h) { return h ? h->engine.asks_left() : 0; }

@@ -335,6 +335,51 @@ void Checkpoint::state_fields(Io &io, E &e)
     io.f64(e.last_b_hess_);
     io.u32(e.last_flags_);
     io.f64(e.last_t_);
+
+    if (io.version() >= 2) // sample reuse and noise (version 1: none, unknown)
+        reuse_fields(io, e);
+}
+
+// The ring of reused samples (its filled slots are 0 .. count - 1), the noise
+// estimate, the noise floor of sigma and the candidates' evaluations.
+template <class Io, class E>
+void Checkpoint::reuse_fields(Io &io, E &e)
+{
+    auto &o = e.opt_;
+    io.count(o.sample_reuse);
+    io.flag(o.adaptive_sampling);
+    io.count(e.evaluations_);
+    io.f64(e.noise_.sum_);
+    io.f64(e.noise_.dof_);
+    io.f64(e.noise_.rep_sum_);
+    io.f64(e.noise_.rep_dof_);
+    io.f64(e.candidate_m2_[0]);
+    io.f64(e.candidate_m2_[1]);
+    io.f64s(e.floor_factor_);
+    io.f64(e.regr_.rr_);
+    if constexpr (Io::reading) {
+        if (o.sample_reuse > SampleRing::max_capacity ||
+            (o.sample_reuse && (o.method != NPGPE_NEWTON || e.dim() > RegressionEstimator::max_dim)))
+            return io.fail("checkpoint holds a ring of %zu samples this handle cannot have", o.sample_reuse);
+        if (io.ok() && e.ring_.capacity() != o.sample_reuse) {
+            SampleRing fresh(e.dist_.dim(), o.sample_reuse); // may throw std::bad_alloc
+            e.ring_ = std::move(fresh);
+        }
+    }
+    auto &r = e.ring_;
+    io.count(r.head_);
+    io.count(r.count_);
+    if constexpr (Io::reading) {
+        if (r.count_ > r.capacity() || (r.count_ < r.capacity() && r.head_ != r.count_) ||
+            (r.capacity() > 0 && r.head_ >= r.capacity()))
+            return io.fail("checkpoint's sample ring holds %zu samples at %zu in %zu slots", r.count_,
+                           r.head_, r.capacity());
+    }
+    for (std::size_t k = 0; k < r.count_; ++k) {
+        for (Eigen::Index i = 0; i < r.theta_.rows(); ++i)
+            io.f64(r.theta_(i, static_cast<Eigen::Index>(k)));
+        io.f64(r.ret_[static_cast<Eigen::Index>(k)]);
+    }
 }
 
 // The normal equations: only the upper triangle of the Gram matrix is state
@@ -344,7 +389,9 @@ void Checkpoint::regression_fields(Io &io, E &e)
 {
     if constexpr (Io::reading) {
         const std::size_t p = RegressionEstimator::coefficients(e.dim());
-        if (e.opt_.method != NPGPE_NEWTON || e.dim() > RegressionEstimator::max_dim || e.batch_ < p)
+        // Version 2 may hold a batch smaller than p with sample reuse (check_state).
+        if (e.opt_.method != NPGPE_NEWTON || e.dim() > RegressionEstimator::max_dim ||
+            (e.batch_ < p && io.version() < 2))
             return io.fail("checkpoint holds the regression estimator for a method, dim %zu or "
                            "batch_size %zu it does not accept", e.dim(), e.batch_);
         if (!e.regr_.allocated()) {
@@ -605,6 +652,23 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
         return bad("eigenvalue floor outside (0, 1]");
     if (o.candidate_evaluations < 1 || o.candidate_evaluations > (std::size_t(1) << 20))
         return bad("candidate evaluations outside [1, 2^20]");
+    if (e.evaluations_ > (std::size_t(1) << 20) || (!o.adaptive_sampling && e.evaluations_ != 0))
+        return bad("adaptive candidate evaluations out of range");
+    if (e.ring_.capacity() != o.sample_reuse ||
+        (o.sample_reuse && o.sample_reuse < std::max(e.batch_, RegressionEstimator::coefficients(dim))))
+        return bad("sample ring smaller than a batch or the fit");
+    if (regression && !e.reuse() && e.batch_ < RegressionEstimator::coefficients(dim))
+        return bad("a regression batch smaller than the fit without sample reuse");
+    if (!(e.noise_.sum_ >= 0.0 && e.noise_.dof_ >= 0.0 && std::isfinite(e.noise_.dof_)) ||
+        !(e.noise_.rep_sum_ >= 0.0 && e.noise_.rep_dof_ >= 0.0 && std::isfinite(e.noise_.rep_dof_)) ||
+        !(e.candidate_m2_[0] >= 0.0 && e.candidate_m2_[1] >= 0.0) ||
+        !(e.floor_factor_.array() >= 0.0).all() || !std::isfinite(e.regr_.rr_) || e.regr_.rr_ < 0.0)
+        return bad("noise estimate out of range");
+    for (std::size_t k = 0; k < e.ring_.size(); ++k)
+        if (!e.ring_.theta(k).allFinite() || !std::isfinite(e.ring_.ret(k)))
+            return bad("a reused sample is not finite");
+    if (!newton && (o.sample_reuse != 0 || o.adaptive_sampling))
+        return bad("sample reuse or adaptive sampling on a method without a Hessian");
     if (!newton && (o.hessian_baseline != defaults.hessian_baseline ||
                     o.double_sampling != defaults.double_sampling || o.eigen_floor != defaults.eigen_floor ||
                     o.estimator != defaults.estimator || o.step_control != defaults.step_control ||
@@ -742,7 +806,9 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
         return bad("running sums do not match the returns told");
     if (regression) {
         const RegressionEstimator &r = e.regr_;
-        bool ok = r.n_ == regression_n && scale_ok(r.scale_.ref_, r.scale_.exponent_, r.n_) &&
+        // Under reuse the fit is built from the ring at the step (and stays
+        // there if the step fails and keeps its batch).
+        bool ok = (e.reuse() ? r.n_ <= e.ring_.size() : r.n_ == regression_n) && scale_ok(r.scale_.ref_, r.scale_.exponent_, r.n_) &&
                   r.rhs_.allFinite() && (r.n_ > 0 || r.rhs_.isZero(0.0));
         for (Eigen::Index j = 0; ok && j < r.gram_.cols(); ++j)
             for (Eigen::Index i = 0; ok && i <= j; ++i)
@@ -783,7 +849,8 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
             return bad("search direction out of range");
     if (searching && o.step_control == NPGPE_STEP_LINE_SEARCH && ls.count_ < 1)
         return bad("a line-search phase with no candidate");
-    if (!searching && (e.candidate_mean_[0] != 0.0 || e.candidate_mean_[1] != 0.0))
+    if (!searching && (e.candidate_mean_[0] != 0.0 || e.candidate_mean_[1] != 0.0 ||
+                       e.candidate_m2_[0] != 0.0 || e.candidate_m2_[1] != 0.0))
         return bad("candidate returns outside a step-length phase");
 
     // What the last step used: zero before the first; overflow to +-inf is

@@ -28,7 +28,7 @@ namespace libnpgpe {
 
 class Checkpoint {
 public:
-    static constexpr std::uint32_t format_version = 1;
+    static constexpr std::uint32_t format_version = 2;
     static constexpr std::size_t header_size = 20, trailer_size = 4;
 
     // What an engine is constructed with before restore() overwrites its state.
@@ -79,6 +79,7 @@ private:
     template <class Io, class S> static void estimator_fields(Io &io, S &est);
     template <class Io, class G> static void generator_fields(Io &io, G &gen);
     template <class Io, class E> static void regression_fields(Io &io, E &e);
+    template <class Io, class E> static void reuse_fields(Io &io, E &e); // version 2
 };
 
 } // namespace libnpgpe

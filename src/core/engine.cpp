@@ -3,6 +3,7 @@
 #include "core/sigma_adaptation.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <cinttypes>
 #include <cmath>
 
@@ -64,7 +65,7 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
       pending_(static_cast<Eigen::Index>(dim), std::min(batch_size, Options::default_max_pending)),
       grad_(static_cast<Eigen::Index>(dim)),
       hess_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0, method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
-      regr_(0), newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0), batch_(batch_size)
+      regr_(0), newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0), ring_(0, 0), batch_(batch_size)
 {
     const Eigen::Index d = static_cast<Eigen::Index>(dim), dh = newton() ? d : 0;
     opt_.method = method;
@@ -76,6 +77,9 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
     last_gradient_.setZero(d);
     direction_.setZero(d);
     sigma0_ = dist_.sigma;
+    theta_ws_.setZero(d);
+    floor_factor_.setZero(d);
+    floor_.setZero(d);
     G_.setZero(dh, dh);
     hess_est_.setZero(dh, dh);
     last_hessian_.setZero(dh, dh);
@@ -200,9 +204,9 @@ npgpe_status Engine::set_estimator(npgpe_estimator e, Error &err)
             return err.fail(NPGPE_EINVAL, "the regression estimator fits (d+1)(d+2)/2 coefficients and "
                             "accepts dim <= %zu, got %zu", RegressionEstimator::max_dim, dim());
         const std::size_t p = RegressionEstimator::coefficients(dim());
-        if (batch_ < p)
+        if (batch_ < p && !reuse())
             return err.fail(NPGPE_EINVAL, "the regression estimator needs batch_size >= %zu, the "
-                            "number of its coefficients, got %zu", p, batch_);
+                            "number of its coefficients, or sample reuse; got %zu", p, batch_);
         if (!regr_.allocated()) {
             RegressionEstimator fresh(dist_.dim()); // may throw: nothing has changed yet
             regr_ = std::move(fresh);
@@ -245,6 +249,38 @@ npgpe_status Engine::set_candidate_evaluations(std::size_t m, Error &err) noexce
     return NPGPE_OK;
 }
 
+npgpe_status Engine::set_sample_reuse(std::size_t m, Error &err)
+{
+    if (!newton())
+        return err.fail(NPGPE_ESTATE, "sample reuse applies to Newton PGPE only");
+    if (dim() > RegressionEstimator::max_dim)
+        return err.fail(NPGPE_EINVAL, "sample reuse feeds the regression estimator, which accepts "
+                        "dim <= %zu, got %zu", RegressionEstimator::max_dim, dim());
+    const std::size_t p = RegressionEstimator::coefficients(dim()), least = std::max(p, batch_);
+    if (m != 0 && (m < least || m > SampleRing::max_capacity))
+        return err.fail(NPGPE_EINVAL, "sample reuse keeps 0 or from max(batch_size, (d+1)(d+2)/2) = %zu "
+                        "to %zu samples, got %zu", least, SampleRing::max_capacity, m);
+    if (m == 0 && opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && batch_ < p)
+        return err.fail(NPGPE_EINVAL, "the regression estimator with batch_size %zu < %zu needs "
+                        "sample reuse", batch_, p);
+    if (npgpe_status s = refuse_if_started("sample reuse", err))
+        return s;
+    SampleRing fresh(dist_.dim(), m); // may throw: nothing has changed yet
+    ring_ = std::move(fresh);
+    opt_.sample_reuse = m;
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_adaptive_sampling(bool on, Error &err) noexcept
+{
+    if (!newton())
+        return err.fail(NPGPE_ESTATE, "adaptive sampling applies to Newton PGPE only");
+    if (npgpe_status s = refuse_if_started("adaptive sampling", err))
+        return s;
+    opt_.adaptive_sampling = on;
+    return NPGPE_OK;
+}
+
 // ---- ask / tell ------------------------------------------------------------
 
 std::size_t Engine::phase_size() const noexcept
@@ -252,7 +288,7 @@ std::size_t Engine::phase_size() const noexcept
     if (phase_ == sampling)
         return batch_;
     const std::size_t n = opt_.step_control == NPGPE_STEP_LINE_SEARCH ? line_search_.candidates() : 2;
-    return n * opt_.candidate_evaluations;
+    return n * evaluations();
 }
 
 // Step length of the k-th candidate of the current phase.
@@ -289,7 +325,7 @@ npgpe_status Engine::sample_batch(std::size_t k, double *thetas, uint64_t *ids, 
         const std::int32_t s = pending_.acquire(seq_, asked_);
         auto z = pending_.z(s);
         if (phase_ == candidates) { // a candidate mean, exactly
-            const double t = candidate_t(asked_ / opt_.candidate_evaluations);
+            const double t = candidate_t(asked_ / evaluations());
             z = t * direction_.cwiseQuotient(dist_.sigma);
         } else if (opt_.antithetic && asked_ % 2 == 1) {
             // The mirror of the previous sample, which is still pending: a
@@ -351,14 +387,21 @@ npgpe_status Engine::tell_batch(std::size_t k, const uint64_t *ids, const double
 void Engine::tell_slot(std::int32_t s, double ret) noexcept
 {
     const bool regression = opt_.estimator == NPGPE_ESTIMATOR_REGRESSION;
+    if (reuse()) { // every evaluation, candidates included, enters the ring
+        dist_.theta(pending_.z(s), 1.0, theta_ws_.data());
+        ring_.push(theta_ws_, ret);
+    }
+    const bool stream = regression && !reuse(); // with reuse the fit is built from the ring
     if (phase_ == candidates) { // running mean of the candidate's returns
-        const std::size_t k = pending_.index(s) / opt_.candidate_evaluations;
-        const double n = static_cast<double>(pending_.index(s) % opt_.candidate_evaluations + 1);
-        candidate_mean_[k] += (ret - candidate_mean_[k]) / n;
+        const std::size_t k = pending_.index(s) / evaluations();
+        const double n = static_cast<double>(pending_.index(s) % evaluations() + 1);
+        const double before = ret - candidate_mean_[k];
+        candidate_mean_[k] += before / n;
+        candidate_m2_[k] += before * (ret - candidate_mean_[k]); // Welford
         pending_.release(s);
     } else if (!opt_.antithetic) {
         accumulate(pending_.index(s), pending_.z(s), ret, ret);
-        if (regression)
+        if (stream)
             regr_.add(pending_.z(s), 1.0, ret);
         pending_.release(s);
     } else {
@@ -373,7 +416,7 @@ void Engine::tell_slot(std::int32_t s, double ret) noexcept
             // Halves first, so that two finite returns never overflow.
             accumulate(pending_.index(plus) / 2, pending_.z(plus), 0.5 * r_plus - 0.5 * r_minus,
                        0.5 * r_plus + 0.5 * r_minus);
-            if (regression) {
+            if (stream) {
                 regr_.add(pending_.z(plus), 1.0, r_plus);
                 regr_.add(pending_.z(plus), -1.0, r_minus);
             }
@@ -433,11 +476,16 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
         break;
     case NPGPE_NEWTON: { // mu -= H'^-1 grad (the scale 2^e of each estimate cancels but for its ratio)
         double c = 0.0;
-        if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION &&
-            regr_.estimate(dist_, grad_est_, hess_est_, c) == RegressionEstimator::Fit::ok) {
+        if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && fit_regression(c)) {
             e_grad = e_hess = regr_.exponent();
             b_grad = b_hess = c;
         } else {
+            if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && reuse()) {
+                // Too few samples near the mean to determine the model: keep
+                // them in the ring and ask for another batch from here.
+                reset_phase();
+                return NPGPE_OK;
+            }
             if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION) {
                 flags |= NPGPE_FLAG_SCORE_FALLBACK;
                 b_grad = grad_.estimate(gb, grad_est_); // the fit may have written grad_est_
@@ -491,20 +539,60 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
     direction_ = delta_;
     slope_ = last_gradient_.dot(direction_);
     if (opt_.step_control == NPGPE_STEP_LINE_SEARCH) {
-        line_search_.start(slope_, f0_known_, f0_);
+        choose_evaluations(0.5 * slope_);
+        // Under noise the value kept from the last search is biased upwards
+        // (it won a comparison): measure f(0) again.
+        line_search_.start(slope_, f0_known_ && evaluations_ <= 1, f0_);
     } else {
         tried_fraction_ = trust_region_.start(direction_.cwiseQuotient(dist_.sigma).norm());
         // With H' direction = -g: g^T s + 1/2 s^T H' s = slope t (1 - t/2) for s = t direction.
         predicted_ = slope_ * tried_fraction_ * (1.0 - 0.5 * tried_fraction_);
+        choose_evaluations(predicted_);
     }
     reset_phase();
     phase_ = candidates;
     return NPGPE_OK;
 }
 
+// The regression fit, from the ring under sample reuse; on success it updates
+// the noise estimate and the curvature that sets the noise floor of sigma.
+bool Engine::fit_regression(double &c) noexcept
+{
+    if (reuse())
+        regr_.refit_from(ring_, dist_, reuse_radius());
+    if (regr_.estimate(dist_, grad_est_, hess_est_, c) != RegressionEstimator::Fit::ok)
+        return false;
+    if (reuse()) // exact residuals: the normal equations' RSS cancels to rounding near convergence
+        regr_.residuals_from(ring_, dist_, reuse_radius());
+    // Residuals at the rounding level of the returns are no noise.
+    const double sd = regr_.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
+    noise_.observe_residuals(sd > resolution ? sd : 0.0, regr_.residual_dof());
+    SigmaAdaptation::floor_factor(hess_est_, regr_.exponent(), floor_factor_);
+    return true;
+}
+
+// Adaptive sampling (after ASTRO-DF): m returns per candidate, so that the
+// difference of two candidate means, sd s sqrt(2/m), is at most kappa times
+// the increase the model predicts.
+void Engine::choose_evaluations(double predicted) noexcept
+{
+    evaluations_ = 0;
+    if (!opt_.adaptive_sampling || !noise_.known())
+        return;
+    constexpr double kappa = 0.5;
+    constexpr std::size_t most = 64;
+    const double ratio = noise_.sd() / (kappa * predicted);
+    const double want = predicted > 0.0 ? std::ceil(2.0 * ratio * ratio) : static_cast<double>(most);
+    const std::size_t m = want >= static_cast<double>(most) ? most : want >= 1.0 ? static_cast<std::size_t>(want) : 1;
+    evaluations_ = std::max(opt_.candidate_evaluations, m);
+}
+
 // The end of a step-length phase: the search goes on, or the iteration ends.
 npgpe_status Engine::step_candidates(Error &err) noexcept
 {
+    const std::size_t evaluated = phase_size() / evaluations();
+    for (std::size_t k = 0; k < evaluated; ++k)
+        noise_.observe_replicates(candidate_m2_[k], evaluations());
     double t;
     if (opt_.step_control == NPGPE_STEP_LINE_SEARCH) {
         LineSearch next = line_search_;
@@ -555,8 +643,10 @@ npgpe_status Engine::move_mean(const Eigen::VectorXd &move, Error &err) noexcept
         return err.fail(NPGPE_ENUMERIC, "the step would move the mean beyond %g; the batch is kept: "
                         "npgpe_discard_batch drops it", max_abs_mean);
     dist_.mu.swap(mu_next_);
-    if (opt_.sigma_adaptation)
-        SigmaAdaptation::update(move, sigma0_, min_sigma, max_sigma, dist_.sigma);
+    if (opt_.sigma_adaptation) {
+        SigmaAdaptation::noise_floor(noise_.sd(), floor_factor_, sigma0_, floor_);
+        SigmaAdaptation::update(move, sigma0_, floor_, min_sigma, max_sigma, dist_.sigma);
+    }
     return NPGPE_OK;
 }
 
@@ -569,6 +659,7 @@ void Engine::reset_phase() noexcept
     asked_ = told_ = 0;
     open_pair_ = PendingSamples::none;
     candidate_mean_[0] = candidate_mean_[1] = 0.0;
+    candidate_m2_[0] = candidate_m2_[1] = 0.0;
 }
 
 void Engine::discard_batch() noexcept

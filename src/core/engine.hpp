@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cmath>
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -14,9 +15,11 @@
 #include "core/generator.hpp"
 #include "core/line_search.hpp"
 #include "core/newton_direction.hpp"
+#include "core/noise_estimate.hpp"
 #include "core/options.hpp"
 #include "core/pending_samples.hpp"
 #include "core/regression_estimator.hpp"
+#include "core/sample_ring.hpp"
 #include "core/score_estimator.hpp"
 #include "core/trust_region.hpp"
 
@@ -45,6 +48,8 @@ public:
     npgpe_status set_step_control(npgpe_step_control c, Error &err) noexcept;
     npgpe_status set_sigma_adaptation(bool on, Error &err) noexcept;
     npgpe_status set_candidate_evaluations(std::size_t m, Error &err) noexcept;
+    npgpe_status set_sample_reuse(std::size_t m, Error &err); // allocates
+    npgpe_status set_adaptive_sampling(bool on, Error &err) noexcept;
 
     npgpe_status sample(double *theta, uint64_t *id, Error &err) noexcept;
     npgpe_status tell(uint64_t id, double ret, Error &err) noexcept;
@@ -68,6 +73,7 @@ public:
     bool last_hessian_modified() const noexcept { return (last_flags_ & NPGPE_FLAG_HESSIAN_MODIFIED) != 0; }
     unsigned last_flags() const noexcept { return last_flags_; }
     double last_step_length() const noexcept { return last_t_; }
+    const NoiseEstimate &noise() const noexcept { return noise_; }
     // Asks the current phase still wants: what is left of the batch, or of a
     // line-search or trust-region evaluation.
     std::size_t asks_left() const noexcept { return phase_size() - asked_; }
@@ -94,6 +100,12 @@ private:
                                        Error &err) const noexcept;
     std::size_t units() const noexcept { return opt_.antithetic ? batch_ / 2 : batch_; }
     void reset_phase() noexcept;
+    std::size_t evaluations() const noexcept { return evaluations_ ? evaluations_ : opt_.candidate_evaluations; }
+    bool reuse() const noexcept { return ring_.capacity() > 0; }
+    void choose_evaluations(double predicted) noexcept;
+    bool fit_regression(double &c) noexcept;
+    // Past samples within this distance of the mean, in units of sigma, enter the fit.
+    double reuse_radius() const noexcept { return 2.0 * std::sqrt(static_cast<double>(dim())) + 1.0; }
     void accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd> &z, double r_grad,
                     double r_hess) noexcept;
 
@@ -107,6 +119,8 @@ private:
     LineSearch line_search_;
     TrustRegion trust_region_;
     NewtonDirection newton_;
+    SampleRing ring_;
+    NoiseEstimate noise_;
     std::size_t batch_;
     std::size_t asked_ = 0, told_ = 0; // samples of the current batch
     std::uint64_t seq_ = 1;            // sequence number of the next id
@@ -116,6 +130,8 @@ private:
     // Workspace, allocated once.
     Eigen::VectorXd g_, grad_est_, delta_, mu_next_;
     Eigen::MatrixXd G_, hess_est_;
+    Eigen::VectorXd theta_ws_, floor_;  // a told theta; the noise floor of sigma
+    Eigen::VectorXd floor_factor_;      // 2 / |H_ii| of the last fit (0: no fit yet)
 
     // Step-length control: the direction found by the last estimate, the
     // slope g^T direction, the trust region's tried fraction and predicted
@@ -126,6 +142,8 @@ private:
     bool f0_known_ = false;
     double f0_ = 0.0;
     double candidate_mean_[2] = {0.0, 0.0};
+    double candidate_m2_[2] = {0.0, 0.0}; // their sums of squared deviations
+    std::size_t evaluations_ = 0; // per candidate in this search (0: the option's)
 
     // What the last step used.
     Eigen::VectorXd last_gradient_;

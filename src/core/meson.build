@@ -8,7 +8,9 @@ core_sources = files(
   'symmetric_eigen.cpp',
   'trust_region.cpp',
   'pending_samples.cpp',
+  'recommended.cpp',
   'regression_estimator.cpp',
   'sample_bound.cpp',
+  'sample_ring.cpp',
   'sigma_adaptation.cpp',
 )

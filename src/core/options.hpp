@@ -19,6 +19,8 @@ struct Options {
     npgpe_step_control step_control = NPGPE_STEP_UNIT;  // Newton only
     bool sigma_adaptation = false;
     std::size_t candidate_evaluations = 1;            // returns averaged per candidate mean
+    std::size_t sample_reuse = 0;                     // ring of past samples for the fit (0: none)
+    bool adaptive_sampling = false;                   // candidate evaluations from the noise estimate
 
     static constexpr std::size_t default_max_pending = 4096;
 };

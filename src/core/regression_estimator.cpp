@@ -1,6 +1,7 @@
 #include "core/regression_estimator.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace libnpgpe {
 
@@ -10,7 +11,7 @@ Eigen::Index size_for(Eigen::Index dim) { return dim ? Eigen::Index(RegressionEs
 
 RegressionEstimator::RegressionEstimator(Eigen::Index dim)
     : dim_(dim), gram_(size_for(dim), size_for(dim)), rhs_(size_for(dim)), phi_(size_for(dim)),
-      beta_(size_for(dim)), coeff_(size_for(dim)), eig_(size_for(dim))
+      beta_(size_for(dim)), coeff_(size_for(dim)), z_(dim), eig_(size_for(dim))
 {
     reset();
 }
@@ -21,6 +22,7 @@ void RegressionEstimator::reset() noexcept
     rhs_.setZero();
     scale_.reset();
     n_ = 0;
+    rr_ = rss_ = 0.0;
 }
 
 // phi = [1, z_1 .. z_d, z_i^2 / 2 (i = j), z_i z_j (i < j)] for the sample mu + sign * sigma z.
@@ -39,14 +41,45 @@ void RegressionEstimator::add(const Eigen::Ref<const Eigen::VectorXd> &z, double
 {
     basis(z, sign);
     const double weight = std::fmax(1.0, phi_.cwiseAbs().maxCoeff());
-    if (const int k = scale_.admit(ret, weight, n_))
+    if (const int k = scale_.admit(ret, weight, n_)) {
         rhs_ *= std::ldexp(1.0, -k);
+        rr_ = std::ldexp(rr_, -2 * k);
+    }
     const double r = scale_.scaled(ret);
+    rr_ += r * r;
     const Eigen::Index p = phi_.size();
     for (Eigen::Index j = 0; j < p; ++j) // upper triangle, column by column
         gram_.col(j).head(j + 1).noalias() += phi_[j] * phi_.head(j + 1);
     rhs_.noalias() += r * phi_;
     ++n_;
+}
+
+// z_ = the k-th ring sample standardized; whether it lies within the radius.
+bool RegressionEstimator::near(const SampleRing &ring, std::size_t k, const Gaussian &dist, double radius) noexcept
+{
+    z_ = (ring.theta(k) - dist.mu).cwiseQuotient(dist.sigma);
+    return z_.squaredNorm() <= radius * radius;
+}
+
+std::size_t RegressionEstimator::refit_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept
+{
+    reset();
+    for (std::size_t k = 0; k < ring.size(); ++k)
+        if (near(ring, k, dist, radius))
+            add(z_, 1.0, ring.ret(k));
+    return n_;
+}
+
+void RegressionEstimator::residuals_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept
+{
+    rss_ = 0.0;
+    for (std::size_t k = 0; k < ring.size(); ++k) {
+        if (!near(ring, k, dist, radius))
+            continue;
+        basis(z_, 1.0);
+        const double r = scale_.scaled(ring.ret(k)) - phi_.dot(beta_);
+        rss_ += r * r;
+    }
 }
 
 RegressionEstimator::Fit RegressionEstimator::estimate(const Gaussian &dist, Eigen::VectorXd &grad,
@@ -68,6 +101,7 @@ RegressionEstimator::Fit RegressionEstimator::estimate(const Gaussian &dist, Eig
     coeff_.noalias() = eig_.eigenvectors().transpose() * rhs_;
     coeff_.array() /= lambda.array();
     beta_.noalias() = eig_.eigenvectors() * coeff_;
+    rss_ = std::fmax(0.0, rr_ - beta_.dot(rhs_));
 
     // Back to theta: grad_i = b_i / sigma_i, H_ij = C_ij / (sigma_i sigma_j).
     const Eigen::VectorXd &sigma = dist.sigma;
@@ -79,6 +113,45 @@ RegressionEstimator::Fit RegressionEstimator::estimate(const Gaussian &dist, Eig
             hess(i, j) = hess(j, i) = beta_[k] / (sigma[i] * sigma[j]);
     }
     return Fit::ok;
+}
+
+std::size_t RegressionEstimator::residual_dof() const noexcept
+{
+    const std::size_t p = static_cast<std::size_t>(gram_.rows());
+    return n_ > p ? n_ - p : 0;
+}
+
+double RegressionEstimator::noise_sd() const noexcept
+{
+    const std::size_t dof = residual_dof();
+    if (dof == 0)
+        return std::nan("");
+    return std::ldexp(std::sqrt(rss_ / static_cast<double>(dof)), scale_.exponent());
+}
+
+void RegressionEstimator::standard_errors(const Gaussian &dist, Eigen::VectorXd &grad_se,
+                                          Eigen::MatrixXd &hess_se) const noexcept
+{
+    const std::size_t dof = residual_dof();
+    if (dof == 0) {
+        grad_se.setConstant(std::numeric_limits<double>::infinity());
+        hess_se.setConstant(std::numeric_limits<double>::infinity());
+        return;
+    }
+    const double s2 = rss_ / static_cast<double>(dof);
+    const Eigen::MatrixXd &v = eig_.eigenvectors();
+    const Eigen::VectorXd &lambda = eig_.eigenvalues();
+    // Var beta_k = s^2 [(Phi^T Phi)^-1]_kk = s^2 sum_l V_kl^2 / lambda_l.
+    auto se = [&](Eigen::Index k) {
+        return std::sqrt(s2 * (v.row(k).array().square() / lambda.transpose().array()).sum());
+    };
+    const Eigen::VectorXd &sigma = dist.sigma;
+    Eigen::Index k = 1 + dim_;
+    for (Eigen::Index i = 0; i < dim_; ++i) {
+        grad_se[i] = se(1 + i) / sigma[i];
+        for (Eigen::Index j = i; j < dim_; ++j, ++k)
+            hess_se(i, j) = hess_se(j, i) = se(k) / (sigma[i] * sigma[j]);
+    }
 }
 
 } // namespace libnpgpe

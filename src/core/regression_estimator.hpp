@@ -7,6 +7,9 @@
 // samples. The normal equations are accumulated in streaming form, O(p^2)
 // memory and work per sample, and solved through an eigen-decomposition of
 // the Gram matrix that refuses a rank-deficient or ill-conditioned design.
+// The residual sum of squares, RSS = sum r^2 - beta^T Phi^T r, gives the
+// noise variance s^2 = RSS / (n - p) and the standard errors of the
+// coefficients, s^2 (Phi^T Phi)^-1, from the same decomposition.
 #pragma once
 
 #include <cstddef>
@@ -15,6 +18,7 @@
 
 #include "core/gaussian.hpp"
 #include "core/return_scale.hpp"
+#include "core/sample_ring.hpp"
 #include "core/symmetric_eigen.hpp"
 
 namespace libnpgpe {
@@ -32,6 +36,13 @@ public:
 
     void reset() noexcept;
     void add(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double ret) noexcept;
+    // Starts again from the ring's samples that lie within `radius` of the
+    // mean in the standardized metric |(theta - mu) ./ sigma| (newest first);
+    // returns how many were taken.
+    std::size_t refit_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept;
+    // After a successful estimate() on refit_from's samples (same arguments):
+    // the residual sum of squares from the residuals themselves.
+    void residuals_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept;
     std::size_t count() const noexcept { return n_; }
     bool allocated() const noexcept { return gram_.rows() > 0; }
 
@@ -43,17 +54,30 @@ public:
     Fit estimate(const Gaussian &dist, Eigen::VectorXd &grad, Eigen::MatrixXd &hess, double &c) noexcept;
     int exponent() const noexcept { return scale_.exponent(); }
 
+    // After a successful estimate(): the standard errors of its gradient and
+    // Hessian entries from the residuals (s^2 (Phi^T Phi)^-1), in theta
+    // coordinates and scaled by 2^-exponent() as estimate()'s outputs;
+    // +infinity when the fit has no residual degree of freedom (n = p).
+    void standard_errors(const Gaussian &dist, Eigen::VectorXd &grad_se, Eigen::MatrixXd &hess_se) const noexcept;
+    // After a successful estimate(): the residual standard deviation s of
+    // the returns, unscaled, and its degrees of freedom n - p (0: unknown, s NaN).
+    double noise_sd() const noexcept;
+    std::size_t residual_dof() const noexcept;
+
 private:
     friend class Checkpoint;
     void basis(const Eigen::Ref<const Eigen::VectorXd> &z, double sign) noexcept;
+    bool near(const SampleRing &ring, std::size_t k, const Gaussian &dist, double radius) noexcept;
 
     Eigen::Index dim_;
     Eigen::MatrixXd gram_; // sum phi phi^T, upper triangle
     Eigen::VectorXd rhs_;  // sum phi (R - R_0), scaled
-    Eigen::VectorXd phi_, beta_, coeff_;
+    Eigen::VectorXd phi_, beta_, coeff_, z_;
     SymmetricEigen eig_;
     ReturnScale scale_;
     std::size_t n_ = 0;
+    double rr_ = 0.0;  // sum (R - R_0)^2, scaled by 2^-2 exponent
+    double rss_ = 0.0; // residual sum of squares of the last fit, scaled likewise
 };
 
 } // namespace libnpgpe

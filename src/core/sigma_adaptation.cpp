@@ -5,8 +5,9 @@
 
 namespace libnpgpe {
 
-void SigmaAdaptation::update(const Eigen::VectorXd &step, const Eigen::VectorXd &sigma0, double abs_lo,
-                             double abs_hi, Eigen::VectorXd &sigma) noexcept
+void SigmaAdaptation::update(const Eigen::VectorXd &step, const Eigen::VectorXd &sigma0,
+                             const Eigen::VectorXd &noise_floor, double abs_lo, double abs_hi,
+                             Eigen::VectorXd &sigma) noexcept
 {
     const Eigen::Index d = sigma.size();
     double length = 0.0;
@@ -14,9 +15,24 @@ void SigmaAdaptation::update(const Eigen::VectorXd &step, const Eigen::VectorXd 
         length += (step[i] / sigma[i]) * (step[i] / sigma[i]);
     length = std::sqrt(length / static_cast<double>(d));
     const double factor = std::clamp(length / target, 0.5, 2.0);
-    for (Eigen::Index i = 0; i < d; ++i)
-        sigma[i] = std::clamp(sigma[i] * factor, std::max(sigma0[i] * lo, abs_lo),
-                              std::min(sigma0[i] * hi, abs_hi));
+    for (Eigen::Index i = 0; i < d; ++i) {
+        const double top = std::min(sigma0[i] * hi, abs_hi);
+        const double bottom = std::min(std::max({sigma0[i] * lo, abs_lo, noise_floor[i]}), top);
+        sigma[i] = std::clamp(sigma[i] * factor, bottom, top);
+    }
+}
+
+void SigmaAdaptation::noise_floor(double s, const Eigen::VectorXd &factor, const Eigen::VectorXd &sigma0,
+                                  Eigen::VectorXd &floor) noexcept
+{
+    for (Eigen::Index i = 0; i < floor.size(); ++i)
+        floor[i] = s > 0.0 ? std::min(std::sqrt(s * factor[i]), sigma0[i]) : 0.0;
+}
+
+void SigmaAdaptation::floor_factor(const Eigen::MatrixXd &hess, int e, Eigen::VectorXd &factor) noexcept
+{
+    for (Eigen::Index i = 0; i < factor.size(); ++i)
+        factor[i] = 2.0 / std::ldexp(std::fabs(hess(i, i)), e);
 }
 
 } // namespace libnpgpe

@@ -2,7 +2,11 @@
 // step the mean took, measured in units of sigma,
 //   L = |Delta mu ./ sigma| / sqrt(d),
 // sigma <- sigma * clamp(L / target, 1/2, 2), within [sigma0 * lo, sigma0 * hi]
-// (and the engine's absolute bounds).
+// (and the engine's absolute bounds), and never below the noise floor: the
+// sigma_i at which the curvature signal 1/2 |H_ii| sigma_i^2 of a sample
+// equals the noise sd s, sqrt(2 s / |H_ii|) (the engine computes it from the
+// regression fit; zeros when unknown). Below it the fitted curvature is
+// noise and the Newton step with it.
 // Far from the optimum the steps are long and sigma widens (which also cuts
 // the variance of the score-function Hessian, O(1/sigma^4)); near it the
 // Newton steps shrink and so does sigma, so that the smoothing of J by the
@@ -16,9 +20,18 @@ namespace libnpgpe {
 struct SigmaAdaptation {
     static constexpr double target = 1.0, lo = 1e-3, hi = 1e3;
 
-    // Adapts sigma in place; sigma0 the initial sigma.
-    static void update(const Eigen::VectorXd &step, const Eigen::VectorXd &sigma0, double abs_lo,
-                       double abs_hi, Eigen::VectorXd &sigma) noexcept;
+    // Adapts sigma in place; sigma0 the initial sigma, noise_floor the
+    // lower bound of each sigma_i the noise sets (capped at sigma0 * hi).
+    static void update(const Eigen::VectorXd &step, const Eigen::VectorXd &sigma0,
+                       const Eigen::VectorXd &noise_floor, double abs_lo, double abs_hi,
+                       Eigen::VectorXd &sigma) noexcept;
+
+    // floor_i = min(sqrt(s * factor_i), sigma0_i) (0 where s = 0): the noise
+    // floor for the noise sd s, factor_i = 2 / |H_ii| (+inf where H_ii = 0).
+    static void noise_floor(double s, const Eigen::VectorXd &factor, const Eigen::VectorXd &sigma0,
+                            Eigen::VectorXd &floor) noexcept;
+    // factor_i = 2 / |H_ii| of the Hessian estimate H * 2^e.
+    static void floor_factor(const Eigen::MatrixXd &hess, int e, Eigen::VectorXd &factor) noexcept;
 };
 
 } // namespace libnpgpe

@@ -5,6 +5,7 @@ core_tests = [
   'test_memory_bound',
   'test_newton_options',
   'test_sample_bound',
+  'test_sample_reuse',
 ]
 foreach t : core_tests
   exe = executable(t, t + '.c', 'helpers.c',

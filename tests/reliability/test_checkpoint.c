@@ -462,7 +462,7 @@ static void test_wrong_version_is_corrupt(void **state)
     (void)state;
     size_t len = 0;
     unsigned char *blob = rich_blob(&len, 5);
-    const uint32_t versions[] = {0, 2, 3, 0x7fffffffu, 0xffffffffu};
+    const uint32_t versions[] = {0, 3, 4, 0x7fffffffu, 0xffffffffu};
     for (size_t k = 0; k < 5; ++k) {
         put_u32(blob + BLOB_VERSION, versions[k]);
         fix_crc(blob, len);
