@@ -116,7 +116,8 @@ NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim
  * the samples of a ring of 3 (dim+1)(dim+2)/2 past evaluations
  * (npgpe_set_sample_reuse), antithetic sampling, NPGPE_STEP_LINE_SEARCH with
  * adaptive candidate evaluations (npgpe_set_adaptive_sampling) and sigma
- * adaptation (npgpe_set_sigma_adaptation), bounded below by the noise. The
+ * adaptation (npgpe_set_sigma_adaptation), bounded below by the noise, and
+ * max_pending 128 (a whole phase may be asked at once). The
  * batch is the smallest even number >= max(dim + 1, 4): each step asks for
  * about dim new returns, and a step that finds too few samples near the mean
  * to determine the model asks for another batch without completing an

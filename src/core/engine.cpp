@@ -580,7 +580,7 @@ void Engine::choose_evaluations(double predicted) noexcept
     if (!opt_.adaptive_sampling || !noise_.known())
         return;
     constexpr double kappa = 0.5;
-    constexpr std::size_t most = 64;
+    constexpr std::size_t most = max_adaptive_evaluations;
     const double ratio = noise_.sd() / (kappa * predicted);
     const double want = predicted > 0.0 ? std::ceil(2.0 * ratio * ratio) : static_cast<double>(most);
     const std::size_t m = want >= static_cast<double>(most) ? most : want >= 1.0 ? static_cast<std::size_t>(want) : 1;

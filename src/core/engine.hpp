@@ -81,6 +81,7 @@ public:
     static constexpr std::size_t max_newton_dim = 4096;
     static constexpr double max_abs_mean = 1e300;
     static constexpr double min_sigma = 1e-50, max_sigma = 1e50;
+    static constexpr std::size_t max_adaptive_evaluations = 64; // per candidate mean
 
 private:
     bool newton() const noexcept { return opt_.method == NPGPE_NEWTON; }

@@ -1,5 +1,7 @@
 #include "core/recommended.hpp"
 
+#include <algorithm>
+
 namespace libnpgpe {
 
 std::size_t Recommended::batch_size(std::size_t dim) noexcept
@@ -15,6 +17,10 @@ std::size_t Recommended::ring_size(std::size_t dim) noexcept
 
 npgpe_status Recommended::apply(Engine &e, Error &err)
 {
+    // Room for a whole phase at once: up to two candidates of the most evaluations each.
+    const std::size_t phase = 2 * Engine::max_adaptive_evaluations;
+    if (npgpe_status s = e.set_max_pending(std::max(e.batch_size(), phase), err))
+        return s;
     if (npgpe_status s = e.set_antithetic(true, err))
         return s;
     if (npgpe_status s = e.set_sample_reuse(ring_size(e.dim()), err))

@@ -7,8 +7,8 @@ gets the same x0, the same initial step (libnpgpe's and CMA-ES's sigma0,
 BOBYQA's initial trust radius), the same evaluation budget and the same seeds.
 
     bench_peers.py LIBNPGPE.so [--seeds N] [--npgpe baseline|recommended|both]
-                   [--only TEXT] [--noisy both|no|only] [--methods LIST]
-                   [--markdown]
+                   [--only TEXT,...] [--noisy both|no|only] [--methods LIST]
+                   [--budget E]
 
 Deterministic instances: median evaluations until the method's incumbent (the
 best point it evaluated, or its current mean for the two distribution-based
@@ -137,6 +137,8 @@ class Oracle:
     def __call__(self, x):
         self.n += 1
         f = self.inst.value(x)
+        if not math.isfinite(f):  # an overflowing f (convex cosh far out): a huge finite loss for everyone
+            f = 1e300
         self.check(f)
         seen = f + (self.rng.normal(0.0, self.sd) if self.sd > 0 else 0.0)
         if seen < self.best_seen:
@@ -289,7 +291,7 @@ def main():
     ap.add_argument("--seeds", type=int, default=15)
     ap.add_argument("--npgpe", choices=("baseline", "recommended", "both"), default="both")
     ap.add_argument("--methods", default="npgpe,cmaes,bobyqa")
-    ap.add_argument("--only", default="")
+    ap.add_argument("--only", default="", help="comma-separated parts of instance names")
     ap.add_argument("--noisy", choices=("both", "no", "only"), default="both")
     ap.add_argument("--budget", type=int, default=30000, help="deterministic budget per run")
     a = ap.parse_args()
@@ -309,7 +311,7 @@ def main():
     print("| instance | noise | " + " | ".join(m for m, _ in methods) + " | best |")
     print("|---|---|" + "---|" * (len(methods) + 1))
     for inst in instances(load(a.lib)):
-        if a.only and a.only not in inst.name:
+        if a.only and not any(w in inst.name for w in a.only.split(",")):
             continue
         for noisy in {"both": (False, True), "no": (False,), "only": (True,)}[a.noisy]:
             cells = [row(inst, m, r, noisy, a.seeds, a.budget) for m, r in methods]

@@ -85,6 +85,12 @@ static const config configs[] = {
      NPGPE_STEP_TRUST_REGION, 2, 1, 3, 0x2},
     {"Newton trust region, saved in a batch", NPGPE_NEWTON, 3, 12, 0, NPGPE_BASELINE_OPTIMAL,
      NPGPE_BASELINE_OPTIMAL, 1, 0, 1, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_TRUST_REGION, 1, 6, 7, 0x1e},
+    {"Newton regression, sample reuse, line search, adaptive sampling, saved in a batch", NPGPE_NEWTON,
+     3, 4, 0, NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 1, 1, NPGPE_ESTIMATOR_REGRESSION,
+     NPGPE_STEP_LINE_SEARCH, 1, 9, 3, 0x5},
+    {"Newton regression, sample reuse, trust region, saved after a full ring", NPGPE_NEWTON, 2, 4, 0,
+     NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 0, 1, NPGPE_ESTIMATOR_REGRESSION,
+     NPGPE_STEP_TRUST_REGION, 2, 14, 1, 0x1},
 };
 #define N_CONFIGS (sizeof configs / sizeof configs[0])
 
@@ -125,6 +131,11 @@ static npgpe *make(const config *c)
     if (c->method == NPGPE_NEWTON) {
         assert_int_equal(npgpe_set_hessian_baseline(h, c->hess_baseline), NPGPE_OK);
         assert_int_equal(npgpe_set_double_sampling(h, c->double_sampling), NPGPE_OK);
+        /* Named options: a ring of twice the fit's coefficients. */
+        if (strstr(c->name, "sample reuse"))
+            assert_int_equal(npgpe_set_sample_reuse(h, (c->dim + 1) * (c->dim + 2)), NPGPE_OK);
+        if (strstr(c->name, "adaptive sampling"))
+            assert_int_equal(npgpe_set_adaptive_sampling(h, 1), NPGPE_OK);
         assert_int_equal(npgpe_set_estimator(h, c->estimator), NPGPE_OK);
         assert_int_equal(npgpe_set_step_control(h, c->step_control), NPGPE_OK);
         assert_int_equal(npgpe_set_candidate_evaluations(h, c->candidate_evaluations), NPGPE_OK);
@@ -387,6 +398,55 @@ static void test_load_then_save_gives_the_same_blob(void **state)
         assert_string_equal(msg, "");
         free(blob);
         free(again);
+        npgpe_destroy(g);
+        npgpe_destroy(h);
+    }
+}
+
+/* A version-1 blob (this release's blob without the version-2 fields at the
+ * end of the state: sample reuse off, no noise estimate, 89 + 8 dim bytes)
+ * loads, and continues exactly as the handle it was taken from when that
+ * handle used none of the version-2 state. */
+static void test_version_1_blobs_still_load(void **state)
+{
+    (void)state;
+    const size_t picks[] = {5, 9, 11};
+    for (size_t k = 0; k < 3; ++k) {
+        const config *c = &configs[picks[k]];
+        in_flight fl, fl2;
+        npgpe *h = make(c);
+        run_to_save_point(h, c, &fl);
+        fl2 = fl;
+        size_t len = 0;
+        unsigned char *blob = save(h, &len);
+        const size_t v2 = 89 + 8 * c->dim, len1 = len - v2;
+        unsigned char *old = malloc(len1);
+        assert_non_null(old);
+        memcpy(old, blob, len1 - 4);
+        put_u32(old + BLOB_VERSION, 1);
+        put_u64(old + BLOB_PAYLOAD_LEN, get_u64(blob + BLOB_PAYLOAD_LEN) - v2);
+        fix_crc(old, len1);
+        npgpe *g = NULL;
+        char msg[256] = "";
+        if (npgpe_load(&g, old, len1) != NPGPE_OK) {
+            npgpe_validate_checkpoint(old, len1, msg, sizeof msg);
+            fail_msg("%s: a version-1 blob does not load: %s", c->name, msg);
+        }
+        FILE *a = tmpfile(), *b = tmpfile();
+        assert_non_null(a);
+        assert_non_null(b);
+        run_after(h, c, &fl, a);
+        run_after(g, c, &fl2, b);
+        const long na = ftell(a), nb = ftell(b);
+        assert_int_equal(na, nb);
+        rewind(a);
+        rewind(b);
+        for (long i = 0; i < na; ++i)
+            assert_int_equal(fgetc(a), fgetc(b));
+        fclose(a);
+        fclose(b);
+        free(old);
+        free(blob);
         npgpe_destroy(g);
         npgpe_destroy(h);
     }
@@ -687,6 +747,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_every_single_bit_flip_is_corrupt),
         cmocka_unit_test(test_every_truncation_and_extension_is_corrupt),
         cmocka_unit_test(test_wrong_version_is_corrupt),
+        cmocka_unit_test(test_version_1_blobs_still_load),
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
         cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),
         cmocka_unit_test(test_mutated_blobs_with_valid_checksums_never_break_a_handle),

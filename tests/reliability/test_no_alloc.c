@@ -268,6 +268,67 @@ static void test_newton_options_allocate_nothing(void **state)
                         check_newton_options((npgpe_estimator)est, (npgpe_step_control)ctl, sa, anti, m);
 }
 
+/* Sample reuse (the ring, refilled and refitted every step), adaptive
+ * sampling (phases of up to 2 x 64 candidate evaluations) and the noise
+ * getter: the handle npgpe_create_recommended makes, and reuse under the
+ * trust region, on noisy returns so that the adaptive phases grow. */
+static void check_reuse_loop(npgpe *h, size_t dim, const char *what)
+{
+    const int counting = alloc_counter_works() && library_calls_are_counted();
+    enum { MOST = 128 };
+    double thetas[MOST * MAX_DIM], rets[MOST], sd;
+    uint64_t ids[MOST];
+    unsigned noise = 12345u;
+    size_t longest = 0;
+    alloc_counter_start();
+    for (unsigned phase = 0; phase < ITERATIONS; ++phase) {
+        const size_t n = npgpe_asks_left(h);
+        assert_true(n >= 1 && n <= MOST);
+        longest = n > longest ? n : longest;
+        assert_int_equal(npgpe_sample_batch(h, n, thetas, ids), NPGPE_OK);
+        for (size_t k = 0; k < n; ++k) {
+            noise = noise * 1103515245u + 12345u; /* uniform noise of sd ~0.03 */
+            rets[k] = objective(thetas + k * dim, dim, 1.0) + 0.1 * ((double)(noise >> 16) / 65536.0 - 0.5);
+        }
+        assert_int_equal(npgpe_report_batch(h, n, ids, rets), NPGPE_OK);
+        const npgpe_status s = npgpe_step(h);
+        if (s != NPGPE_OK) {
+            assert_int_equal(s, NPGPE_ENUMERIC);
+            assert_int_equal(npgpe_discard_batch(h), NPGPE_OK);
+        }
+        (void)npgpe_get_noise_estimate(h, &sd);
+        read_everything(h, dim);
+    }
+    const alloc_counts a = alloc_counter_stop();
+    if (counting && (a.allocations || a.frees || a.news || a.deletes))
+        fail_msg("%s: %lu allocations, %lu frees, %lu new, %lu delete in %d phases", what, a.allocations,
+                 a.frees, a.news, a.deletes, ITERATIONS);
+    assert_true(npgpe_iteration(h) > 0);
+    assert_true(longest > 2); /* adaptive phases, or batches */
+}
+
+static void test_sample_reuse_and_adaptive_sampling_allocate_nothing(void **state)
+{
+    (void)state;
+    const double mean0[MAX_DIM] = {0.2, -0.4, 0.9, 1.7};
+    const double sigma[MAX_DIM] = {0.3, 0.2, 0.5, 0.1};
+    for (size_t dim = 1; dim <= 3; dim += 2) {
+        npgpe *h = NULL;
+        assert_int_equal(npgpe_create_recommended(&h, dim, mean0, sigma, 99), NPGPE_OK);
+        check_reuse_loop(h, dim, "npgpe_create_recommended");
+        npgpe_destroy(h);
+        assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, dim, mean0, sigma, 4, 98), NPGPE_OK);
+        assert_int_equal(npgpe_set_sample_reuse(h, 40), NPGPE_OK);
+        assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);
+        assert_int_equal(npgpe_set_step_control(h, NPGPE_STEP_TRUST_REGION), NPGPE_OK);
+        assert_int_equal(npgpe_set_adaptive_sampling(h, 1), NPGPE_OK);
+        assert_int_equal(npgpe_set_sigma_adaptation(h, 1), NPGPE_OK);
+        assert_int_equal(npgpe_set_max_pending(h, 128), NPGPE_OK);
+        check_reuse_loop(h, dim, "sample reuse, trust region");
+        npgpe_destroy(h);
+    }
+}
+
 /* ---- allocation failure -------------------------------------------------- */
 
 static int skip_without_injection(void)
@@ -383,6 +444,7 @@ int main(void)
         cmocka_unit_test(test_loop_allocates_nothing_for_every_method_and_option),
         cmocka_unit_test(test_loop_allocates_nothing_with_a_small_pending_window),
         cmocka_unit_test(test_newton_options_allocate_nothing),
+        cmocka_unit_test(test_sample_reuse_and_adaptive_sampling_allocate_nothing),
         cmocka_unit_test(test_failed_allocation_in_create_is_enomem_and_leaks_nothing),
         cmocka_unit_test(test_failed_allocation_in_set_max_pending_changes_nothing),
         cmocka_unit_test(test_failed_allocation_in_load_is_enomem_and_leaks_nothing),
