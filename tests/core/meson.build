@@ -18,3 +18,8 @@ test('test_newton_direction',
   executable('test_newton_direction', 'test_newton_direction.cpp',
     dependencies : [npgpe_internal_dep, cmocka]),
   suite : 'core')
+
+test('test_regression_stderr',
+  executable('test_regression_stderr', 'test_regression_stderr.cpp',
+    dependencies : [npgpe_internal_dep, cmocka]),
+  suite : 'core')

@@ -1,0 +1,79 @@
+// The regression estimator's standard errors (from its residuals) against the
+// empirical spread of its estimates over repeated independent batches of a
+// noisy quadratic, whose exact gradient and Hessian the test knows.
+#include <Eigen/Core>
+#include <cmath>
+#include <random>
+
+#include "core/gaussian.hpp"
+#include "core/regression_estimator.hpp"
+
+// cmocka's macros must come after the C++ headers.
+#include <cstdarg>
+#include <cstddef>
+#include <csetjmp>
+extern "C" {
+#include <cmocka.h>
+}
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// J(theta) = 3 - theta_0^2 - 0.5 theta_0 theta_1 - 2 theta_1^2 plus N(0, 0.5^2).
+// K = 400 batches of n = 40 samples (p = 6): the sd of K estimates has a
+// relative standard error of 1/sqrt(2K) = 3.5 %, the mean of K reported
+// standard errors far less; the test allows 5 x 3.5 % for their ratio, and 5
+// standard errors for each mean estimate against the exact derivative.
+static void test_standard_errors_match_the_spread_over_repeated_batches(void **state)
+{
+    (void)state;
+    const int d = 2, n = 40, K = 400;
+    const double noise = 0.5, mu0[2] = {0.4, -0.3}, sigma0[2] = {0.5, 0.8};
+    libnpgpe::Gaussian dist(mu0, sigma0, d);
+    libnpgpe::RegressionEstimator est(d);
+    std::mt19937 rng(2024);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    VectorXd z(d), g(d), gse(d), sum_g = VectorXd::Zero(d), sum_g2 = VectorXd::Zero(d), sum_gse = VectorXd::Zero(d);
+    MatrixXd H(d, d), hse(d, d), sum_h = MatrixXd::Zero(d, d), sum_h2 = MatrixXd::Zero(d, d),
+        sum_hse = MatrixXd::Zero(d, d);
+    for (int k = 0; k < K; ++k) {
+        est.reset();
+        for (int s = 0; s < n; ++s) {
+            for (int i = 0; i < d; ++i)
+                z[i] = normal(rng);
+            const double t0 = mu0[0] + sigma0[0] * z[0], t1 = mu0[1] + sigma0[1] * z[1];
+            est.add(z, 1.0, 3.0 - t0 * t0 - 0.5 * t0 * t1 - 2.0 * t1 * t1 + noise * normal(rng));
+        }
+        double c = 0.0;
+        assert_true(est.estimate(dist, g, H, c) == libnpgpe::RegressionEstimator::Fit::ok);
+        assert_int_equal(est.exponent(), 0);
+        est.standard_errors(dist, gse, hse);
+        sum_g += g;
+        sum_g2 += g.cwiseAbs2();
+        sum_gse += gse;
+        sum_h += H;
+        sum_h2 += H.cwiseAbs2();
+        sum_hse += hse;
+    }
+    const VectorXd g_exact = (VectorXd(2) << -2.0 * mu0[0] - 0.5 * mu0[1], -0.5 * mu0[0] - 4.0 * mu0[1]).finished();
+    const MatrixXd H_exact = (MatrixXd(2, 2) << -2.0, -0.5, -0.5, -4.0).finished();
+    const double tol = 5.0 / std::sqrt(2.0 * K);
+    for (int i = 0; i < d; ++i) {
+        const double mean = sum_g[i] / K, spread = std::sqrt(sum_g2[i] / K - mean * mean);
+        assert_true(std::fabs(sum_gse[i] / K / spread - 1.0) < tol);
+        assert_true(std::fabs(mean - g_exact[i]) < 5.0 * spread / std::sqrt(double(K)));
+        for (int j = 0; j < d; ++j) {
+            const double hm = sum_h(i, j) / K, hs = std::sqrt(sum_h2(i, j) / K - hm * hm);
+            assert_true(std::fabs(sum_hse(i, j) / K / hs - 1.0) < tol);
+            assert_true(std::fabs(hm - H_exact(i, j)) < 5.0 * hs / std::sqrt(double(K)));
+        }
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_standard_errors_match_the_spread_over_repeated_batches),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
