@@ -224,8 +224,16 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * Adaptive exploration, default off, any method: after each iteration every
  * sigma_i is multiplied by clamp(L, 1/2, 2), L = |Delta mu ./ sigma| / sqrt(dim)
  * the length of the step just taken in units of sigma, and kept within
- * [1e-3, 1e3] times its initial value. Long steps (far from the optimum)
- * widen the search, short ones (near it) narrow it.
+ * [1e-3, 1] times its initial value: it never widens beyond the initial
+ * sigma, where it would reach regions (unstable gains) the host did not ask
+ * to explore. Short steps (near the optimum) narrow the search, long ones
+ * widen it again. Under the regression estimator sigma_i also stays above
+ * its noise floor min(sqrt(2 s / max(|H_ii| - 2 SE(H_ii), 0)), sigma0_i), s the
+ * noise estimate (npgpe_get_noise_estimate), H the last fit's Hessian and SE
+ * its standard error from the residuals: below it the curvature signal
+ * 1/2 |H_ii| sigma_i^2 of a sample drowns in the noise (taking |H_ii| at the
+ * low end of its confidence interval keeps a noisy fit that overstates the
+ * curvature from lowering the floor).
  */
 NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
 
@@ -271,12 +279,11 @@ NPGPE_API npgpe_status npgpe_set_adaptive_sampling(npgpe *h, int on);
  * The standard deviation of the return noise estimated so far: the residual
  * variance of the regression fits, s_k^2 = RSS_k / (n_k - p) with p =
  * (dim+1)(dim+2)/2, pooled over the fits with their degrees of freedom and
- * weight 1/2 per step of age (repeated candidate evaluations enter through
- * the ring under sample reuse). On a non-quadratic objective it also holds
- * the model's misfit, which shrinks with sigma. It sets the noise floor of
- * sigma adaptation (sigma_i >= min(sqrt(2 s / |H_ii|), sigma0_i), keeping the
- * curvature signal 1/2 |H_ii| sigma_i^2 above the noise) and adaptive
- * sampling. Writes it to *sd. NPGPE_ESTATE (nothing written) before a
+ * weight 1/2 per step of age. On a non-quadratic objective it also holds
+ * the model's misfit, which shrinks with sigma; once candidates have been
+ * evaluated repeatedly (adaptive sampling), the pooled variance of those
+ * repeats, which is free of misfit, replaces it. It sets the noise floor of
+ * sigma adaptation (see npgpe_set_sigma_adaptation) and adaptive sampling. Writes it to *sd. NPGPE_ESTATE (nothing written) before a
  * regression fit with more samples than coefficients, and for handles
  * without the regression estimator; NPGPE_EINVAL for NULL.
  */

@@ -80,6 +80,8 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
     theta_ws_.setZero(d);
     floor_factor_.setZero(d);
     floor_.setZero(d);
+    grad_se_.setZero(d);
+    hess_se_.setZero(dh, dh);
     G_.setZero(dh, dh);
     hess_est_.setZero(dh, dh);
     last_hessian_.setZero(dh, dh);
@@ -567,7 +569,8 @@ bool Engine::fit_regression(double &c) noexcept
     // Residuals at the rounding level of the returns are no noise.
     const double sd = regr_.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
     noise_.observe_residuals(sd > resolution ? sd : 0.0, regr_.residual_dof());
-    SigmaAdaptation::floor_factor(hess_est_, regr_.exponent(), floor_factor_);
+    regr_.standard_errors(dist_, grad_se_, hess_se_);
+    SigmaAdaptation::floor_factor(hess_est_, hess_se_, regr_.exponent(), floor_factor_);
     return true;
 }
 

@@ -133,6 +133,8 @@ private:
     Eigen::MatrixXd G_, hess_est_;
     Eigen::VectorXd theta_ws_, floor_;  // a told theta; the noise floor of sigma
     Eigen::VectorXd floor_factor_;      // 2 / |H_ii| of the last fit (0: no fit yet)
+    Eigen::VectorXd grad_se_;           // standard errors of the last regression fit,
+    Eigen::MatrixXd hess_se_;           // scaled as its estimates
 
     // Step-length control: the direction found by the last estimate, the
     // slope g^T direction, the trust region's tried fraction and predicted

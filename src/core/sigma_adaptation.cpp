@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace libnpgpe {
 
@@ -29,10 +30,13 @@ void SigmaAdaptation::noise_floor(double s, const Eigen::VectorXd &factor, const
         floor[i] = s > 0.0 ? std::min(std::sqrt(s * factor[i]), sigma0[i]) : 0.0;
 }
 
-void SigmaAdaptation::floor_factor(const Eigen::MatrixXd &hess, int e, Eigen::VectorXd &factor) noexcept
+void SigmaAdaptation::floor_factor(const Eigen::MatrixXd &hess, const Eigen::MatrixXd &hess_se, int e,
+                                   Eigen::VectorXd &factor) noexcept
 {
-    for (Eigen::Index i = 0; i < factor.size(); ++i)
-        factor[i] = 2.0 / std::ldexp(std::fabs(hess(i, i)), e);
+    for (Eigen::Index i = 0; i < factor.size(); ++i) {
+        const double low = std::fabs(hess(i, i)) - 2.0 * hess_se(i, i);
+        factor[i] = low > 0.0 ? 2.0 / std::ldexp(low, e) : std::numeric_limits<double>::infinity();
+    }
 }
 
 } // namespace libnpgpe

@@ -7,10 +7,10 @@
 // equals the noise sd s, sqrt(2 s / |H_ii|) (the engine computes it from the
 // regression fit; zeros when unknown). Below it the fitted curvature is
 // noise and the Newton step with it.
-// Far from the optimum the steps are long and sigma widens (which also cuts
-// the variance of the score-function Hessian, O(1/sigma^4)); near it the
-// Newton steps shrink and so does sigma, so that the smoothing of J by the
-// search distribution vanishes at convergence.
+// Near the optimum the Newton steps shrink and so does sigma, so that the
+// smoothing of J by the search distribution vanishes at convergence; sigma
+// never grows beyond sigma0 (hi = 1): growing after each long step took
+// samples of the 2x2 LQR into unstable gains, where runs diverged.
 #pragma once
 
 #include <Eigen/Core>
@@ -18,7 +18,7 @@
 namespace libnpgpe {
 
 struct SigmaAdaptation {
-    static constexpr double target = 1.0, lo = 1e-3, hi = 1e3;
+    static constexpr double target = 1.0, lo = 1e-3, hi = 1.0;
 
     // Adapts sigma in place; sigma0 the initial sigma, noise_floor the
     // lower bound of each sigma_i the noise sets (capped at sigma0 * hi).
@@ -30,8 +30,12 @@ struct SigmaAdaptation {
     // floor for the noise sd s, factor_i = 2 / |H_ii| (+inf where H_ii = 0).
     static void noise_floor(double s, const Eigen::VectorXd &factor, const Eigen::VectorXd &sigma0,
                             Eigen::VectorXd &floor) noexcept;
-    // factor_i = 2 / |H_ii| of the Hessian estimate H * 2^e.
-    static void floor_factor(const Eigen::MatrixXd &hess, int e, Eigen::VectorXd &factor) noexcept;
+    // factor_i = 2 / max(|H_ii| - 2 SE(H_ii), 0) of the Hessian estimate H * 2^e
+    // and its standard errors (same scale): the curvature is taken at the low
+    // end of its confidence interval, so that a noisy fit that overstates it
+    // cannot lower the floor (+inf where it may be zero).
+    static void floor_factor(const Eigen::MatrixXd &hess, const Eigen::MatrixXd &hess_se, int e,
+                             Eigen::VectorXd &factor) noexcept;
 };
 
 } // namespace libnpgpe

@@ -235,8 +235,8 @@ static void test_trust_region_converges_with_noisy_returns(void **state)
 
 /* At the optimum of a quadratic the exact regression-Newton step is zero, so
  * sigma halves each iteration (the rule's lower clamp): 0.5 * 2^-8 after 8.
- * Far from it the first step is long, so sigma doubles. */
-static void test_sigma_adaptation_narrows_at_optimum_and_widens_far(void **state)
+ * Far from it the first step is long, but sigma never grows beyond sigma0. */
+static void test_sigma_adaptation_narrows_at_optimum_and_never_exceeds_sigma0(void **state)
 {
     (void)state;
     quadratic q = quadratic_make(3);
@@ -260,7 +260,7 @@ static void test_sigma_adaptation_narrows_at_optimum_and_widens_far(void **state
     assert_int_equal(run_batch(h, quadratic_objective, &q, NULL, NULL), NPGPE_OK);
     npgpe_get_sigma(h, sigma);
     for (int i = 0; i < 3; ++i)
-        assert_true(sigma[i] == 1.0);
+        assert_true(sigma[i] == sigma0[i]); /* the step is 20 / 0.5 = 40 sigma long */
     npgpe_destroy(h);
 }
 
@@ -273,7 +273,7 @@ int main(void)
         cmocka_unit_test(test_line_search_never_accepts_a_worse_mean),
         cmocka_unit_test(test_line_search_protocol),
         cmocka_unit_test(test_trust_region_converges_with_noisy_returns),
-        cmocka_unit_test(test_sigma_adaptation_narrows_at_optimum_and_widens_far),
+        cmocka_unit_test(test_sigma_adaptation_narrows_at_optimum_and_never_exceeds_sigma0),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
