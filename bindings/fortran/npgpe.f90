@@ -371,6 +371,48 @@ module npgpe
             integer(c_int) :: c_npgpe_validate_create
         end function
 
+        function c_npgpe_create_recommended(out, dim, mean0, sigma, seed) &
+                bind(c, name='npgpe_create_recommended')
+            import
+            type(c_ptr), intent(out) :: out
+            integer(c_size_t), value :: dim
+            real(c_double), intent(in) :: mean0(*), sigma(*)
+            integer(c_int64_t), value :: seed
+            integer(c_int) :: c_npgpe_create_recommended
+        end function
+
+        function c_npgpe_validate_create_recommended(dim, mean0, sigma, seed, msg, msg_cap) &
+                bind(c, name='npgpe_validate_create_recommended')
+            import
+            integer(c_size_t), value :: dim
+            real(c_double), intent(in) :: mean0(*), sigma(*)
+            integer(c_int64_t), value :: seed
+            character(kind=c_char), intent(out) :: msg(*)
+            integer(c_size_t), value :: msg_cap
+            integer(c_int) :: c_npgpe_validate_create_recommended
+        end function
+
+        function c_npgpe_set_sample_reuse(h, m) bind(c, name='npgpe_set_sample_reuse')
+            import
+            type(c_ptr), value :: h
+            integer(c_size_t), value :: m
+            integer(c_int) :: c_npgpe_set_sample_reuse
+        end function
+
+        function c_npgpe_set_adaptive_sampling(h, on) bind(c, name='npgpe_set_adaptive_sampling')
+            import
+            type(c_ptr), value :: h
+            integer(c_int), value :: on
+            integer(c_int) :: c_npgpe_set_adaptive_sampling
+        end function
+
+        function c_npgpe_get_noise_estimate(h, sd) bind(c, name='npgpe_get_noise_estimate')
+            import
+            type(c_ptr), value :: h
+            real(c_double), intent(out) :: sd
+            integer(c_int) :: c_npgpe_get_noise_estimate
+        end function
+
         function c_npgpe_set_max_evaluations(h, n) bind(c, name='npgpe_set_max_evaluations')
             import
             type(c_ptr), value :: h
@@ -499,6 +541,8 @@ module npgpe
         c_npgpe_version_string, c_npgpe_version, c_npgpe_hessian_sample_bound, &
         c_npgpe_set_safeguard, c_npgpe_set_baseline_split, c_npgpe_get_gradient_stderr, &
         c_npgpe_get_hessian_stderr, &
+        c_npgpe_create_recommended, c_npgpe_validate_create_recommended, c_npgpe_set_sample_reuse, &
+        c_npgpe_set_adaptive_sampling, c_npgpe_get_noise_estimate, &
         c_npgpe_validate_create, c_npgpe_set_max_evaluations, c_npgpe_get_max_evaluations, &
         c_npgpe_set_target_return, c_npgpe_get_target_return, c_npgpe_set_xtol, &
         c_npgpe_get_xtol, c_npgpe_set_no_progress_iterations, &
@@ -517,7 +561,8 @@ module npgpe
         npgpe_batch_size, npgpe_pending, npgpe_save, npgpe_load, npgpe_validate_checkpoint, &
         npgpe_status_string, npgpe_last_error, npgpe_version_string, npgpe_version, &
         npgpe_hessian_sample_bound, npgpe_set_safeguard, npgpe_set_baseline_split, &
-        npgpe_get_gradient_stderr, npgpe_get_hessian_stderr, &
+        npgpe_get_gradient_stderr, npgpe_get_hessian_stderr, npgpe_create_recommended, &
+        npgpe_set_sample_reuse, npgpe_set_adaptive_sampling, npgpe_get_noise_estimate, &
         npgpe_set_max_evaluations, npgpe_set_target_return, &
         npgpe_set_xtol, npgpe_set_no_progress_iterations, npgpe_should_stop, &
         npgpe_stop_reason_string, npgpe_evaluations, npgpe_get_best, npgpe_set_bounds, &
@@ -601,6 +646,33 @@ contains
             status = c_npgpe_validate_create(int(method, c_int), int(size(mean0), c_size_t), &
                                              mean0, sigma, int(batch_size, c_size_t), s, buf, &
                                              int(size(buf), c_size_t))
+            msg = buffer_to_f_string(buf)
+        end if
+    end function
+
+    !> Newton PGPE with the recommended options and a batch size of its own
+    !> (npgpe_create_recommended); msg, if present, receives the reason of a refusal.
+    integer function npgpe_create_recommended(h, mean0, sigma, seed, msg) result(status)
+        type(c_ptr), intent(out) :: h
+        real(c_double), intent(in) :: mean0(:), sigma(:)
+        integer(c_int64_t), intent(in), optional :: seed
+        character(len=:), allocatable, intent(out), optional :: msg
+        integer(c_int64_t) :: s
+        character(kind=c_char) :: buf(512)
+        h = c_null_ptr
+        if (present(msg)) msg = ''
+        if (size(sigma) /= size(mean0)) then
+            status = NPGPE_EINVAL
+            if (present(msg)) msg = 'sigma and mean0 differ in size'
+            return
+        end if
+        s = 0
+        if (present(seed)) s = seed
+        status = c_npgpe_create_recommended(h, int(size(mean0), c_size_t), mean0, sigma, s)
+        if (status /= NPGPE_OK .and. present(msg)) then
+            buf = c_null_char
+            status = c_npgpe_validate_create_recommended(int(size(mean0), c_size_t), mean0, sigma, &
+                                                         s, buf, int(size(buf), c_size_t))
             msg = buffer_to_f_string(buf)
         end if
     end function
@@ -698,6 +770,28 @@ contains
         type(c_ptr), intent(in) :: h
         logical, intent(in) :: on
         status = c_npgpe_set_baseline_split(h, c_bool_int(on))
+    end function
+
+    integer function npgpe_set_sample_reuse(h, m) result(status)
+        type(c_ptr), intent(in) :: h
+        integer, intent(in) :: m
+        if (m < 0) then
+            status = NPGPE_EINVAL
+            return
+        end if
+        status = c_npgpe_set_sample_reuse(h, int(m, c_size_t))
+    end function
+
+    integer function npgpe_set_adaptive_sampling(h, on) result(status)
+        type(c_ptr), intent(in) :: h
+        logical, intent(in) :: on
+        status = c_npgpe_set_adaptive_sampling(h, c_bool_int(on))
+    end function
+
+    integer function npgpe_get_noise_estimate(h, sd) result(status)
+        type(c_ptr), intent(in) :: h
+        real(c_double), intent(out) :: sd
+        status = c_npgpe_get_noise_estimate(h, sd)
     end function
 
     ! ---- ask / tell -----------------------------------------------------------

@@ -10,6 +10,7 @@
 #include "capi/handle.hpp"
 #include "core/engine.hpp"
 #include "core/optimize_loop.hpp"
+#include "core/recommended.hpp"
 #include "core/sample_bound.hpp"
 
 namespace {
@@ -70,6 +71,16 @@ npgpe_status check_create(libnpgpe::Error &err, npgpe_method method, size_t dim,
     return libnpgpe::Engine::validate(method, dim, mean0, sigma, batch_size, err);
 }
 
+// What npgpe_create_recommended refuses, and why.
+npgpe_status check_create_recommended(libnpgpe::Error &err, size_t dim, const double *mean0,
+                                      const double *sigma) noexcept
+{
+    if (dim > libnpgpe::Recommended::max_dim())
+        return err.fail(NPGPE_EINVAL, "dim %zu exceeds %zu, the largest the recommended "
+                        "configuration's regression fit accepts", dim, libnpgpe::Recommended::max_dim());
+    return check_create(err, NPGPE_NEWTON, dim, mean0, sigma, libnpgpe::Recommended::batch_size(dim));
+}
+
 // A getter of one stop setting: *out = read(criteria), NPGPE_EINVAL for NULL.
 template <class T, class Read>
 npgpe_status get_stop_setting(const npgpe *h, T *out, const char *name, Read &&read)
@@ -100,6 +111,35 @@ npgpe_status npgpe_validate_create(npgpe_method method, size_t dim, const double
 {
     return libnpgpe::explain(msg, msg_cap, [&](libnpgpe::Error &err) {
         return check_create(err, method, dim, mean0, sigma, batch_size);
+    });
+}
+
+npgpe_status npgpe_create_recommended(npgpe **out, size_t dim, const double *mean0, const double *sigma,
+                                      uint64_t seed)
+{
+    const auto check = [&](libnpgpe::Error &err) { return check_create_recommended(err, dim, mean0, sigma); };
+    if (!out)
+        return NPGPE_EINVAL;
+    npgpe *h = nullptr;
+    if (npgpe_status s = libnpgpe::create_checked(&h, check, NPGPE_NEWTON, dim, mean0, sigma,
+                                                  libnpgpe::Recommended::batch_size(dim), seed)) {
+        *out = nullptr;
+        return s;
+    }
+    const npgpe_status s = libnpgpe::guarded(h->err, [&] { return libnpgpe::Recommended::apply(h->engine, h->err); });
+    if (s != NPGPE_OK) {
+        delete h;
+        h = nullptr;
+    }
+    *out = h;
+    return s;
+}
+
+npgpe_status npgpe_validate_create_recommended(size_t dim, const double *mean0, const double *sigma,
+                                               uint64_t, char *msg, size_t msg_cap)
+{
+    return libnpgpe::explain(msg, msg_cap, [&](libnpgpe::Error &err) {
+        return check_create_recommended(err, dim, mean0, sigma);
     });
 }
 
@@ -188,6 +228,29 @@ npgpe_status npgpe_set_safeguard(npgpe *h, npgpe_safeguard s)
 npgpe_status npgpe_set_baseline_split(npgpe *h, int on)
 {
     return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_baseline_split(on != 0, err); });
+}
+
+npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m)
+{
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_sample_reuse(m, err); });
+}
+
+npgpe_status npgpe_set_adaptive_sampling(npgpe *h, int on)
+{
+    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_adaptive_sampling(on != 0, err); });
+}
+
+npgpe_status npgpe_get_noise_estimate(const npgpe *h, double *sd)
+{
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!sd)
+            return null_argument(err, "sd");
+        if (!e.noise().known())
+            return err.fail(NPGPE_ESTATE, "no noise estimate yet: it comes from regression fits with "
+                            "more samples than coefficients");
+        *sd = e.noise().sd();
+        return NPGPE_OK;
+    });
 }
 
 size_t npgpe_asks_left(const npgpe *h) { return h ? h->engine.asks_left() : 0; }

@@ -82,6 +82,7 @@ private:
     template <class Io, class E> static void regression_fields(Io &io, E &e);
     template <class Io, class B> static void bounds_fields(Io &io, B &box, std::size_t dim);
     template <class Io, class S> static void stop_fields(Io &io, S &stop);
+    template <class Io, class E> static void reuse_fields(Io &io, E &e); // version 2
 };
 
 } // namespace libnpgpe

@@ -21,6 +21,8 @@ struct Options {
     std::size_t candidate_evaluations = 1;            // returns averaged per candidate mean
     npgpe_safeguard safeguard = NPGPE_SAFEGUARD_NOISE; // Newton only
     bool baseline_split = true;                       // Newton with double sampling only
+    std::size_t sample_reuse = 0;                     // ring of past samples for the fit (0: none)
+    bool adaptive_sampling = false;                   // candidate evaluations from the noise estimate
 
     static constexpr std::size_t default_max_pending = 4096;
 };

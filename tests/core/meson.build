@@ -9,6 +9,7 @@ core_tests = [
   'test_stop_criteria',
   'test_bounds',
   'test_create_messages',
+  'test_sample_reuse',
 ]
 foreach t : core_tests
   exe = executable(t, t + '.c', 'helpers.c',
@@ -39,4 +40,8 @@ test('test_stop_no_alloc',
   executable('test_stop_no_alloc', 'test_stop_no_alloc.c', '../reliability/alloc_counter.cpp',
     include_directories : include_directories('../reliability'),
     dependencies : [npgpe_dep, cmocka]),
+  suite : 'core')
+test('test_regression_stderr',
+  executable('test_regression_stderr', 'test_regression_stderr.cpp',
+    dependencies : [npgpe_internal_dep, cmocka]),
   suite : 'core')

@@ -161,9 +161,16 @@ static void test_a_best_outside_the_bounds_is_corrupt(void **state)
     assert_int_equal(npgpe_report_return(h, id, -theta[0] * theta[0]), NPGPE_OK);
     size_t len;
     unsigned char *blob = save(h, &len);
-    /* The tail: ... best_theta (8) last_step (8) stale (8) improved (1) | set (1) lower (8) upper (8) | crc */
-    const size_t best_theta_at = len - 4 - 17 - 1 - 8 - 8 - 8;
-    assert_true(get_f64(blob + best_theta_at) == theta[0]);
+    /* The best theta is the one field holding the told theta itself (the
+     * pending table stores perturbations, the mean is 0.5): find it by value
+     * rather than by an offset that every new field would move. */
+    size_t best_theta_at = 0, found = 0;
+    for (size_t k = BLOB_HEADER; k + 8 <= len - 4; ++k)
+        if (get_f64(blob + k) == theta[0]) {
+            best_theta_at = k;
+            ++found;
+        }
+    assert_int_equal(found, 1);
     put_f64(blob + best_theta_at, 1.5);
     fix_crc(blob, len);
     char msg[256];

@@ -86,6 +86,12 @@ static const config configs[] = {
      NPGPE_STEP_TRUST_REGION, 2, 1, 3, 0x2},
     {"Newton trust region, saved in a batch", NPGPE_NEWTON, 3, 12, 0, NPGPE_BASELINE_OPTIMAL,
      NPGPE_BASELINE_OPTIMAL, 1, 0, 1, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_TRUST_REGION, 1, 6, 7, 0x1e},
+    {"Newton regression, sample reuse, line search, adaptive sampling, saved in a batch", NPGPE_NEWTON,
+     3, 4, 0, NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 1, 1, NPGPE_ESTIMATOR_REGRESSION,
+     NPGPE_STEP_LINE_SEARCH, 1, 9, 3, 0x5},
+    {"Newton regression, sample reuse, trust region, saved after a full ring", NPGPE_NEWTON, 2, 4, 0,
+     NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 0, 1, NPGPE_ESTIMATOR_REGRESSION,
+     NPGPE_STEP_TRUST_REGION, 2, 14, 1, 0x1},
 };
 #define N_CONFIGS (sizeof configs / sizeof configs[0])
 
@@ -126,6 +132,11 @@ static npgpe *make(const config *c)
     if (c->method == NPGPE_NEWTON) {
         assert_int_equal(npgpe_set_hessian_baseline(h, c->hess_baseline), NPGPE_OK);
         assert_int_equal(npgpe_set_double_sampling(h, c->double_sampling), NPGPE_OK);
+        /* Named options: a ring of twice the fit's coefficients. */
+        if (strstr(c->name, "sample reuse"))
+            assert_int_equal(npgpe_set_sample_reuse(h, (c->dim + 1) * (c->dim + 2)), NPGPE_OK);
+        if (strstr(c->name, "adaptive sampling"))
+            assert_int_equal(npgpe_set_adaptive_sampling(h, 1), NPGPE_OK);
         assert_int_equal(npgpe_set_estimator(h, c->estimator), NPGPE_OK);
         assert_int_equal(npgpe_set_step_control(h, c->step_control), NPGPE_OK);
         assert_int_equal(npgpe_set_candidate_evaluations(h, c->candidate_evaluations), NPGPE_OK);
@@ -392,6 +403,7 @@ static void test_load_then_save_gives_the_same_blob(void **state)
         npgpe_destroy(h);
     }
 }
+
 
 /* ---- refusals ------------------------------------------------------------ */
 

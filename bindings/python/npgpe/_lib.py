@@ -34,6 +34,9 @@ PROTOTYPES = {
     # lifetime
     'npgpe_create': (enum_t, [handle_out, enum_t, c_size_t, P(c_double), P(c_double),
                               c_size_t, c_uint64]),
+    'npgpe_create_recommended': (enum_t, [handle_out, c_size_t, P(c_double), P(c_double), c_uint64]),
+    'npgpe_validate_create_recommended': (enum_t, [c_size_t, P(c_double), P(c_double), c_uint64,
+                                                   c_char_p, c_size_t]),
     'npgpe_destroy': (None, [handle]),
     # options
     'npgpe_set_step_size': (enum_t, [handle, c_double]),
@@ -47,6 +50,9 @@ PROTOTYPES = {
     'npgpe_set_step_control': (enum_t, [handle, enum_t]),
     'npgpe_set_safeguard': (enum_t, [handle, enum_t]),
     'npgpe_set_baseline_split': (enum_t, [handle, c_int]),
+    'npgpe_set_sample_reuse': (enum_t, [handle, c_size_t]),
+    'npgpe_set_adaptive_sampling': (enum_t, [handle, c_int]),
+    'npgpe_get_noise_estimate': (enum_t, [handle, P(c_double)]),
     'npgpe_set_candidate_evaluations': (enum_t, [handle, c_size_t]),
     'npgpe_set_sigma_adaptation': (enum_t, [handle, c_int]),
     # ask / tell

@@ -151,6 +151,26 @@ class Optimizer(Handle):
             raise
 
     @classmethod
+    def recommended(cls, mean0, sigma, seed=0, minimize=False, **options):
+        """Newton PGPE with the library's recommended options and a batch size it
+        chooses (npgpe_create_recommended): the configuration for black-box
+        objectives, deterministic or noisy, up to dim ~ 20."""
+        mean0 = _vector(mean0, None, 'mean0')
+        sigma = _vector(sigma, mean0.size, 'sigma', scalar_ok=True)
+        seed = _integer(seed, 'seed')
+        h = ctypes.c_void_p()
+        args = (mean0.size, _dptr(mean0), _dptr(sigma), seed)
+        call('npgpe_create_recommended', ctypes.byref(h), *args,
+             message=lambda: _lib.refusal('npgpe_validate_create_recommended', *args))
+        self = cls._adopt(h, minimize)
+        try:
+            self.configure(**options)
+        except Exception:
+            self.close()
+            raise
+        return self
+
+    @classmethod
     def _adopt(cls, h, minimize=False):
         self = cls.__new__(cls)
         self._h = h
@@ -217,6 +237,12 @@ class Optimizer(Handle):
 
     def set_baseline_split(self, on):
         self._call('npgpe_set_baseline_split', int(bool(on)))
+
+    def set_sample_reuse(self, m):
+        self._call('npgpe_set_sample_reuse', _integer(m, 'sample_reuse'))
+
+    def set_adaptive_sampling(self, on):
+        self._call('npgpe_set_adaptive_sampling', int(bool(on)))
 
     # ---- stop criteria, best so far, bounds ----------------------------------
 
@@ -386,6 +412,13 @@ class Optimizer(Handle):
         """Standard errors of the last Hessian estimate, (dim, dim). Newton only."""
         return self._vector_getter('npgpe_get_hessian_stderr', self._dim * self._dim).reshape(
             self._dim, self._dim)
+
+    @property
+    def noise_estimate(self):
+        """The standard deviation of the return noise estimated so far (regression fits)."""
+        sd = c_double()
+        self._call('npgpe_get_noise_estimate', ctypes.byref(sd))
+        return sd.value
 
     @property
     def baselines(self):

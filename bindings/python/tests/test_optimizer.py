@@ -31,6 +31,19 @@ class Convergence(unittest.TestCase):
             self.assertEqual(opt.iteration, 6)
             np.testing.assert_allclose(opt.mean, T, atol=0.05)
 
+    def test_recommended_configuration_reaches_the_optimum(self):
+        # A quadratic is fitted exactly by the regression estimator, so the
+        # recommended handle lands on its optimum to rounding within a few
+        # iterations; 1e-6 leaves room for the line search's last step.
+        with npgpe.Optimizer.recommended(np.zeros(3), 0.5, seed=3) as opt:
+            opt.optimize(quadratic, iterations=8)
+            np.testing.assert_allclose(opt.mean, T, atol=1e-6)
+
+    def test_recommended_refusal_names_the_argument(self):
+        with self.assertRaises(npgpe.InvalidArgumentError) as e:
+            npgpe.Optimizer.recommended(np.zeros(31), 0.5)
+        self.assertIn('dim', str(e.exception))
+
     def test_natural_pgpe_ascends(self):
         with npgpe.Optimizer([0.0, 0.0, 0.0], [0.5] * 3, batch_size=200, seed=2,
                              method=npgpe.Method.NATURAL, step_size=0.1) as opt:

@@ -30,6 +30,7 @@ export Optimizer, NPGPEError, ask!, tell!, step!, ask_batch!, tell_batch!, disca
        Estimator, ESTIMATOR_SCORE, ESTIMATOR_REGRESSION,
        StepControl, STEP_UNIT, STEP_LINE_SEARCH, STEP_TRUST_REGION, Status,
        Safeguard, SAFEGUARD_NOISE, SAFEGUARD_PAPER, gradient_stderr, hessian_stderr,
+       recommended, noise_estimate, set_sample_reuse!, set_adaptive_sampling!,
        StopReason, STOP_NONE, STOP_MAX_EVALUATIONS, STOP_TARGET, STOP_XTOL, STOP_NO_PROGRESS,
        should_stop, evaluations, best, bounds, run!, set_max_evaluations!, set_target_return!,
        set_xtol!, set_no_progress_iterations!, set_bounds!, max_evaluations, target_return,
@@ -180,7 +181,11 @@ function Optimizer(mean0::AbstractVector{<:Real}, sigma::AbstractVector{<:Real},
                                           UInt64(seed), buf, cap))
         throw(NPGPEError(s, isempty(why) ? status_string(s) : why, :npgpe_create))
     end
-    opt = Optimizer(out[]; minimize=minimize)
+    configured(Optimizer(out[]; minimize=minimize), options)
+end
+
+# Applies keyword options to a new handle, closing it if one is refused.
+function configured(opt::Optimizer, options)
     try
         for (name, value) in options
             setter = get(SETTERS, name, nothing)
@@ -192,6 +197,31 @@ function Optimizer(mean0::AbstractVector{<:Real}, sigma::AbstractVector{<:Real},
         rethrow()
     end
     opt
+end
+
+"""
+    recommended(mean0, sigma; seed=0, minimize=false, options...) -> Optimizer
+
+Newton PGPE with the library's recommended options and a batch size it chooses
+(`npgpe_create_recommended`): for black-box objectives, deterministic or noisy,
+up to dim ≈ 20.
+"""
+function recommended(mean0::AbstractVector{<:Real}, sigma::AbstractVector{<:Real};
+                     seed::Integer=0, minimize::Bool=false, options...)
+    length(mean0) == length(sigma) ||
+        throw(DimensionMismatch("mean0 has $(length(mean0)) values, sigma $(length(sigma))"))
+    out = Ref{Ptr{Cvoid}}(C_NULL)
+    m, s0 = Vector{Cdouble}(mean0), Vector{Cdouble}(sigma)
+    s = ccall((:npgpe_create_recommended, libnpgpe), Cint,
+              (Ref{Ptr{Cvoid}}, Csize_t, Ptr{Cdouble}, Ptr{Cdouble}, UInt64),
+              out, length(m), m, s0, UInt64(seed))
+    if s != 0
+        why = refusal((buf, cap) -> ccall((:npgpe_validate_create_recommended, libnpgpe), Cint,
+                                          (Csize_t, Ptr{Cdouble}, Ptr{Cdouble}, UInt64, Ptr{UInt8},
+                                           Csize_t), length(m), m, s0, UInt64(seed), buf, cap))
+        throw(NPGPEError(s, isempty(why) ? status_string(s) : why, :npgpe_create_recommended))
+    end
+    configured(Optimizer(out[]; minimize=minimize), options)
 end
 
 function Optimizer(f::Function, args...; kwargs...)
@@ -283,6 +313,19 @@ set_safeguard!(opt::Optimizer, s::Safeguard) = check(opt,
 set_baseline_split!(opt::Optimizer, on::Bool) = check(opt,
     ccall((:npgpe_set_baseline_split, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, on),
     :npgpe_set_baseline_split)
+set_sample_reuse!(opt::Optimizer, m::Integer) = check(opt,
+    ccall((:npgpe_set_sample_reuse, libnpgpe), Cint, (Ptr{Cvoid}, Csize_t), opt, m),
+    :npgpe_set_sample_reuse)
+set_adaptive_sampling!(opt::Optimizer, on::Bool) = check(opt,
+    ccall((:npgpe_set_adaptive_sampling, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, on),
+    :npgpe_set_adaptive_sampling)
+"""The standard deviation of the return noise estimated so far (regression fits)."""
+function noise_estimate(opt::Optimizer)
+    sd = Ref{Cdouble}(0)
+    check(opt, ccall((:npgpe_get_noise_estimate, libnpgpe), Cint, (Ptr{Cvoid}, Ref{Cdouble}), opt, sd),
+          :npgpe_get_noise_estimate)
+    sd[]
+end
 
 const SETTERS = Dict{Symbol,Function}(
     :step_size => set_step_size!, :gradient_baseline => set_gradient_baseline!,
@@ -291,7 +334,8 @@ const SETTERS = Dict{Symbol,Function}(
     :eigen_floor => set_eigen_floor!, :estimator => set_estimator!,
     :step_control => set_step_control!, :candidate_evaluations => set_candidate_evaluations!,
     :sigma_adaptation => set_sigma_adaptation!, :safeguard => set_safeguard!,
-    :baseline_split => set_baseline_split!,
+    :baseline_split => set_baseline_split!, :sample_reuse => set_sample_reuse!,
+    :adaptive_sampling => set_adaptive_sampling!,
     :max_evaluations => (o, v) -> set_max_evaluations!(o, v),
     :target_return => (o, v) -> set_target_return!(o, v),
     :xtol => (o, v) -> set_xtol!(o, v),
