@@ -1,4 +1,5 @@
-/*
+/**
+ * @file
  * libnpgpe — Newton policy gradients with parameter exploration.
  *
  * A Gaussian search distribution N(theta | mu, Sigma), Sigma = diag(sigma^2),
@@ -44,50 +45,50 @@
 extern "C" {
 #endif
 
-/* Version of this header. The library's own is npgpe_version(). */
+/** Version of this header. The library's own is npgpe_version(). */
 #define NPGPE_VERSION_MAJOR 1
 #define NPGPE_VERSION_MINOR 0
 #define NPGPE_VERSION_PATCH 0
 
-typedef struct npgpe npgpe; /* opaque */
+typedef struct npgpe npgpe; /**< opaque */
 
-/* Enum values are part of the ABI: they are never renumbered. */
+/** Enum values are part of the ABI: they are never renumbered. */
 typedef enum { NPGPE_PGPE = 0, NPGPE_NATURAL = 1, NPGPE_NEWTON = 2 } npgpe_method;
 typedef enum { NPGPE_BASELINE_NONE = 0, NPGPE_BASELINE_OPTIMAL = 1 } npgpe_baseline;
 typedef enum {
     NPGPE_OK = 0,
-    NPGPE_EINVAL = -1,      /* an argument is out of its domain */
-    NPGPE_ESTATE = -2,      /* the call is not valid in the handle's current state */
-    NPGPE_ENOMEM = -3,      /* memory could not be allocated */
-    NPGPE_ENUMERIC = -4,    /* a non-finite value, or a degenerate estimate */
-    NPGPE_EUNKNOWN_ID = -5, /* a sample id that is not pending */
-    NPGPE_ECORRUPT = -6,    /* a checkpoint blob that is damaged or foreign */
-    NPGPE_EINTERNAL = -99   /* a defect in libnpgpe: please report it */
+    NPGPE_EINVAL = -1,      /**< an argument is out of its domain */
+    NPGPE_ESTATE = -2,      /**< the call is not valid in the handle's current state */
+    NPGPE_ENOMEM = -3,      /**< memory could not be allocated */
+    NPGPE_ENUMERIC = -4,    /**< a non-finite value, or a degenerate estimate */
+    NPGPE_EUNKNOWN_ID = -5, /**< a sample id that is not pending */
+    NPGPE_ECORRUPT = -6,    /**< a checkpoint blob that is damaged or foreign */
+    NPGPE_EINTERNAL = -99   /**< a defect in libnpgpe: please report it */
 } npgpe_status;
 
-/* How Newton PGPE estimates its gradient and Hessian. */
+/** How Newton PGPE estimates its gradient and Hessian. */
 typedef enum {
-    NPGPE_ESTIMATOR_SCORE = 0,     /* Eq. (2) of the paper, with its baselines (default) */
-    NPGPE_ESTIMATOR_REGRESSION = 1 /* least-squares quadratic fit of the returns */
+    NPGPE_ESTIMATOR_SCORE = 0,     /**< Eq. (2) of the paper, with its baselines (default) */
+    NPGPE_ESTIMATOR_REGRESSION = 1 /**< least-squares quadratic fit of the returns */
 } npgpe_estimator;
 
-/* How far Newton PGPE moves along its direction. */
+/** How far Newton PGPE moves along its direction. */
 typedef enum {
-    NPGPE_STEP_UNIT = 0,        /* the Newton step, step size 1 (default, the paper's) */
-    NPGPE_STEP_LINE_SEARCH = 1, /* Armijo backtracking / expansion on evaluated means */
-    NPGPE_STEP_TRUST_REGION = 2 /* ratio-tested, radius-limited step, for noisy returns */
+    NPGPE_STEP_UNIT = 0,        /**< the Newton step, step size 1 (default, the paper's) */
+    NPGPE_STEP_LINE_SEARCH = 1, /**< Armijo backtracking / expansion on evaluated means */
+    NPGPE_STEP_TRUST_REGION = 2 /**< ratio-tested, radius-limited step, for noisy returns */
 } npgpe_step_control;
 
-/* Bits of npgpe_get_step_flags, describing the last completed iteration. */
-#define NPGPE_FLAG_HESSIAN_MODIFIED 1u /* the Hessian estimate was not negative definite */
-#define NPGPE_FLAG_SCORE_FALLBACK 2u   /* the regression design was degenerate: Eq. (2) used instead */
-#define NPGPE_FLAG_STEP_SHORTENED 4u   /* less than the Newton step was taken */
-#define NPGPE_FLAG_STEP_EXTENDED 8u    /* more than the Newton step was taken */
-#define NPGPE_FLAG_STEP_REJECTED 16u   /* no step improved on the mean: it stayed */
+/** Bits of npgpe_get_step_flags, describing the last completed iteration. */
+#define NPGPE_FLAG_HESSIAN_MODIFIED 1u /**< the Hessian estimate was not negative definite */
+#define NPGPE_FLAG_SCORE_FALLBACK 2u   /**< the regression design was degenerate: Eq. (2) used instead */
+#define NPGPE_FLAG_STEP_SHORTENED 4u   /**< less than the Newton step was taken */
+#define NPGPE_FLAG_STEP_EXTENDED 8u    /**< more than the Newton step was taken */
+#define NPGPE_FLAG_STEP_REJECTED 16u   /**< no step improved on the mean: it stayed */
 
 /* ---- lifetime ----------------------------------------------------------- */
 
-/*
+/**
  * Creates an optimizer over `dim` parameters.
  *  mean0:      dim finite doubles, the initial mean mu0.
  *  sigma:      dim finite doubles > 0, the standard deviations (Sigma = diag(sigma^2)).
@@ -108,49 +109,49 @@ NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim
                                     const double *mean0, const double *sigma,
                                     size_t batch_size, uint64_t seed);
 
-/* Releases a handle and everything it owns. NULL is a no-op. */
+/** Releases a handle and everything it owns. NULL is a no-op. */
 NPGPE_API void npgpe_destroy(npgpe *h);
 
 /* ---- options: valid before the first sample of a batch, else NPGPE_ESTATE -- */
 
-/* Step size alpha > 0, finite. PGPE and natural PGPE only (NPGPE_ESTATE for
+/** Step size alpha > 0, finite. PGPE and natural PGPE only (NPGPE_ESTATE for
  * Newton, whose step is 1). */
 NPGPE_API npgpe_status npgpe_set_step_size(npgpe *h, double alpha);
 
-/* Baseline of the gradient estimate. Default NPGPE_BASELINE_OPTIMAL:
+/** Baseline of the gradient estimate. Default NPGPE_BASELINE_OPTIMAL:
  * b = sum R |g|^2 / sum |g|^2 with g = Sigma^-1 (theta - mu). Under antithetic
  * sampling the pair difference cancels any constant baseline, so it reads 0. */
 NPGPE_API npgpe_status npgpe_set_gradient_baseline(npgpe *h, npgpe_baseline b);
 
-/* Baseline of the Hessian estimate (Theorem IV.1 of the paper). Newton only.
+/** Baseline of the Hessian estimate (Theorem IV.1 of the paper). Newton only.
  * Default NPGPE_BASELINE_OPTIMAL: b_H = sum R |vec G|^2 / sum |vec G|^2. */
 NPGPE_API npgpe_status npgpe_set_hessian_baseline(npgpe *h, npgpe_baseline b);
 
-/* Double sampling (Newton only, default on): the first half of a batch
+/** Double sampling (Newton only, default on): the first half of a batch
  * estimates the gradient, the second half the Hessian, so the Newton direction
  * is built from independent estimates. Off: both from all samples. With
  * antithetic sampling on, each half needs at least one pair (batch_size >= 4). */
 NPGPE_API npgpe_status npgpe_set_double_sampling(npgpe *h, int on);
 
-/* Antithetic (mirrored) sampling, default off: samples come in pairs
+/** Antithetic (mirrored) sampling, default off: samples come in pairs
  * mu + sigma.z, mu - sigma.z (consecutive asks). The gradient uses the pair
  * difference (R+ - R-)/2, the Hessian the pair mean (R+ + R-)/2, which removes
  * the odd terms that dominate their variance. Needs an even batch_size. */
 NPGPE_API npgpe_status npgpe_set_antithetic(npgpe *h, int on);
 
-/* Upper bound on samples asked and not yet fully told (a sample told under
+/** Upper bound on samples asked and not yet fully told (a sample told under
  * antithetic sampling stays pending until its partner is told). Storage is
  * allocated here: max_pending * (dim + 3) doubles. 1 <= max_pending <= 2^24;
  * with antithetic sampling it must be even. Asking past it gives NPGPE_ESTATE. */
 NPGPE_API npgpe_status npgpe_set_max_pending(npgpe *h, size_t max_pending);
 
-/* Modified Newton step (Newton only): the symmetric Hessian estimate
+/** Modified Newton step (Newton only): the symmetric Hessian estimate
  * H = V diag(lambda) V^T is replaced by V diag(-max(|lambda_i|, delta)) V^T with
  * delta = delta_rel * max_i |lambda_i|, so that the step is always an ascent
  * direction. 0 < delta_rel <= 1, default 1e-6. */
 NPGPE_API npgpe_status npgpe_set_eigen_floor(npgpe *h, double delta_rel);
 
-/*
+/**
  * Estimator of Newton PGPE (NPGPE_ESTATE for other methods). REGRESSION fits
  * R ~ c + b^T z + 1/2 z^T C z by least squares over the whole batch, z =
  * Sigma^-1/2 (theta - mu), and uses grad = Sigma^-1/2 b, H = Sigma^-1/2 C
@@ -166,7 +167,7 @@ NPGPE_API npgpe_status npgpe_set_eigen_floor(npgpe *h, double delta_rel);
  */
 NPGPE_API npgpe_status npgpe_set_estimator(npgpe *h, npgpe_estimator e);
 
-/*
+/**
  * Step-length control of Newton PGPE (NPGPE_ESTATE for other methods). With
  * LINE_SEARCH or TRUST_REGION a step that has estimated the direction Delta
  * does not complete the iteration: it moves the handle to a phase that asks
@@ -186,11 +187,11 @@ NPGPE_API npgpe_status npgpe_set_estimator(npgpe *h, npgpe_estimator e);
  */
 NPGPE_API npgpe_status npgpe_set_step_control(npgpe *h, npgpe_step_control c);
 
-/* Returns averaged per candidate mean under LINE_SEARCH or TRUST_REGION,
+/** Returns averaged per candidate mean under LINE_SEARCH or TRUST_REGION,
  * 1 <= m <= 2^20, default 1. Newton only. */
 NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
 
-/*
+/**
  * Adaptive exploration, default off, any method: after each iteration every
  * sigma_i is multiplied by clamp(L, 1/2, 2), L = |Delta mu ./ sigma| / sqrt(dim)
  * the length of the step just taken in units of sigma, and kept within
@@ -201,19 +202,19 @@ NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
 
 /* ---- the ask/tell loop ------------------------------------------------- */
 
-/* Asks the current phase still wants: what is left of the batch, or of a
+/** Asks the current phase still wants: what is left of the batch, or of a
  * line-search / trust-region evaluation. 0 for NULL. Once it is 0 and every
  * return is told, npgpe_step is due. */
 NPGPE_API size_t npgpe_asks_left(const npgpe *h);
 
-/*
+/**
  * Ask: draws theta ~ N(mu, Sigma), writes its dim doubles to theta and a
  * fresh id (never 0, never reused) to *id. NPGPE_ESTATE when the batch has
  * already been fully asked or max_pending samples are pending.
  */
 NPGPE_API npgpe_status npgpe_sample(npgpe *h, double *theta, uint64_t *id);
 
-/*
+/**
  * Tell: reports the return of sample `id`, in any order. NPGPE_EUNKNOWN_ID for
  * an id never issued, already told, or from an earlier batch; NPGPE_ENUMERIC
  * for a NaN or infinite return, after which the sample stays pending and may
@@ -222,7 +223,7 @@ NPGPE_API npgpe_status npgpe_sample(npgpe *h, double *theta, uint64_t *id);
  */
 NPGPE_API npgpe_status npgpe_report_return(npgpe *h, uint64_t id, double ret);
 
-/*
+/**
  * Batch ask: k samples at once, as k calls of npgpe_sample would draw them
  * (the same numbers, in order). Writes k * dim doubles to thetas (sample n at
  * thetas + n * dim) and k ids. All or nothing: NPGPE_ESTATE if fewer than k
@@ -231,7 +232,7 @@ NPGPE_API npgpe_status npgpe_report_return(npgpe *h, uint64_t id, double ret);
  */
 NPGPE_API npgpe_status npgpe_sample_batch(npgpe *h, size_t k, double *thetas, uint64_t *ids);
 
-/*
+/**
  * Batch tell: the returns of k samples, in any order. All or nothing: every
  * id must be pending and appear once, and every return must be finite, else
  * the first offending element's status (NPGPE_EUNKNOWN_ID, NPGPE_ENUMERIC) is
@@ -239,7 +240,7 @@ NPGPE_API npgpe_status npgpe_sample_batch(npgpe *h, size_t k, double *thetas, ui
  */
 NPGPE_API npgpe_status npgpe_report_batch(npgpe *h, size_t k, const uint64_t *ids, const double *returns);
 
-/*
+/**
  * Step: consumes the batch and moves mu. Needs all batch_size returns told
  * (NPGPE_ESTATE otherwise). Under step control (npgpe_set_step_control) a step
  * may instead move the handle to its next phase; see npgpe_asks_left.
@@ -254,7 +255,7 @@ NPGPE_API npgpe_status npgpe_report_batch(npgpe *h, size_t k, const uint64_t *id
  */
 NPGPE_API npgpe_status npgpe_step(npgpe *h);
 
-/* Drops the current batch: pending samples, told returns and running sums.
+/** Drops the current batch: pending samples, told returns and running sums.
  * mu and the iteration count are unchanged; the generator is not rewound. In
  * a line-search or trust-region phase it abandons the search: the iteration
  * starts again from a new batch. Always succeeds on a valid handle. */
@@ -262,39 +263,39 @@ NPGPE_API npgpe_status npgpe_discard_batch(npgpe *h);
 
 /* ---- getters ------------------------------------------------------------ */
 
-NPGPE_API npgpe_status npgpe_get_mean(const npgpe *h, double *mean);   /* dim doubles */
-NPGPE_API npgpe_status npgpe_get_sigma(const npgpe *h, double *sigma); /* dim doubles */
-/* Last step's gradient estimate (dim doubles); zeros before the first step. */
+NPGPE_API npgpe_status npgpe_get_mean(const npgpe *h, double *mean);   /**< dim doubles */
+NPGPE_API npgpe_status npgpe_get_sigma(const npgpe *h, double *sigma); /**< dim doubles */
+/** Last step's gradient estimate (dim doubles); zeros before the first step. */
 NPGPE_API npgpe_status npgpe_get_gradient(const npgpe *h, double *g);
-/* Last step's raw Hessian estimate, before modification, dim*dim row-major;
+/** Last step's raw Hessian estimate, before modification, dim*dim row-major;
  * zeros before the first step. Newton only (NPGPE_ESTATE otherwise). */
 NPGPE_API npgpe_status npgpe_get_hessian(const npgpe *h, double *H);
-/* Baselines used by the last step (0 before the first step, and for a
+/** Baselines used by the last step (0 before the first step, and for a
  * baseline set to NONE). b_hess is 0 for methods without a Hessian. Either
  * pointer may be NULL. */
 NPGPE_API npgpe_status npgpe_get_baselines(const npgpe *h, double *b_grad, double *b_hess);
-/* Whether the last Newton step had to modify the Hessian estimate (1) or used
+/** Whether the last Newton step had to modify the Hessian estimate (1) or used
  * it as estimated (0). 0 for other methods and before the first step. */
 NPGPE_API npgpe_status npgpe_get_hessian_modified(const npgpe *h, int *modified);
 
-/* NPGPE_FLAG_* bits of the last completed iteration (0 before the first). */
+/** NPGPE_FLAG_* bits of the last completed iteration (0 before the first). */
 NPGPE_API npgpe_status npgpe_get_step_flags(const npgpe *h, unsigned *flags);
-/* The multiple t of the estimated step that the last iteration took: 1 under
+/** The multiple t of the estimated step that the last iteration took: 1 under
  * NPGPE_STEP_UNIT, the accepted t (0 if rejected) under step control. */
 NPGPE_API npgpe_status npgpe_get_step_length(const npgpe *h, double *t);
 
-/* Iterations completed (mu updates, including rejected line searches); 0 for NULL. */
+/** Iterations completed (mu updates, including rejected line searches); 0 for NULL. */
 NPGPE_API size_t npgpe_iteration(const npgpe *h);
-/* Parameter dimension; 0 for NULL. */
+/** Parameter dimension; 0 for NULL. */
 NPGPE_API size_t npgpe_dim(const npgpe *h);
-/* Returns per step; 0 for NULL. */
+/** Returns per step; 0 for NULL. */
 NPGPE_API size_t npgpe_batch_size(const npgpe *h);
-/* Samples asked and not yet fully told; 0 for NULL. */
+/** Samples asked and not yet fully told; 0 for NULL. */
 NPGPE_API size_t npgpe_pending(const npgpe *h);
 
 /* ---- checkpoint ----------------------------------------------------------- */
 
-/*
+/**
  * Saves the handle's whole state, so that a handle loaded from it (in this or
  * another process, on any platform) continues bit-identically: the same ids,
  * the same theta sequence and the same mu trajectory as this one. The blob
@@ -314,7 +315,7 @@ NPGPE_API size_t npgpe_pending(const npgpe *h);
  */
 NPGPE_API npgpe_status npgpe_save(const npgpe *h, void *buf, size_t cap, size_t *needed);
 
-/*
+/**
  * Creates a handle from a blob written by npgpe_save. On success *out is a
  * new handle to release with npgpe_destroy; on failure *out is set to NULL
  * (if out is not NULL) and nothing is allocated.
@@ -327,7 +328,7 @@ NPGPE_API npgpe_status npgpe_save(const npgpe *h, void *buf, size_t cap, size_t 
  */
 NPGPE_API npgpe_status npgpe_load(npgpe **out, const void *buf, size_t len);
 
-/*
+/**
  * Checks a blob exactly as npgpe_load does, without keeping a handle, and
  * writes the reason of a failure ("" for a valid blob) to msg, truncated to
  * msg_cap bytes with its terminating NUL (msg may be NULL, msg_cap 0).
@@ -338,21 +339,21 @@ NPGPE_API npgpe_status npgpe_validate_checkpoint(const void *buf, size_t len, ch
 
 /* ---- errors and version -------------------------------------------------- */
 
-/* A static English description of a status; never NULL ("unknown status" for
+/** A static English description of a status; never NULL ("unknown status" for
  * values outside the enum). */
 NPGPE_API const char *npgpe_status_string(npgpe_status s);
-/* The message of the handle's last failure, "" after a success, a fixed text
+/** The message of the handle's last failure, "" after a success, a fixed text
  * for NULL; never NULL. Valid until the next call on the handle. */
 NPGPE_API const char *npgpe_last_error(const npgpe *h);
-/* "MAJOR.MINOR.PATCH" of the linked library. */
+/** "MAJOR.MINOR.PATCH" of the linked library. */
 NPGPE_API const char *npgpe_version_string(void);
-/* Version of the linked library; any pointer may be NULL. Compare with the
+/** Version of the linked library; any pointer may be NULL. Compare with the
  * NPGPE_VERSION_* macros to detect a header/library mismatch. */
 NPGPE_API void npgpe_version(int *major, int *minor, int *patch);
 
 /* ---- theory -------------------------------------------------------------- */
 
-/*
+/**
  * Theorem IV.4 of the paper: the number of samples for which the Hessian
  * estimate with the optimal baseline is eps-accurate with probability 1-delta,
  *   N = (1-gamma^T)^2 / (eps^2 delta (1-gamma)^2) (r_max^2 - r_min^2)
@@ -372,4 +373,4 @@ NPGPE_API double npgpe_hessian_sample_bound(size_t dim, const double *sigma, dou
 
 #include "npgpe_models.h"
 
-#endif /* NPGPE_H */
+#endif /**< NPGPE_H */

@@ -1,4 +1,5 @@
-/*
+/**
+ * @file
  * Reference models bundled with libnpgpe (Section V of the paper): the
  * discrete-time linear-quadratic regulator with its exact optimum, and the
  * 6-DoF quadrotor of Eq. (3) under cascaded PD control.
@@ -24,7 +25,7 @@ extern "C" {
 
 /* ==== Linear-quadratic regulator ========================================== */
 
-/*
+/**
  * x_{t+1} = A x_t + B u_t, u_t = K x_t (theta = K, m x n, row-major),
  * r_t = -(x_t^T Q x_t + u_t^T R u_t), return J(K) = sum_{t=0}^{T-1} gamma^t r_t
  * from the fixed initial state x0 over the horizon T.
@@ -33,9 +34,9 @@ extern "C" {
  * horizon) saturate at -DBL_MAX: every return is finite, never NaN, and a
  * saturated return compares below every other.
  */
-typedef struct npgpe_lqr npgpe_lqr; /* opaque */
+typedef struct npgpe_lqr npgpe_lqr; /**< opaque */
 
-/*
+/**
  * Creates the problem. n >= 1 states, m >= 1 inputs (n, m <= 1000);
  * A: n*n, B: n*m, Q: n*n symmetric positive semi-definite, R: m*m symmetric
  * positive definite (symmetry to 1e-12 relative to the largest entry), x0: n,
@@ -47,17 +48,17 @@ NPGPE_API npgpe_status npgpe_lqr_create(npgpe_lqr **out, size_t n, size_t m, con
                                         const double *B, const double *Q, const double *R,
                                         const double *x0, double gamma, size_t horizon);
 
-/* Releases the handle. NULL is a no-op. */
+/** Releases the handle. NULL is a no-op. */
 NPGPE_API void npgpe_lqr_destroy(npgpe_lqr *q);
 
-/*
+/**
  * The return J(theta) by rollout: T steps of the closed loop, rewards summed
  * with their discount. theta: m*n finite doubles. Writes *ret.
  * NPGPE_EINVAL for a NULL pointer or a non-finite theta.
  */
 NPGPE_API npgpe_status npgpe_lqr_return(const npgpe_lqr *q, const double *theta, double *ret);
 
-/*
+/**
  * The same return in closed form, without stepping through the horizon:
  * J = -x0^T P_T x0 with P_T = sum_{t<T} F^t^T M F^t, F = sqrt(gamma)(A + B K),
  * M = Q + K^T R K. P_T is built by doubling, S_{2k} = S_k + (F^k)^T S_k F^k
@@ -67,7 +68,7 @@ NPGPE_API npgpe_status npgpe_lqr_return(const npgpe_lqr *q, const double *theta,
 NPGPE_API npgpe_status npgpe_lqr_closed_form_return(const npgpe_lqr *q, const double *theta,
                                                     double *ret);
 
-/*
+/**
  * The gain maximizing the finite-horizon closed form, written to theta_star
  * (m*n doubles).
  *  n = m = 1: global. Every maximizer lies in |theta| <= |A/B| (outside it
@@ -90,7 +91,7 @@ NPGPE_API npgpe_status npgpe_lqr_closed_form_return(const npgpe_lqr *q, const do
  */
 NPGPE_API npgpe_status npgpe_lqr_optimal_gain(const npgpe_lqr *q, double *theta_star);
 
-/*
+/**
  * The infinite-horizon optimal gain of the discounted problem (horizon and x0
  * ignored): K = -gamma (R + gamma B^T P B)^-1 B^T P A with P the stabilizing
  * solution of the discounted Riccati equation
@@ -105,17 +106,18 @@ NPGPE_API npgpe_status npgpe_lqr_optimal_gain(const npgpe_lqr *q, double *theta_
 NPGPE_API npgpe_status npgpe_lqr_infinite_horizon_gain(const npgpe_lqr *q, double *theta,
                                                        double *P);
 
-/* n (states) and m (inputs) of the problem; 0 for NULL. */
+/** n (states) and m (inputs) of the problem; 0 for NULL. */
 NPGPE_API size_t npgpe_lqr_state_dim(const npgpe_lqr *q);
+/** m, the number of inputs (see npgpe_lqr_state_dim); 0 for NULL. */
 NPGPE_API size_t npgpe_lqr_input_dim(const npgpe_lqr *q);
 
-/* The message of the handle's last failure, "" after a success, a fixed text
+/** The message of the handle's last failure, "" after a success, a fixed text
  * for NULL; never NULL. Valid until the next call on the handle. */
 NPGPE_API const char *npgpe_lqr_last_error(const npgpe_lqr *q);
 
 /* ==== Quadrotor ============================================================ */
 
-/*
+/**
  * State (12 doubles, SI units, angles in radians):
  *   (x, y, z, xdot, ydot, zdot, phi, theta, psi, p, q, r)
  * position of the centre of mass and its velocity in the inertial frame
@@ -167,43 +169,43 @@ NPGPE_API const char *npgpe_lqr_last_error(const npgpe_lqr *q);
  * flight scores at most what it would have scored staying anywhere inside the
  * envelope for its remaining steps.
  */
-typedef struct npgpe_quadrotor npgpe_quadrotor; /* opaque */
+typedef struct npgpe_quadrotor npgpe_quadrotor; /**< opaque */
 
 typedef enum { NPGPE_DISTANCE_L1 = 1, NPGPE_DISTANCE_L2_SQUARED = 2 } npgpe_distance;
 
-/* Settable values; enum values are part of the ABI and never renumbered. */
+/** Settable values; enum values are part of the ABI and never renumbered. */
 typedef enum {
-    NPGPE_QUADROTOR_MASS = 0,               /* m, kg                  (0.65) */
-    NPGPE_QUADROTOR_INERTIA_X = 1,          /* I_x, kg m^2            (7.5e-3) */
-    NPGPE_QUADROTOR_INERTIA_Y = 2,          /* I_y, kg m^2            (7.5e-3) */
-    NPGPE_QUADROTOR_INERTIA_Z = 3,          /* I_z, kg m^2            (1.3e-2) */
-    NPGPE_QUADROTOR_ARM_LENGTH = 4,         /* l, m                   (0.23) */
-    NPGPE_QUADROTOR_THRUST_COEFF = 5,       /* b, N s^2               (3.13e-5) */
-    NPGPE_QUADROTOR_DRAG_COEFF = 6,         /* d, N m s^2             (7.5e-7) */
-    NPGPE_QUADROTOR_ROTOR_INERTIA = 7,      /* J_m, kg m^2            (6e-5) */
-    NPGPE_QUADROTOR_GRAVITY = 8,            /* g, m/s^2               (9.81) */
-    NPGPE_QUADROTOR_OMEGA_MAX = 9,          /* rotor speed limit, rad/s (400) */
-    NPGPE_QUADROTOR_CONTROL_PERIOD = 10,    /* zero-order-hold period, s (0.01) */
-    NPGPE_QUADROTOR_DISCOUNT = 11,          /* gamma of the return    (1) */
-    NPGPE_QUADROTOR_ABS_TOLERANCE = 12,     /* rk8pd absolute tolerance (1e-9) */
-    NPGPE_QUADROTOR_REL_TOLERANCE = 13,     /* rk8pd relative tolerance (1e-9) */
-    NPGPE_QUADROTOR_MAX_POSITION_ERROR = 14 /* divergence bound, m    (10) */
+    NPGPE_QUADROTOR_MASS = 0,               /**< m, kg                  (0.65) */
+    NPGPE_QUADROTOR_INERTIA_X = 1,          /**< I_x, kg m^2            (7.5e-3) */
+    NPGPE_QUADROTOR_INERTIA_Y = 2,          /**< I_y, kg m^2            (7.5e-3) */
+    NPGPE_QUADROTOR_INERTIA_Z = 3,          /**< I_z, kg m^2            (1.3e-2) */
+    NPGPE_QUADROTOR_ARM_LENGTH = 4,         /**< l, m                   (0.23) */
+    NPGPE_QUADROTOR_THRUST_COEFF = 5,       /**< b, N s^2               (3.13e-5) */
+    NPGPE_QUADROTOR_DRAG_COEFF = 6,         /**< d, N m s^2             (7.5e-7) */
+    NPGPE_QUADROTOR_ROTOR_INERTIA = 7,      /**< J_m, kg m^2            (6e-5) */
+    NPGPE_QUADROTOR_GRAVITY = 8,            /**< g, m/s^2               (9.81) */
+    NPGPE_QUADROTOR_OMEGA_MAX = 9,          /**< rotor speed limit, rad/s (400) */
+    NPGPE_QUADROTOR_CONTROL_PERIOD = 10,    /**< zero-order-hold period, s (0.01) */
+    NPGPE_QUADROTOR_DISCOUNT = 11,          /**< gamma of the return    (1) */
+    NPGPE_QUADROTOR_ABS_TOLERANCE = 12,     /**< rk8pd absolute tolerance (1e-9) */
+    NPGPE_QUADROTOR_REL_TOLERANCE = 13,     /**< rk8pd relative tolerance (1e-9) */
+    NPGPE_QUADROTOR_MAX_POSITION_ERROR = 14 /**< divergence bound, m    (10) */
 } npgpe_quadrotor_parameter;
 
-/* How the last flight ended. */
+/** How the last flight ended. */
 typedef enum {
-    NPGPE_FLIGHT_NONE = 0,               /* no flight since create or the last setter */
-    NPGPE_FLIGHT_COMPLETED = 1,          /* flew the whole reference */
-    NPGPE_FLIGHT_DIVERGED_NONFINITE = 2, /* a state became NaN or infinite */
-    NPGPE_FLIGHT_DIVERGED_ATTITUDE = 3,  /* |phi| or |theta| > 1.4 rad */
-    NPGPE_FLIGHT_DIVERGED_POSITION = 4,  /* position error beyond its bound */
-    NPGPE_FLIGHT_DIVERGED_INTEGRATOR = 5 /* rk8pd could not meet its tolerance */
+    NPGPE_FLIGHT_NONE = 0,               /**< no flight since create or the last setter */
+    NPGPE_FLIGHT_COMPLETED = 1,          /**< flew the whole reference */
+    NPGPE_FLIGHT_DIVERGED_NONFINITE = 2, /**< a state became NaN or infinite */
+    NPGPE_FLIGHT_DIVERGED_ATTITUDE = 3,  /**< |phi| or |theta| > 1.4 rad */
+    NPGPE_FLIGHT_DIVERGED_POSITION = 4,  /**< position error beyond its bound */
+    NPGPE_FLIGHT_DIVERGED_INTEGRATOR = 5 /**< rk8pd could not meet its tolerance */
 } npgpe_flight_outcome;
 
-/* Columns of a trajectory row: t, the 12 states, the 3 reference coordinates. */
+/** Columns of a trajectory row: t, the 12 states, the 3 reference coordinates. */
 #define NPGPE_QUADROTOR_TRAJECTORY_COLUMNS 16
 
-/*
+/**
  * Creates a quadrotor with the OS4 parameters, the default reference (take-off
  * to 1 m in 5 s, two climbing figure-eights to 2 m until 35 s, hold until
  * 40 s; see npgpe_quadrotor_get_reference), the start at rest on the
@@ -214,10 +216,10 @@ typedef enum {
  */
 NPGPE_API npgpe_status npgpe_quadrotor_create(npgpe_quadrotor **out, npgpe_distance d);
 
-/* Releases the handle. NULL is a no-op. */
+/** Releases the handle. NULL is a no-op. */
 NPGPE_API void npgpe_quadrotor_destroy(npgpe_quadrotor *q);
 
-/*
+/**
  * Flies the closed loop with the PD gains (6 finite doubles, rho above) and
  * writes the return to *ret; the return is a deterministic function of the
  * gains and the settings. A diverged flight still succeeds (see divergence
@@ -227,7 +229,7 @@ NPGPE_API void npgpe_quadrotor_destroy(npgpe_quadrotor *q);
 NPGPE_API npgpe_status npgpe_quadrotor_return(npgpe_quadrotor *q, const double gains[6],
                                               double *ret);
 
-/*
+/**
  * Flies like npgpe_quadrotor_return and records it: row j (16 doubles, see
  * NPGPE_QUADROTOR_TRAJECTORY_COLUMNS) holds t_j, the state at t_j and the
  * reference position at t_j, for j = 0 (the start) .. the last step flown.
@@ -241,7 +243,7 @@ NPGPE_API npgpe_status npgpe_quadrotor_trajectory(npgpe_quadrotor *q, const doub
                                                   double *buf, size_t capacity, size_t *rows,
                                                   double *ret);
 
-/*
+/**
  * How the last flight (return or trajectory) ended, and the time it reached:
  * the reference's duration when completed, else the last control time at
  * which the state was inside the envelope. NPGPE_FLIGHT_NONE (time 0) before
@@ -251,7 +253,7 @@ NPGPE_API npgpe_status npgpe_quadrotor_last_flight(const npgpe_quadrotor *q,
                                                    npgpe_flight_outcome *outcome,
                                                    double *time_flown);
 
-/*
+/**
  * The raw dynamics, Eq. (3): dstate = f(state, omega), no saturation applied
  * to omega (Omega_1..Omega_4 in rad/s, any finite sign). state: 12 finite
  * doubles with |theta| < pi/2 (NPGPE_EINVAL otherwise, the kinematics are
@@ -260,7 +262,7 @@ NPGPE_API npgpe_status npgpe_quadrotor_last_flight(const npgpe_quadrotor *q,
 NPGPE_API npgpe_status npgpe_quadrotor_derivative(const npgpe_quadrotor *q, const double state[12],
                                                   const double omega[4], double dstate[12]);
 
-/*
+/**
  * Advances state (12 doubles, in place) by `duration` seconds (0 < duration
  * <= 3600) with the rotor speeds held at omega (finite, not saturated), using
  * the handle's rk8pd integrator and tolerances: the building block for a
@@ -272,7 +274,7 @@ NPGPE_API npgpe_status npgpe_quadrotor_derivative(const npgpe_quadrotor *q, cons
 NPGPE_API npgpe_status npgpe_quadrotor_integrate(npgpe_quadrotor *q, double state[12],
                                                  const double omega[4], double duration);
 
-/*
+/**
  * Sets one value (see npgpe_quadrotor_parameter for units and defaults).
  * Physical values must be finite and > 0 (rotor inertia and gravity >= 0);
  * control period in [1e-4, 1] s, not longer than the reference and at most
@@ -284,14 +286,16 @@ NPGPE_API npgpe_status npgpe_quadrotor_integrate(npgpe_quadrotor *q, double stat
 NPGPE_API npgpe_status npgpe_quadrotor_set_parameter(npgpe_quadrotor *q,
                                                      npgpe_quadrotor_parameter which,
                                                      double value);
+/** Writes the current value of one parameter to *value. NPGPE_EINVAL for an
+ * unknown parameter or a NULL pointer. */
 NPGPE_API npgpe_status npgpe_quadrotor_get_parameter(const npgpe_quadrotor *q,
                                                      npgpe_quadrotor_parameter which,
                                                      double *value);
 
-/* Selects the distance of the reward. NPGPE_EINVAL for an unknown value. */
+/** Selects the distance of the reward. NPGPE_EINVAL for an unknown value. */
 NPGPE_API npgpe_status npgpe_quadrotor_set_distance(npgpe_quadrotor *q, npgpe_distance d);
 
-/*
+/**
  * Replaces the reference: n >= 2 points, times t (n doubles, t[0] = 0,
  * strictly increasing, finite, t[n-1] <= 3600 s) and positions xyz (3n
  * doubles, row-major, finite), interpolated by a natural cubic spline per
@@ -303,7 +307,7 @@ NPGPE_API npgpe_status npgpe_quadrotor_set_distance(npgpe_quadrotor *q, npgpe_di
 NPGPE_API npgpe_status npgpe_quadrotor_set_reference(npgpe_quadrotor *q, size_t n, const double *t,
                                                      const double *xyz);
 
-/*
+/**
  * Copies the reference's points out. With t and xyz both NULL, *n receives the
  * number of points (the size query). Otherwise capacity (points available in
  * t, and 3*capacity doubles in xyz) must be at least that number (NPGPE_EINVAL
@@ -312,14 +316,14 @@ NPGPE_API npgpe_status npgpe_quadrotor_set_reference(npgpe_quadrotor *q, size_t 
 NPGPE_API npgpe_status npgpe_quadrotor_get_reference(const npgpe_quadrotor *q, double *t,
                                                      double *xyz, size_t capacity, size_t *n);
 
-/*
+/**
  * Sets the start state of every flight (12 finite doubles, |phi|, |theta|
  * <= 1.4 rad). NULL restores the default: at rest, level, at the reference's
  * first point.
  */
 NPGPE_API npgpe_status npgpe_quadrotor_set_initial_state(npgpe_quadrotor *q, const double state[12]);
 
-/* The message of the handle's last failure, "" after a success, a fixed text
+/** The message of the handle's last failure, "" after a success, a fixed text
  * for NULL; never NULL. Valid until the next call on the handle. */
 NPGPE_API const char *npgpe_quadrotor_last_error(const npgpe_quadrotor *q);
 
@@ -327,4 +331,4 @@ NPGPE_API const char *npgpe_quadrotor_last_error(const npgpe_quadrotor *q);
 }
 #endif
 
-#endif /* NPGPE_MODELS_H */
+#endif /**< NPGPE_MODELS_H */

@@ -62,6 +62,18 @@ pc_conf.set('libdir', '${prefix}' / get_option('libdir'))
 pc_conf.set('includedir', '${prefix}' / get_option('includedir'))
 pc_conf.set('version', meson.project_version())
 pc_conf.set('libs_private', ' '.join(gsl_static_libs + ['-lstdc++', '-lm']))
+# Where the bindings are installed: the Python package's directory, and the
+# Fortran module's with the flags that compile and link a program using it.
+binding_variables = []
+if install_python
+  binding_variables += 'pythondir=' + ('${prefix}' / python_dir)
+endif
+if have_fortran
+  binding_variables += ['fmoddir=' + ('${prefix}' / fortran_moddir),
+                        'fflags=-I${fmoddir}',
+                        'flibs=-L${libdir} -lnpgpe_fortran -lnpgpe']
+endif
+pc_conf.set('binding_variables', '\n'.join(binding_variables) + (binding_variables.length() > 0 ? '\n' : ''))
 configure_file(input : 'npgpe.pc.in',
   output : 'npgpe.pc',
   configuration : pc_conf,

@@ -1,3 +1,25 @@
+# Installed: the module file npgpe.mod in fortran_moddir (npgpe.pc's fmoddir;
+# `gfortran $(pkg-config --variable=fflags npgpe) prog.f90
+# $(pkg-config --variable=flibs npgpe)`) and the compiled module procedures in
+# libnpgpe_fortran.a. A .mod file belongs to the compiler that wrote it.
+if have_fortran
+  libnpgpe_fortran = static_library('npgpe_fortran', 'npgpe.f90',
+    fortran_args : ['-std=f2018'],
+    pic : true,
+    install : true)
+  # The compiler writes npgpe.mod into the library's private directory.
+  custom_target('npgpe.mod',
+    output : 'npgpe.mod',
+    command : [bindings_python, '-c', 'import shutil, sys; shutil.copyfile(sys.argv[1], sys.argv[2])',
+               meson.current_build_dir() / 'libnpgpe_fortran.a.p' / 'npgpe.mod', '@OUTPUT@'],
+    depends : libnpgpe_fortran,
+    install : true,
+    install_dir : fortran_moddir)
+endif
+if not build_tests
+  subdir_done()
+endif
+
 # The Fortran module is checked against the header without a compiler
 # (check_interfaces.py), then built with gfortran and run on an objective
 # written in Fortran. Without gfortran only the second part is skipped.
@@ -11,7 +33,7 @@ test('fortran-interface-checker-catches-mistakes', bindings_python,
   args : [files('check_interfaces.py'), '--selftest'] + fortran_check_args,
   env : {'PYTHONDONTWRITEBYTECODE' : '1'}, suite : ['bindings', 'fortran'])
 
-if add_languages('fortran', required : false, native : false)
+if have_fortran
   fortran_quadratic = executable('test_fortran_quadratic',
     'npgpe.f90', 'tests/test_quadratic.f90',
     fortran_args : ['-std=f2018'],

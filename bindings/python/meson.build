@@ -1,3 +1,17 @@
+# `meson install` installs the package into Debian's dist-packages under the
+# prefix (npgpe.pc's pythondir), with _installed.py recording the libdir, so
+# that the installed package loads the installed library without
+# environment variables.
+if install_python
+  install_subdir('npgpe', install_dir : python_dir, exclude_directories : ['__pycache__'])
+  configure_file(input : '_installed.py.in', output : '_installed.py',
+    configuration : {'libdir' : get_option('prefix') / get_option('libdir')},
+    install_dir : python_dir / 'npgpe')
+endif
+if not build_tests
+  subdir_done()
+endif
+
 # The ctypes binding: nothing to build; its unittest suites run against the
 # library of this build tree, with Debian's interpreter (which has numpy).
 python_test_env = {

@@ -3,6 +3,7 @@ models_sources = files(
   'discounted_riccati.cpp',
   'finite_horizon_gain.cpp',
   'flight.cpp',
+  'gsl_error_guard.cpp',
   'lqr_problem.cpp',
   'quadrotor.cpp',
   'quadrotor_dynamics.cpp',

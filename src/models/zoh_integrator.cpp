@@ -1,17 +1,32 @@
 #include "models/zoh_integrator.hpp"
 
+#include "models/gsl_error_guard.hpp"
+
 #include <cmath>
 #include <new>
 
 #include <gsl/gsl_errno.h>
 
+// The type behind gsl_odeiv2_control_y_new: exported by libgsl (since 1.15)
+// but not declared in gsl_odeiv2.h.
+extern "C" {
+extern const gsl_odeiv2_control_type *gsl_odeiv2_control_standard;
+}
+
 namespace libnpgpe::models {
 
 ZohIntegrator::ZohIntegrator()
 {
-    step_ = gsl_odeiv2_step_alloc(gsl_odeiv2_step_rk8pd, STATE_DIM);
-    control_ = gsl_odeiv2_control_y_new(abs_tol_, rel_tol_);
-    evolve_ = gsl_odeiv2_evolve_alloc(STATE_DIM);
+    {
+        const GslErrorGuard quiet; // a failed allocation is NULL, not GSL's abort
+        step_ = gsl_odeiv2_step_alloc(gsl_odeiv2_step_rk8pd, STATE_DIM);
+        // Not gsl_odeiv2_control_y_new: GSL 2.7's version dereferences the
+        // NULL of a failed allocation. Allocated then initialized, it is the same control.
+        control_ = gsl_odeiv2_control_alloc(gsl_odeiv2_control_standard);
+        evolve_ = gsl_odeiv2_evolve_alloc(STATE_DIM);
+    }
+    if (control_)
+        set_tolerances(abs_tol_, rel_tol_);
     if (!step_ || !control_ || !evolve_) {
         release();
         throw std::bad_alloc();

@@ -1,6 +1,6 @@
-# examples/mpi defines mpi_dep (and mpi_quadrotor when MPI is found).
+# examples/mpi defines mpi_quadrotor when MPI is found (and -Dexamples is not disabled).
 mpirun = find_program('mpirun', 'mpiexec', required : false)
-if mpi_dep.found() and mpirun.found()
+if is_variable('mpi_quadrotor') and mpirun.found()
   test('mpi_two_ranks_give_the_single_process_trajectory',
     find_program('test_mpi_trajectory.sh'),
     args : [mpirun.full_path(), mpi_quadrotor.full_path()],

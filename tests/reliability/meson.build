@@ -5,6 +5,13 @@ test('test_no_alloc',
     dependencies : [npgpe_dep, cmocka]),
   suite : ['reliability', 'c'], timeout : 300)
 
+# Every create function under injected allocation failure: NPGPE_ENOMEM,
+# silent, GSL's error handler untouched.
+test('test_create_enomem',
+  executable('test_create_enomem', 'test_create_enomem.c', 'alloc_counter.cpp',
+    dependencies : [npgpe_dep, cmocka, gsl]),
+  suite : ['reliability', 'c'], timeout : 300)
+
 test('test_checkpoint',
   executable('test_checkpoint', 'test_checkpoint.c',
     dependencies : [npgpe_dep, cmocka, m_dep]),

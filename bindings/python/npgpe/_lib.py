@@ -2,8 +2,10 @@
 
 The library is found, in this order, through
   1. $NPGPE_LIBRARY: a path to libnpgpe.so.1 (or any name ctypes can load);
-  2. ctypes.util.find_library('npgpe') (ldconfig's cache, LD_LIBRARY_PATH...);
-  3. the SONAME 'libnpgpe.so.1' handed to the dynamic loader.
+  2. the libdir recorded in _installed.py when `meson install` installed the
+     package with the library;
+  3. ctypes.util.find_library('npgpe') (ldconfig's cache, LD_LIBRARY_PATH...);
+  4. the SONAME 'libnpgpe.so.1' handed to the dynamic loader.
 Only ABI 1 is accepted (npgpe_version major 1).
 
 Every C function the binding calls is declared once, in PROTOTYPES, with the
@@ -180,8 +182,13 @@ def _candidates():
     env = os.environ.get('NPGPE_LIBRARY')
     if env:
         return [env]
+    try:
+        from . import _installed
+        recorded = [os.path.join(_installed.LIBDIR, 'libnpgpe.so.%d' % ABI_MAJOR)]
+    except ImportError:
+        recorded = []
     found = ctypes.util.find_library('npgpe')
-    return ([found] if found else []) + ['libnpgpe.so.%d' % ABI_MAJOR]
+    return recorded + ([found] if found else []) + ['libnpgpe.so.%d' % ABI_MAJOR]
 
 
 class _Library:
