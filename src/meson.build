@@ -78,3 +78,21 @@ configure_file(input : 'npgpe.pc.in',
   output : 'npgpe.pc',
   configuration : pc_conf,
   install_dir : get_option('libdir') / 'pkgconfig')
+
+# The CMake package: find_package(npgpe) gives the imported targets
+# npgpe::npgpe and npgpe::npgpe_static (src/npgpeConfig.cmake.in).
+cmake = import('cmake')
+cmake_install_dir = get_option('libdir') / 'cmake' / 'npgpe'
+cmake.write_basic_package_version_file(name : 'npgpe',
+  version : meson.project_version(),
+  compatibility : 'SameMajorVersion',
+  install_dir : cmake_install_dir)
+cmake_conf = configuration_data()
+cmake_conf.set('INCLUDEDIR', get_option('includedir'))
+cmake_conf.set('LIBDIR', get_option('libdir'))
+cmake_conf.set('SOVERSION', abi_version)
+cmake_conf.set('LIBS_PRIVATE', ' '.join(gsl_static_libs + ['-lstdc++', '-lm']))
+cmake.configure_package_config_file(name : 'npgpe',
+  input : 'npgpeConfig.cmake.in',
+  configuration : cmake_conf,
+  install_dir : cmake_install_dir)

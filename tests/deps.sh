@@ -14,3 +14,7 @@ npgpe_install_missing() {
 }
 
 NPGPE_BUILD_PACKAGES=(meson ninja-build pkg-config gcc g++ libeigen3-dev libgsl-dev libcmocka-dev)
+# What the full test setup uses beyond the build: the Fortran binding, the
+# ABI baseline, the Python binding, the manual, and the CMake and man-page
+# users of an installed prefix.
+NPGPE_TEST_PACKAGES=(gfortran abigail-tools python3-numpy doxygen cmake man-db)

@@ -9,11 +9,12 @@ paper_common = static_library('paper_common', 'paper_common.c', 'lqr_experiment.
   dependencies : [npgpe_dep, gsl, m_dep, thread_dep])
 paper_deps = [npgpe_dep, gsl, m_dep, thread_dep]
 
+paper_programs = {}
 foreach prog : ['table1', 'figure2', 'table2']
-  executable('npgpe-' + prog, prog + '.c',
+  paper_programs += {prog : executable('npgpe-' + prog, prog + '.c',
     link_with : paper_common,
     dependencies : paper_deps,
-    install : true)
+    install : true)}
 endforeach
 
 install_data('plot/common.py', 'plot/table1.py', 'plot/figure2.py', 'plot/table2.py',

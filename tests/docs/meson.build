@@ -9,3 +9,16 @@ test('every-public-function-has-a-doc-comment', docs_py,
 test('version-files-match-meson-build', docs_py,
   args : [files('check_version.py'), meson.project_version(), meson.project_source_root()],
   env : docs_env, suite : 'docs')
+
+# The runs, iterations and flights stated under the paper tables of
+# docs/paper.md are those the programs run by default.
+if is_variable('paper_programs')
+  settings_args = [files('check_settings.py'), meson.project_source_root() / 'docs' / 'paper.md']
+  foreach name, exe : paper_programs
+    settings_args += name + '=' + exe.full_path()
+  endforeach
+  test('paper-docs-state-the-programs-default-settings', docs_py,
+    args : settings_args,
+    depends : paper_programs.values(),
+    env : docs_env, suite : 'docs')
+endif

@@ -1,23 +1,36 @@
 #!/usr/bin/env python3
 """`meson install` into a temporary prefix, then build user programs out of
-tree with nothing but pkg-config, shared and static, and run them.
+tree against it, in C (pkg-config: shared, static, fully static), CMake,
+Fortran and Python, and run them.
 
   install_test.py --meson MESON... --source SRC --cc CC... --cxx CXX...
-                  PROGRAM.c [PROGRAM.c ...]
+                  [--fc FC...] PROGRAM.c [PROGRAM.c ...]
 
 The source tree is configured afresh in a temporary directory with
 --prefix inside it, so the real prefix is what the .pc file says, and
-neither the source tree nor the calling build tree is written to. Only the
-targets that `meson install` installs are built. pkg-config then sees only
-the installed npgpe.pc (PKG_CONFIG_LIBDIR), which proves that the .pc file
-needs no other .pc file (no Requires on eigen3 or gsl).
+neither the source tree nor the calling build tree is written to. It is
+configured as a packager would build the library alone: -Dtests=disabled
+-Dexamples=disabled, with pkg-config seeing only eigen3 and gsl (cmocka
+hidden), which proves that the library builds without cmocka. pkg-config
+then sees only the installed npgpe.pc (PKG_CONFIG_LIBDIR), which proves that
+the .pc file needs no other .pc file (no Requires on eigen3 or gsl).
 
 Phases, each a failure if it does not work:
+ 0. configure, build and install without cmocka;
  1. installed files: every public header of include/, libnpgpe.so (with its
-    SONAME link), libnpgpe.a, npgpe.pc without Requires;
+    SONAME link), libnpgpe.a, npgpe.pc without Requires, the CMake package,
+    the man pages when doxygen is installed;
  2. the installed headers compile alone as C99 and as C++ (-pedantic -Werror);
  3. shared: cc prog.c $(pkg-config --cflags --libs npgpe), needs
     libnpgpe.so.N, runs with the installed library;
+    CMake: find_package(npgpe) in tests/install/cmake, npgpe::npgpe and
+    npgpe::npgpe_static (skipped without cmake);
+    Fortran: bindings/fortran/tests/test_quadratic.f90 compiled against the
+    installed npgpe.mod with npgpe.pc's fflags and flibs (skipped without
+    --fc);
+    Python: consumer.py with the installed package, no environment variable
+    naming the library;
+    man: `man npgpe`, `man npgpe_models`, `man npgpe_step` from the prefix;
  4. static: first with -Wl,-Bstatic -lnpgpe -Wl,-Bdynamic substituted into
     pkg-config --static --libs (the shared library still installed), then
     with the shared library removed from the prefix, so that only libnpgpe.a
@@ -30,7 +43,6 @@ Set NPGPE_KEEP_INSTALL_TMP=1 to keep the temporary directory.
 """
 
 import glob
-import json
 import os
 import shlex
 import shutil
@@ -40,7 +52,7 @@ import tempfile
 
 
 def parse_args(argv):
-    opts = {'meson': [], 'source': [], 'cc': [], 'cxx': [], 'programs': []}
+    opts = {'meson': [], 'source': [], 'cc': [], 'cxx': [], 'fc': [], 'programs': []}
     key = 'programs'
     for a in argv:
         if a.startswith('--') and a[2:] in opts:
@@ -89,16 +101,20 @@ def main(argv):
                if not k.startswith(('PKG_CONFIG', 'LD_LIBRARY_PATH', 'LIBRARY_PATH',
                                     'C_INCLUDE_PATH', 'CPATH'))}
 
-        # ---- install -------------------------------------------------------
-        run(o['meson'] + ['setup', '--prefix', prefix, '--wrap-mode=nodownload', build, src],
-            env=env)
-        targets = json.loads(subprocess.run(o['meson'] + ['introspect', '--targets', build],
-                                            env=env, stdout=subprocess.PIPE, text=True,
-                                            check=True).stdout)
-        installed = sorted({os.path.relpath(f, build) for t in targets if t.get('installed')
-                            for f in t['filename']})
-        run(['ninja', '-C', build] + installed, env=env)
-        run(o['meson'] + ['install', '-C', build, '--no-rebuild'], env=env)
+        # ---- 0. install, the library alone, cmocka hidden -----------------
+        pc_build = os.path.join(tmp, 'pkgconfig-without-cmocka')
+        os.makedirs(pc_build)
+        for dep in ('eigen3', 'gsl'):
+            pcdir = subprocess.run(['pkg-config', '--variable=pcfiledir', dep], env=env,
+                                   stdout=subprocess.PIPE, text=True, check=True).stdout.strip()
+            os.symlink(os.path.join(pcdir, dep + '.pc'), os.path.join(pc_build, dep + '.pc'))
+        env_build = dict(env, PKG_CONFIG_LIBDIR=pc_build)
+        if run(['pkg-config', '--exists', 'cmocka'], env=env_build, check=False).returncode == 0:
+            raise Failure('cmocka is still visible to pkg-config')
+        run(o['meson'] + ['setup', '--prefix', prefix, '--wrap-mode=nodownload',
+                          '-Dtests=disabled', '-Dexamples=disabled', build, src], env=env_build)
+        run(['ninja', '-C', build], env=env_build)
+        run(o['meson'] + ['install', '-C', build, '--no-rebuild'], env=env_build)
 
         # ---- 1. installed files ---------------------------------------------
         pcs = glob.glob(os.path.join(prefix, '**', 'pkgconfig', 'npgpe.pc'), recursive=True)
@@ -134,8 +150,14 @@ def main(argv):
                 soname = l.split('[', 1)[1].rstrip(']')
         if not soname or not os.path.exists(os.path.join(libdir, soname)):
             raise Failure('installed libnpgpe.so lacks its SONAME link (%s)' % soname)
-        print('installed: %s, %s, libnpgpe.a, %s' % (', '.join(headers), soname,
-                                                    os.path.relpath(pc, prefix)))
+        cmake_files = [os.path.join(libdir, 'cmake', 'npgpe', f)
+                       for f in ('npgpeConfig.cmake', 'npgpeConfigVersion.cmake')]
+        for f in cmake_files:
+            if not os.path.isfile(f):
+                raise Failure('CMake package file %s not installed' % f)
+        print('installed: %s, %s, libnpgpe.a, %s, %s' % (
+            ', '.join(headers), soname, os.path.relpath(pc, prefix),
+            ', '.join(os.path.relpath(f, prefix) for f in cmake_files)))
 
         # ---- 2. the headers alone -------------------------------------------
         cflags = shlex.split(pkgconf('--cflags'))
@@ -148,6 +170,8 @@ def main(argv):
 
         cc = ' '.join(shlex.quote(c) for c in o['cc'])
 
+        run_env = dict(env, LD_LIBRARY_PATH=libdir)
+
         # ---- 3. shared ------------------------------------------------------
         programs = [os.path.abspath(p) for p in o['programs']]
         for p in programs:
@@ -156,10 +180,64 @@ def main(argv):
                 % (cc, shlex.quote(p), shlex.quote(exe)), env=env_pc, shell=True, cwd=work)
             if soname not in needed(exe):
                 raise Failure('%s does not need %s: %r' % (exe, soname, needed(exe)))
-            run([exe], env=dict(env, LD_LIBRARY_PATH=libdir), cwd=work, timeout=600)
+            run([exe], env=run_env, cwd=work, timeout=600)
+
+        # ---- 3. CMake ---------------------------------------------------------
+        if shutil.which('cmake'):
+            cm_build = os.path.join(work, 'cmake-build')
+            run(['cmake', '-S', os.path.join(src, 'tests', 'install', 'cmake'), '-B', cm_build,
+                 '-DCMAKE_PREFIX_PATH=' + prefix, '-DCMAKE_C_COMPILER=' + o['cc'][0],
+                 '-DCONSUMER_SOURCE=' + programs[0]], env=env, cwd=work)
+            run(['cmake', '--build', cm_build], env=env, cwd=work)
+            exe = os.path.join(cm_build, 'consumer_shared')
+            if soname not in needed(exe):
+                raise Failure('%s does not need %s: %r' % (exe, soname, needed(exe)))
+            run([exe], env=run_env, cwd=work)
+            exe = os.path.join(cm_build, 'consumer_static')
+            if any(n.startswith('libnpgpe') for n in needed(exe)):
+                raise Failure('%s still needs a shared libnpgpe: %r' % (exe, needed(exe)))
+            run([exe], env=env, cwd=work)
+        else:
+            print('SKIPPED CMake consumer: no cmake (Debian: apt-get install cmake)')
+
+        # ---- 3. Fortran -------------------------------------------------------
+        if o['fc']:
+            fflags = pkgconf('--variable=fflags')
+            flibs = pkgconf('--variable=flibs')
+            if not fflags or not os.path.isfile(os.path.join(pkgconf('--variable=fmoddir'), 'npgpe.mod')):
+                raise Failure('npgpe.mod not installed, or npgpe.pc lacks fflags')
+            exe = os.path.join(work, 'fortran-consumer')
+            run(o['fc'] + [os.path.join(src, 'bindings', 'fortran', 'tests', 'test_quadratic.f90')]
+                + shlex.split(fflags) + shlex.split(flibs) + ['-o', exe], env=env, cwd=work)
+            run([exe], env=run_env, cwd=work)
+        else:
+            print('SKIPPED Fortran consumer: no Fortran compiler')
+
+        # ---- 3. Python --------------------------------------------------------
+        pythondir = pkgconf('--variable=pythondir')
+        if not os.path.isfile(os.path.join(pythondir, 'npgpe', '__init__.py')):
+            raise Failure('the Python package is not installed in %s' % pythondir)
+        env_py = {k: v for k, v in env.items() if not k.startswith(('NPGPE_', 'PYTHON'))}
+        env_py.update(PYTHONPATH=pythondir, PYTHONDONTWRITEBYTECODE='1')
+        run(['/usr/bin/python3', os.path.join(src, 'tests', 'install', 'consumer.py'), libdir],
+            env=env_py, cwd=work)
+
+        # ---- 3. man pages -----------------------------------------------------
+        mandir = os.path.join(prefix, 'share', 'man')
+        if not os.path.isdir(os.path.join(mandir, 'man3')):
+            print('SKIPPED man pages: not installed (no doxygen)')
+        elif shutil.which('man'):
+            for page in ('npgpe', 'npgpe_models', 'npgpe_step', 'npgpe_quadrotor_create'):
+                out = run(['man', '-M', mandir, '-P', 'cat', '3', page], env=env, cwd=work).stdout
+                if 'npgpe' not in out:
+                    raise Failure('man %s shows no libnpgpe text' % page)
+        else:
+            for page in ('npgpe.3', 'npgpe.h.3', 'npgpe_step.3'):
+                if not os.path.isfile(os.path.join(mandir, 'man3', page)):
+                    raise Failure('man page %s not installed' % page)
 
         # ---- 4. static libnpgpe, system libraries shared --------------------
-        # a. with the shared library beside it, as documented in README.md ("Installing and linking")
+        # a. with the shared library beside it, as documented in docs/install.md
         bstatic = "$(pkg-config --static --libs npgpe | sed 's/-lnpgpe/-Wl,-Bstatic -lnpgpe -Wl,-Bdynamic/')"
         for p in programs:
             exe = os.path.join(work, os.path.splitext(os.path.basename(p))[0] + '-bstatic')
@@ -197,7 +275,7 @@ def main(argv):
                 if needed(exe):
                     raise Failure('%s is not fully static: %r' % (exe, needed(exe)))
                 run([exe], env=env, cwd=work, timeout=600)
-        print('PASS: installed, and built out of tree shared, static and fully static')
+        print('PASS: installed without cmocka; C (shared, static, fully static), CMake, Fortran and Python users built and run')
         return 0
     except (Failure, subprocess.CalledProcessError, subprocess.TimeoutExpired) as e:
         print('FAIL:', e)

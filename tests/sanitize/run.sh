@@ -6,8 +6,10 @@
 #             library into another program (bindings, ABI) run with the ASan
 #             runtime preloaded and leak checks off, as those programs are not
 #             built with ASan and their own leaks are not ours. The install
-#             suite (a pkg-config build of an installed copy: packaging, no
-#             new code path; minutes under ASan) runs in the plain build only.
+#             suite (a build of an installed copy: packaging, no new code
+#             path; minutes under ASan) runs in the plain build only (`meson
+#             test --setup full` of tests/run-all.sh); the default test setup
+#             leaves it out here too.
 #   valgrind  memcheck, zero errors and zero definite/indirect leaks, on the
 #             C test suites (core, models, reliability) of a plain build:
 #             $NPGPE_BUILD if set, else build/ if configured, else build-valgrind/.
