@@ -15,9 +15,9 @@ if doxygen.found()
   custom_target('docs',
     input : [doxyfile, files('../include/npgpe.h', '../include/npgpe_models.h')],
     output : ['html', 'man3'],
-    command : [doxygen, '@INPUT0@'],
+    command : [find_program('/usr/bin/python3', 'python3'), files('doxygen.py'),
+               doxygen, '@INPUT0@', meson.current_build_dir()],
     build_by_default : true,
     install : true,
     install_dir : [false, get_option('mandir')])
-  install_man('man/npgpe.3', 'man/npgpe_models.3')
 endif

@@ -14,11 +14,13 @@ test('version-files-match-meson-build', docs_py,
 # docs/paper.md are those the programs run by default.
 if is_variable('paper_programs')
   settings_args = [files('check_settings.py'), meson.project_source_root() / 'docs' / 'paper.md']
+  paper_exes = []
   foreach name, exe : paper_programs
     settings_args += name + '=' + exe.full_path()
+    paper_exes += exe
   endforeach
   test('paper-docs-state-the-programs-default-settings', docs_py,
     args : settings_args,
-    depends : paper_programs.values(),
+    depends : paper_exes,
     env : docs_env, suite : 'docs')
 endif
