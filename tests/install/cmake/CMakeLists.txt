@@ -12,6 +12,7 @@ find_package(npgpe 1.0 REQUIRED)
 message(STATUS "npgpe ${npgpe_VERSION} from ${npgpe_DIR}")
 
 add_executable(consumer_shared ${CONSUMER_SOURCE})
-target_link_libraries(consumer_shared PRIVATE npgpe::npgpe)
+# m: the programs' own use of libm (examples/lqr_ask_tell.c).
+target_link_libraries(consumer_shared PRIVATE npgpe::npgpe m)
 add_executable(consumer_static ${CONSUMER_SOURCE})
-target_link_libraries(consumer_static PRIVATE npgpe::npgpe_static)
+target_link_libraries(consumer_static PRIVATE npgpe::npgpe_static m)
