@@ -68,7 +68,15 @@ static void destroy_quadrotor(void *h) { npgpe_quadrotor_destroy((npgpe_quadroto
  * allocations the successful create made. */
 static unsigned long fail_each_allocation(create_fn create, destroy_fn destroy)
 {
-    if (!alloc_counter_works() || !alloc_counter_fail_nth(0)) {
+    /* Under a sanitizer nothing can be injected; under valgrind, whose
+     * allocator replaces every malloc of the process, nothing is even seen. */
+    void *probe = NULL;
+    alloc_counter_start();
+    const npgpe_status probed = create(&probe);
+    const alloc_counts seen = alloc_counter_stop();
+    if (probed == NPGPE_OK)
+        destroy(probe);
+    if (!alloc_counter_works() || !alloc_counter_fail_nth(0) || seen.allocations == 0) {
         print_message("allocation failures cannot be injected in this build (sanitizer or valgrind)\n");
         skip();
     }
