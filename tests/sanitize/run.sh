@@ -69,12 +69,15 @@ step_asan() {
     # shellcheck disable=SC2046
     # The MPI test runs an example through mpirun (not a test executable, so
     # not selected here); Open MPI itself is not built with ASan.
-    build "$root/build-asan" $(test_targets "$root/build-asan" -install -mpi)
+    # The docs suite checks text and the paper programs' --help, no library
+    # code path: plain build only.
+    build "$root/build-asan" $(test_targets "$root/build-asan" -install -mpi -docs)
     local asan="detect_leaks=1:allocator_may_return_null=1:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1"
     local ubsan="print_stacktrace=1:halt_on_error=1"
     ASAN_OPTIONS="$asan" UBSAN_OPTIONS="$ubsan" \
         meson test -C "$root/build-asan" --no-rebuild --print-errorlogs --num-processes "$jobs" \
-        --timeout-multiplier 4 --no-suite bindings --no-suite abi --no-suite install --no-suite mpi
+        --timeout-multiplier 4 --no-suite bindings --no-suite abi --no-suite install --no-suite mpi \
+        --no-suite docs
     local libasan
     libasan="$(gcc -print-file-name=libasan.so)"
     LD_PRELOAD="$libasan" ASAN_OPTIONS="detect_leaks=0:verify_asan_link_order=0:allocator_may_return_null=1" \
