@@ -6,8 +6,10 @@
 #             library into another program (bindings, ABI) run with the ASan
 #             runtime preloaded and leak checks off, as those programs are not
 #             built with ASan and their own leaks are not ours. The install
-#             suite (a pkg-config build of an installed copy: packaging, no
-#             new code path; minutes under ASan) runs in the plain build only.
+#             suite (a build of an installed copy: packaging, no new code
+#             path; minutes under ASan) runs in the plain build only (`meson
+#             test --setup full` of tests/run-all.sh); the default test setup
+#             leaves it out here too.
 #   valgrind  memcheck, zero errors and zero definite/indirect leaks, on the
 #             C test suites (core, models, reliability) of a plain build:
 #             $NPGPE_BUILD if set, else build/ if configured, else build-valgrind/.
@@ -67,12 +69,15 @@ step_asan() {
     # shellcheck disable=SC2046
     # The MPI test runs an example through mpirun (not a test executable, so
     # not selected here); Open MPI itself is not built with ASan.
-    build "$root/build-asan" $(test_targets "$root/build-asan" -install -mpi)
+    # The docs suite checks text and the paper programs' --help, no library
+    # code path: plain build only.
+    build "$root/build-asan" $(test_targets "$root/build-asan" -install -mpi -docs)
     local asan="detect_leaks=1:allocator_may_return_null=1:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1"
     local ubsan="print_stacktrace=1:halt_on_error=1"
     ASAN_OPTIONS="$asan" UBSAN_OPTIONS="$ubsan" \
         meson test -C "$root/build-asan" --no-rebuild --print-errorlogs --num-processes "$jobs" \
-        --timeout-multiplier 4 --no-suite bindings --no-suite abi --no-suite install --no-suite mpi
+        --timeout-multiplier 4 --no-suite bindings --no-suite abi --no-suite install --no-suite mpi \
+        --no-suite docs
     local libasan
     libasan="$(gcc -print-file-name=libasan.so)"
     LD_PRELOAD="$libasan" ASAN_OPTIONS="detect_leaks=0:verify_asan_link_order=0:allocator_may_return_null=1" \
