@@ -56,6 +56,18 @@ static void score_terms(size_t d, const double *theta, const double *mu, const d
             G[i * d + j] = g[i] * g[j] - (i == j ? 1.0 / (sigma[i] * sigma[i]) : 0.0);
 }
 
+/* Unit u (a sample, or a mirrored pair): its score terms and its gradient
+ * and Hessian returns (the sample's, or the pair difference and pair mean). */
+static void unit_terms(const config *c, size_t d, size_t u, const double *thetas, const double *rets,
+                       const double *mu, const double *sigma, double *g, double *G, double *rg,
+                       double *rh)
+{
+    const size_t step = c->antithetic ? 2 : 1;
+    score_terms(d, thetas + u * step * d, mu, sigma, g, G);
+    *rg = c->antithetic ? 0.5 * (rets[2 * u] - rets[2 * u + 1]) : rets[u];
+    *rh = c->antithetic ? 0.5 * (rets[2 * u] + rets[2 * u + 1]) : rets[u];
+}
+
 /* baseline_mode: 0 none, 1 optimal, 2 the plain mean of the returns used. */
 static estimate independent_estimate(const config *c, size_t d, size_t batch, const double *thetas,
                                      const double *rets, const double *mu, const double *sigma,
@@ -71,10 +83,8 @@ static estimate independent_estimate(const config *c, size_t d, size_t batch, co
     double g[MAX_DIM], G[MAX_DIM * MAX_DIM];
     /* Returns per unit: the sample's, or the pair difference / pair mean. */
     for (size_t u = 0; u < units; ++u) {
-        const double *th = thetas + u * step * d;
-        const double rg = c->antithetic ? 0.5 * (rets[2 * u] - rets[2 * u + 1]) : rets[u];
-        const double rh = c->antithetic ? 0.5 * (rets[2 * u] + rets[2 * u + 1]) : rets[u];
-        score_terms(d, th, mu, sigma, g, G);
+        double rg, rh;
+        unit_terms(c, d, u, thetas, rets, mu, sigma, g, G, &rg, &rh);
         double gg = 0, GG = 0;
         for (size_t i = 0; i < d; ++i)
             gg += g[i] * g[i];
@@ -91,10 +101,8 @@ static estimate independent_estimate(const config *c, size_t d, size_t batch, co
     e.b_grad = gmode == 1 ? sRww / sww : gmode == 2 ? sR / nbg : 0.0;
     e.b_hess = hess_mode == 1 ? sG_R / sG_ww : hess_mode == 2 ? sG_r / nbh : 0.0;
     for (size_t u = 0; u < units; ++u) {
-        const double *th = thetas + u * step * d;
-        const double rg = c->antithetic ? 0.5 * (rets[2 * u] - rets[2 * u + 1]) : rets[u];
-        const double rh = c->antithetic ? 0.5 * (rets[2 * u] + rets[2 * u + 1]) : rets[u];
-        score_terms(d, th, mu, sigma, g, G);
+        double rg, rh;
+        unit_terms(c, d, u, thetas, rets, mu, sigma, g, G, &rg, &rh);
         if (u < g_end)
             for (size_t i = 0; i < d; ++i)
                 e.grad[i] += g[i] * (rg - e.b_grad) / ng;
@@ -104,10 +112,8 @@ static estimate independent_estimate(const config *c, size_t d, size_t batch, co
     }
     /* Second pass: the sample variance about the estimate just made. */
     for (size_t u = 0; u < units; ++u) {
-        const double *th = thetas + u * step * d;
-        const double rg = c->antithetic ? 0.5 * (rets[2 * u] - rets[2 * u + 1]) : rets[u];
-        const double rh = c->antithetic ? 0.5 * (rets[2 * u] + rets[2 * u + 1]) : rets[u];
-        score_terms(d, th, mu, sigma, g, G);
+        double rg, rh;
+        unit_terms(c, d, u, thetas, rets, mu, sigma, g, G, &rg, &rh);
         if (u < g_end)
             for (size_t i = 0; i < d; ++i) {
                 const double x = g[i] * (rg - e.b_grad) - e.grad[i];
