@@ -679,7 +679,7 @@ NewtonDirection::Outcome Engine::newton_step(int e_grad, int e_hess, bool regres
     if (noise && hess_se_known) {
         floor.stderr = &hess_se_;
         // A fit's errors have n - p degrees of freedom, a score estimate's n - 1.
-        floor.multiple = NoiseSafeguard::multiple(regression ? regr_.residual_dof() + 1 : hess_.count(), dim());
+        floor.multiple = noise_multiple_(regression ? regr_.residual_dof() + 1 : hess_.count(), dim());
     }
     bool modified = false, noise_limited = false;
     const auto outcome = newton_.compute(hess_est_, grad_est_, floor, delta_, modified, noise_limited);

@@ -143,6 +143,7 @@ private:
     LineSearch line_search_;
     TrustRegion trust_region_;
     NewtonDirection newton_;
+    NoiseSafeguard::Multiple noise_multiple_; // derived, not state
     StopCriteria stop_;
     BoxTransform box_;
     SampleRing ring_;

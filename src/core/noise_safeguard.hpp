@@ -33,6 +33,25 @@ struct NoiseSafeguard {
     // six, 12.7 from two.
     static double multiple(std::size_t n, std::size_t dim) noexcept;
 
+    // multiple(n, dim), remembered for the last (n, dim): batches keep their
+    // size, and the quantile costs as much as a whole small step.
+    class Multiple {
+    public:
+        double operator()(std::size_t n, std::size_t dim) noexcept
+        {
+            if (n != n_ || dim != dim_) {
+                value_ = multiple(n, dim);
+                n_ = n;
+                dim_ = dim;
+            }
+            return value_;
+        }
+
+    private:
+        std::size_t n_ = 0, dim_ = 0;
+        double value_ = 0.0;
+    };
+
     // Whether g clears its noise: sum (g_i / se_i)^2 > dim, the expected
     // value of that sum if the true gradient were zero. An entry with se_i = 0
     // counts as informative when g_i != 0. se must be finite.
