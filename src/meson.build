@@ -45,8 +45,12 @@ libnpgpe = both_libraries('npgpe',
 npgpe_dep = declare_dependency(link_with : libnpgpe.get_shared_lib(),
   include_directories : inc)
 # Tests of internals link the static archive and see the core's headers.
+# They compile the core's headers with the core's Eigen configuration: a
+# translation unit with Eigen's SIMD on would lay out and free Eigen objects
+# differently from the core's (an ODR violation ASan reports).
 npgpe_internal_dep = declare_dependency(link_with : libnpgpe.get_static_lib(),
   include_directories : [inc, include_directories('.')],
+  compile_args : ['-DEIGEN_DONT_VECTORIZE', '-ffp-contract=off'],
   dependencies : [eigen, gsl, m_dep])
 
 # npgpe.pc, written from npgpe.pc.in rather than by pkgconfig.generate():

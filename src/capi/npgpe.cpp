@@ -59,7 +59,9 @@ npgpe_status get_hessian_matrix(const npgpe *h, double *out, const char *name, G
 }
 
 // What npgpe_create refuses, and why (npgpe_validate_create).
-npgpe_status check_create(libnpgpe::Error &err, npgpe_method method, size_t dim, const double *mean0,
+// `method` by reference: the C caller may pass any int, which must not be
+// loaded as the enum type before known() has read it raw.
+npgpe_status check_create(libnpgpe::Error &err, const npgpe_method &method, size_t dim, const double *mean0,
                           const double *sigma, size_t batch_size) noexcept
 {
     if (!known(method, NPGPE_PGPE, NPGPE_NEWTON))

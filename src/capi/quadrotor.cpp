@@ -48,7 +48,7 @@ npgpe_status check_gains(libnpgpe::Error &err, const double *gains) noexcept
 }
 
 // What npgpe_quadrotor_create refuses, and why (npgpe_quadrotor_validate_create).
-npgpe_status check_create(libnpgpe::Error &err, npgpe_distance d) noexcept
+npgpe_status check_create(libnpgpe::Error &err, const npgpe_distance &d) noexcept // raw until checked
 {
     if (!Quadrotor::valid_distance(raw_enum(d)))
         return err.fail(NPGPE_EINVAL, "unknown distance d = %ld", raw_enum(d));
