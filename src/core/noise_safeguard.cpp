@@ -13,7 +13,12 @@ double NoiseSafeguard::multiple(std::size_t n, std::size_t dim) noexcept
     const double d = static_cast<double>(dim > 0 ? dim : 1);
     const double alpha = -std::expm1(std::log(confidence) / d);
     const double nu = static_cast<double>(n > 1 ? n - 1 : 1);
-    return gsl_cdf_tdist_Pinv(1.0 - 0.5 * alpha, nu);
+    // Rounded to 24 significant bits: the quantile goes through libm (log,
+    // exp, lgamma), whose last bits differ between platforms, and the same
+    // seed must give the same step everywhere.
+    int e = 0;
+    const double f = std::frexp(gsl_cdf_tdist_Pinv(1.0 - 0.5 * alpha, nu), &e);
+    return std::ldexp(std::round(std::ldexp(f, 24)), e - 24);
 }
 
 bool NoiseSafeguard::informative(const Eigen::VectorXd &g, const Eigen::VectorXd &se) noexcept

@@ -7,14 +7,25 @@ namespace libnpgpe {
 
 namespace {
 
-// sqrt(x^2 + y^2) without std::hypot's cost (a tenth of the QL sweep at d = 100)
-// where the squares neither overflow nor lose digits to underflow; hypot elsewhere.
+// sqrt(x^2 + y^2) from correctly rounded operations only, so that every
+// platform gets the same bits (libm's hypot differs in its last ones, and
+// costs a tenth of the QL sweep at d = 100): directly where the squares
+// neither overflow nor lose digits to underflow, scaled by the larger
+// magnitude elsewhere.
 inline double norm2(double x, double y) noexcept
 {
     constexpr double low = std::numeric_limits<double>::min() / std::numeric_limits<double>::epsilon();
     constexpr double high = 0.5 * std::numeric_limits<double>::max();
     const double s = x * x + y * y;
-    return s > low && s < high ? std::sqrt(s) : std::hypot(x, y);
+    if (s > low && s < high)
+        return std::sqrt(s);
+    if (std::isnan(x) || std::isnan(y))
+        return x + y;
+    const double m = std::fmax(std::fabs(x), std::fabs(y));
+    if (!(m > 0.0) || !std::isfinite(m))
+        return m;
+    const double a = x / m, b = y / m;
+    return m * std::sqrt(a * a + b * b);
 }
 
 } // namespace
@@ -164,7 +175,7 @@ bool SymmetricEigen::diagonalize() noexcept
                     return false;
                 double g = d[l];
                 double p = (d[l + 1] - g) / (2.0 * e[l]);
-                double r = std::hypot(p, 1.0);
+                double r = norm2(p, 1.0);
                 if (p < 0)
                     r = -r;
                 d[l] = e[l] / (p + r);
