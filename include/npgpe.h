@@ -272,7 +272,9 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * its standard error from the residuals: below it the curvature signal
  * 1/2 |H_ii| sigma_i^2 of a sample drowns in the noise (taking |H_ii| at the
  * low end of its confidence interval keeps a noisy fit that overstates the
- * curvature from lowering the floor).
+ * curvature from lowering the floor). A step the noise limited
+ * (NPGPE_FLAG_NOISE_LIMITED) leaves sigma as it is: it is short for want of
+ * signal, and narrowing sigma would make the next estimates noisier.
  */
 NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
 

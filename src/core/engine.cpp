@@ -616,7 +616,7 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
     const bool stays = (flags & NPGPE_FLAG_NO_INFORMATION) != 0;
     const bool search = newton() && opt_.step_control != NPGPE_STEP_UNIT && !stays;
     if (!search) {
-        if (npgpe_status s = move_mean(delta_, err))
+        if (npgpe_status s = move_mean(delta_, flags, err))
             return s;
     } else if (!delta_.allFinite()) {
         return err.fail(NPGPE_ENUMERIC, "the Newton direction is not finite; the batch is kept: "
@@ -756,7 +756,7 @@ npgpe_status Engine::step_candidates(Error &err) noexcept
         }
         t = next.accepted_t();
         delta_ = t * direction_;
-        if (npgpe_status s = move_mean(delta_, err))
+        if (npgpe_status s = move_mean(delta_, last_flags_, err))
             return s;
         line_search_ = next;
         f0_known_ = true;
@@ -765,7 +765,7 @@ npgpe_status Engine::step_candidates(Error &err) noexcept
         TrustRegion next = trust_region_;
         t = next.observe(predicted_, candidate_mean_[0], candidate_mean_[1]);
         delta_ = t * direction_;
-        if (npgpe_status s = move_mean(delta_, err))
+        if (npgpe_status s = move_mean(delta_, last_flags_, err))
             return s;
         trust_region_ = next;
     }
@@ -789,14 +789,18 @@ void Engine::finish_search(double t) noexcept
 
 // mu += move, then sigma adaptation; nothing changes if the new mean would
 // leave the representable range.
-npgpe_status Engine::move_mean(const Eigen::VectorXd &move, Error &err) noexcept
+npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, Error &err) noexcept
 {
     mu_next_ = dist_.mu + move;
     if (!mu_next_.allFinite() || mu_next_.cwiseAbs().maxCoeff() > max_abs_mean)
         return err.fail(NPGPE_ENUMERIC, "the step would move the mean beyond %g; the batch is kept: "
                         "npgpe_discard_batch drops it", max_abs_mean);
     dist_.mu.swap(mu_next_);
-    if (opt_.sigma_adaptation) {
+    // A step the noise limited is short for want of signal, not for being
+    // near the optimum: narrowing sigma then would only make the next
+    // estimates noisier. (A batch whose gradient is within its noise, near
+    // the optimum, does narrow it.)
+    if (opt_.sigma_adaptation && !(flags & NPGPE_FLAG_NOISE_LIMITED)) {
         SigmaAdaptation::noise_floor(noise_.sd(), floor_factor_, sigma0_, floor_);
         SigmaAdaptation::update(move, sigma0_, floor_, min_sigma, max_sigma, dist_.sigma);
     }

@@ -112,7 +112,7 @@ private:
     double candidate_t(std::size_t k) const noexcept;
     npgpe_status step_sampling(Error &err) noexcept;
     npgpe_status step_candidates(Error &err) noexcept;
-    npgpe_status move_mean(const Eigen::VectorXd &move, Error &err) noexcept;
+    npgpe_status move_mean(const Eigen::VectorXd &move, unsigned flags, Error &err) noexcept;
     void finish_search(double t) noexcept;
     npgpe_status check_can_sample(std::size_t k, Error &err) const noexcept;
     npgpe_status check_tell(uint64_t id, double ret, std::int32_t slot, Error &err) const noexcept;
