@@ -286,8 +286,11 @@ NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
  * npgpe_get_hessian_stderr) allow:
  *  - every eigenvalue lambda_i of the Hessian estimate is replaced by
  *    -max(|lambda_i|, delta_rel max|lambda|, k s_i), s_i its standard error
- *    (propagated from the entries' to first order) and k = 2 t_{n-1}/z (two
- *    standard errors, widened by Student's t for an estimate from n samples):
+ *    (propagated from the entries' to first order) and k the two-sided
+ *    quantile of Student's t with the estimate's degrees of freedom (n - 1
+ *    for the score estimator, n - p for the regression fit) at the Sidak
+ *    level 1 - 0.95^(1/dim), rounded to 24 bits (1.98 for one curvature from
+ *    100 samples, 2.64 for six):
  *    a curvature of the wrong sign, or of the right sign but within its
  *    noise, no longer makes a step of 1/|lambda_i|;
  *  - the step is cut to |Delta ./ sigma| <= 20 sqrt(dim), a region the
