@@ -272,7 +272,12 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * its standard error from the residuals: below it the curvature signal
  * 1/2 |H_ii| sigma_i^2 of a sample drowns in the noise (taking |H_ii| at the
  * low end of its confidence interval keeps a noisy fit that overstates the
- * curvature from lowering the floor). A step the noise limited
+ * curvature from lowering the floor). Under every estimator sigma_i narrows
+ * at most to the width at which its curvature estimate would still clear
+ * twice its standard error (npgpe_get_hessian_stderr), taking that error to
+ * grow as sigma_i^-2, and widens back towards sigma0 when it does not: far
+ * from the optimum short steps come from noisy estimates, not from being
+ * close, and narrowing would make the next estimates noisier. A step the noise limited
  * (NPGPE_FLAG_NOISE_LIMITED) leaves sigma as it is: it is short for want of
  * signal, and narrowing sigma would make the next estimates noisier.
  */

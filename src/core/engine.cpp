@@ -84,6 +84,7 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
     theta_ws_.setZero(d);
     floor_factor_.setZero(d);
     floor_.setZero(d);
+    narrowest_.setZero(d);
     grad_se_.setZero(d);
     hess_se_.setZero(dh, dh);
     G_.setZero(dh, dh);
@@ -616,7 +617,7 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
     const bool stays = (flags & NPGPE_FLAG_NO_INFORMATION) != 0;
     const bool search = newton() && opt_.step_control != NPGPE_STEP_UNIT && !stays;
     if (!search) {
-        if (npgpe_status s = move_mean(delta_, flags, err))
+        if (npgpe_status s = move_mean(delta_, flags, hess_est_, hess_se_, err))
             return s;
     } else if (!delta_.allFinite()) {
         return err.fail(NPGPE_ENUMERIC, "the Newton direction is not finite; the batch is kept: "
@@ -756,7 +757,7 @@ npgpe_status Engine::step_candidates(Error &err) noexcept
         }
         t = next.accepted_t();
         delta_ = t * direction_;
-        if (npgpe_status s = move_mean(delta_, last_flags_, err))
+        if (npgpe_status s = move_mean(delta_, last_flags_, last_hessian_, last_hessian_se_, err))
             return s;
         line_search_ = next;
         f0_known_ = true;
@@ -765,7 +766,7 @@ npgpe_status Engine::step_candidates(Error &err) noexcept
         TrustRegion next = trust_region_;
         t = next.observe(predicted_, candidate_mean_[0], candidate_mean_[1]);
         delta_ = t * direction_;
-        if (npgpe_status s = move_mean(delta_, last_flags_, err))
+        if (npgpe_status s = move_mean(delta_, last_flags_, last_hessian_, last_hessian_se_, err))
             return s;
         trust_region_ = next;
     }
@@ -787,9 +788,11 @@ void Engine::finish_search(double t) noexcept
     reset_phase();
 }
 
-// mu += move, then sigma adaptation; nothing changes if the new mean would
-// leave the representable range.
-npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, Error &err) noexcept
+// mu += move, then sigma adaptation, bounded by the curvature estimate behind
+// the move and its standard errors (same units; empty for PGPE); nothing
+// changes if the new mean would leave the representable range.
+npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, const Eigen::MatrixXd &hess,
+                               const Eigen::MatrixXd &hess_se, Error &err) noexcept
 {
     mu_next_ = dist_.mu + move;
     if (!mu_next_.allFinite() || mu_next_.cwiseAbs().maxCoeff() > max_abs_mean)
@@ -802,7 +805,9 @@ npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, Erro
     // the optimum, does narrow it.)
     if (opt_.sigma_adaptation && !(flags & NPGPE_FLAG_NOISE_LIMITED)) {
         SigmaAdaptation::noise_floor(noise_.sd(), floor_factor_, sigma0_, floor_);
-        SigmaAdaptation::update(move, sigma0_, floor_, min_sigma, max_sigma, dist_.sigma);
+        if (hess.rows() == dist_.mu.size())
+            SigmaAdaptation::shrink_limit(hess, hess_se, narrowest_);
+        SigmaAdaptation::update(move, sigma0_, floor_, narrowest_, min_sigma, max_sigma, dist_.sigma);
     }
     return NPGPE_OK;
 }

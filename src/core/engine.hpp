@@ -112,7 +112,8 @@ private:
     double candidate_t(std::size_t k) const noexcept;
     npgpe_status step_sampling(Error &err) noexcept;
     npgpe_status step_candidates(Error &err) noexcept;
-    npgpe_status move_mean(const Eigen::VectorXd &move, unsigned flags, Error &err) noexcept;
+    npgpe_status move_mean(const Eigen::VectorXd &move, unsigned flags, const Eigen::MatrixXd &hess,
+                           const Eigen::MatrixXd &hess_se, Error &err) noexcept;
     void finish_search(double t) noexcept;
     npgpe_status check_can_sample(std::size_t k, Error &err) const noexcept;
     npgpe_status check_tell(uint64_t id, double ret, std::int32_t slot, Error &err) const noexcept;
@@ -158,6 +159,7 @@ private:
     Eigen::VectorXd g_, grad_est_, grad_se_, delta_, mu_next_;
     Eigen::MatrixXd G_, hess_est_, hess_se_;
     Eigen::VectorXd theta_ws_, floor_;  // a told theta; the noise floor of sigma
+    Eigen::VectorXd narrowest_;         // the smallest factor each sigma_i may take
     Eigen::VectorXd floor_factor_;      // 2 / |H_ii| of the last fit (0: no fit yet)
 
     // Step-length control: the direction found by the last estimate, the

@@ -7,19 +7,29 @@
 namespace libnpgpe {
 
 void SigmaAdaptation::update(const Eigen::VectorXd &step, const Eigen::VectorXd &sigma0,
-                             const Eigen::VectorXd &noise_floor, double abs_lo, double abs_hi,
-                             Eigen::VectorXd &sigma) noexcept
+                             const Eigen::VectorXd &noise_floor, const Eigen::VectorXd &narrowest,
+                             double abs_lo, double abs_hi, Eigen::VectorXd &sigma) noexcept
 {
     const Eigen::Index d = sigma.size();
     double length = 0.0;
     for (Eigen::Index i = 0; i < d; ++i)
         length += (step[i] / sigma[i]) * (step[i] / sigma[i]);
     length = std::sqrt(length / static_cast<double>(d));
-    const double factor = std::clamp(length / target, 0.5, 2.0);
     for (Eigen::Index i = 0; i < d; ++i) {
+        const double factor = std::clamp(length / target, std::min(std::max(0.5, narrowest[i]), 2.0), 2.0);
         const double top = std::min(sigma0[i] * hi, abs_hi);
         const double bottom = std::min(std::max({sigma0[i] * lo, abs_lo, noise_floor[i]}), top);
         sigma[i] = std::clamp(sigma[i] * factor, bottom, top);
+    }
+}
+
+void SigmaAdaptation::shrink_limit(const Eigen::MatrixXd &hess, const Eigen::MatrixXd &hess_se,
+                                   Eigen::VectorXd &narrowest) noexcept
+{
+    for (Eigen::Index i = 0; i < narrowest.size(); ++i) {
+        const double se = hess_se(i, i), h = std::fabs(hess(i, i));
+        narrowest[i] = !(se > 0.0) || !std::isfinite(se) ? 0.0
+                       : h > 0.0 ? std::sqrt(2.0 * se / h) : std::numeric_limits<double>::infinity();
     }
 }
 

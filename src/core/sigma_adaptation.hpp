@@ -11,6 +11,14 @@
 // smoothing of J by the search distribution vanishes at convergence; sigma
 // never grows beyond sigma0 (hi = 1): growing after each long step took
 // samples of the 2x2 LQR into unstable gains, where runs diverged.
+// Nor does sigma_i narrow below what its curvature estimate can bear: the
+// standard error of a score or regression estimate of H_ii grows at most as
+// sigma_i^-2 when sigma_i narrows (the return noise divided by sigma^2), so a
+// factor f keeps |H_ii| >= 2 SE(H_ii) only while f >= sqrt(2 SE / |H_ii|).
+// That is the lower end of the factor's clamp (and where the curvature is
+// already lost in its noise, sigma widens back towards sigma0): far from the
+// optimum, where short steps come from noisy estimates rather than from
+// being close, narrowing would only make the next estimates noisier.
 #pragma once
 
 #include <Eigen/Core>
@@ -21,10 +29,17 @@ struct SigmaAdaptation {
     static constexpr double target = 1.0, lo = 1e-3, hi = 1.0;
 
     // Adapts sigma in place; sigma0 the initial sigma, noise_floor the
-    // lower bound of each sigma_i the noise sets (capped at sigma0 * hi).
+    // lower bound of each sigma_i the noise sets (capped at sigma0 * hi),
+    // narrowest the smallest factor each sigma_i may take (shrink_limit()).
     static void update(const Eigen::VectorXd &step, const Eigen::VectorXd &sigma0,
-                       const Eigen::VectorXd &noise_floor, double abs_lo, double abs_hi,
-                       Eigen::VectorXd &sigma) noexcept;
+                       const Eigen::VectorXd &noise_floor, const Eigen::VectorXd &narrowest,
+                       double abs_lo, double abs_hi, Eigen::VectorXd &sigma) noexcept;
+
+    // narrowest_i = sqrt(2 SE(H_ii) / |H_ii|) for a Hessian estimate and its
+    // standard errors in the same units: 0 where the standard error is zero
+    // or unknown (not finite), +inf where H_ii = 0 with a nonzero error.
+    static void shrink_limit(const Eigen::MatrixXd &hess, const Eigen::MatrixXd &hess_se,
+                             Eigen::VectorXd &narrowest) noexcept;
 
     // floor_i = min(sqrt(s * factor_i), sigma0_i) (0 where s = 0): the noise
     // floor for the noise sd s, factor_i = 2 / |H_ii| (+inf where H_ii = 0).

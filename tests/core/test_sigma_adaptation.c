@@ -1,0 +1,150 @@
+/* Sigma adaptation bounded by the statistics of the step: sigma narrows only
+ * as far as its curvature estimate stays clear of its noise, and adapting
+ * never takes a bundled LQR run away from its optimum. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+
+#include <npgpe.h>
+#include <npgpe_models.h>
+
+#include "helpers.h"
+
+typedef struct {
+    gsl_rng *rng;
+    double noise; /* sd of the additive return noise */
+} noisy_bowl;
+
+/* J(theta) = -|theta|^2 (Hessian -2 I, optimum 0) plus N(0, noise^2). */
+static double noisy_bowl_return(const void *ctx, const double *theta)
+{
+    const noisy_bowl *b = ctx;
+    return -(theta[0] * theta[0] + theta[1] * theta[1]) + gsl_ran_gaussian_ziggurat(b->rng, b->noise);
+}
+
+/* At the optimum of a noisy bowl the step is zero, so sigma would halve each
+ * iteration. The score estimate of H_ii from N samples carries, from the
+ * noise alone, the standard error s sqrt(E(z^2 - 1)^2 / N) / sigma^2 =
+ * s sqrt(2 / N) / sigma^2, which reaches |H_ii| / 2 = 1 at
+ * sigma_low = (2 s^2 / N)^(1/4). Sigma must narrow (the bowl's curvature is
+ * known far better than that at sigma0) but never far below sigma_low. */
+static void test_sigma_narrows_no_further_than_its_curvature_noise_allows(void **state)
+{
+    (void)state;
+    const double mu0[2] = {0.0, 0.0}, sigma0[2] = {0.5, 0.5};
+    const size_t batch = 400, per_estimate = batch / 2; /* double sampling */
+    noisy_bowl b = {gsl_rng_alloc(gsl_rng_mt19937), 0.1};
+    gsl_rng_set(b.rng, 11);
+    const double sigma_low = pow(2.0 * b.noise * b.noise / (double)per_estimate, 0.25);
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, mu0, sigma0, batch, 5), NPGPE_OK);
+    assert_int_equal(npgpe_set_sigma_adaptation(h, 1), NPGPE_OK);
+    double sigma[2], mu[2];
+    for (int it = 0; it < 40; ++it) {
+        assert_int_equal(run_batch(h, noisy_bowl_return, &b, NULL, NULL), NPGPE_OK);
+        npgpe_get_sigma(h, sigma);
+        npgpe_get_mean(h, mu);
+        for (int i = 0; i < 2; ++i) {
+            /* Half: the rule's step granularity, and the estimated standard
+             * error's own noise (its relative sd is about 1/sqrt(N) = 7 %). */
+            assert_true(sigma[i] >= 0.5 * sigma_low);
+            assert_true(sigma[i] <= sigma0[i]);
+            assert_true(fabs(mu[i]) < 0.5); /* the safeguard's radius, 20 sqrt(d) sigma, is far wider */
+        }
+    }
+    for (int i = 0; i < 2; ++i)
+        assert_true(sigma[i] < 0.5 * sigma0[i]);
+    print_message("sigma %.4f %.4f, sigma_low %.4f\n", sigma[0], sigma[1], sigma_low);
+    npgpe_destroy(h);
+    gsl_rng_free(b.rng);
+}
+
+typedef struct {
+    npgpe_lqr *lqr;
+} lqr_ctx;
+
+static double lqr_objective(const void *ctx, const double *theta)
+{
+    double r;
+    npgpe_lqr_return(((const lqr_ctx *)ctx)->lqr, theta, &r);
+    return r;
+}
+
+/* Episodes until every gain is within 0.01 of the optimum, or 0 if the
+ * budget runs out; also the largest distance the mean took from it. */
+static size_t lqr_episodes(const lqr_ctx *c, const double *star, int adapt, uint64_t seed, double *farthest)
+{
+    const double mu0[4] = {-0.1, 0.0, 0.0, -0.1}, sigma0[4] = {0.01, 0.01, 0.01, 0.01};
+    const size_t batch = 200, budget = 150000;
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 4, mu0, sigma0, batch, seed), NPGPE_OK);
+    assert_int_equal(npgpe_set_sigma_adaptation(h, adapt), NPGPE_OK);
+    size_t episodes = 0, done = 0;
+    *farthest = 0.0;
+    while (!done && episodes < budget) {
+        assert_int_equal(run_batch(h, lqr_objective, c, NULL, NULL), NPGPE_OK);
+        episodes += batch;
+        double mu[4], sigma[4], worst = 0.0;
+        npgpe_get_mean(h, mu);
+        npgpe_get_sigma(h, sigma);
+        for (int i = 0; i < 4; ++i) {
+            worst = fmax(worst, fabs(mu[i] - star[i]));
+            assert_true(sigma[i] <= sigma0[i]);
+        }
+        *farthest = fmax(*farthest, worst);
+        if (worst < 0.01)
+            done = episodes;
+    }
+    npgpe_destroy(h);
+    return done;
+}
+
+/* The coupled, slightly unstable 2x2 system on which adapting sigma by the
+ * step length alone (sigma doubling after each long step) diverged in up to
+ * 13 of 20 runs. Adapted, every seed still converges, the mean never goes
+ * farther from the optimum than it started, and the seeds together need no
+ * more episodes than with a fixed sigma: narrowing is refused while the
+ * curvature estimate cannot bear it, which is where it cost episodes. */
+static void test_sigma_adaptation_never_worse_on_the_2x2_lqr(void **state)
+{
+    (void)state;
+    const double A[4] = {1.0, 0.2, -0.1, 0.9}, B[4] = {1.0, 0.0, 0.3, 1.0}, Q[4] = {1, 0, 0, 1},
+                 R[4] = {1, 0, 0, 1}, x0[2] = {10.0, -5.0};
+    lqr_ctx c;
+    assert_int_equal(npgpe_lqr_create(&c.lqr, 2, 2, A, B, Q, R, x0, 0.95, 30), NPGPE_OK);
+    double star[4];
+    assert_int_equal(npgpe_lqr_optimal_gain(c.lqr, star), NPGPE_OK);
+    double start = 0.0;
+    const double mu0[4] = {-0.1, 0.0, 0.0, -0.1};
+    for (int i = 0; i < 4; ++i)
+        start = fmax(start, fabs(mu0[i] - star[i]));
+    size_t fixed = 0, adapted = 0;
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+        double far_fixed, far_adapted;
+        const size_t ef = lqr_episodes(&c, star, 0, seed, &far_fixed);
+        const size_t ea = lqr_episodes(&c, star, 1, seed, &far_adapted);
+        print_message("seed %d: fixed sigma %zu episodes, adapted %zu (farthest %.3f, %.3f)\n", (int)seed,
+                      ef, ea, far_fixed, far_adapted);
+        assert_true(ef > 0 && ea > 0);
+        assert_true(far_adapted <= start);
+        fixed += ef;
+        adapted += ea;
+    }
+    assert_true(adapted <= fixed);
+    npgpe_lqr_destroy(c.lqr);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_sigma_narrows_no_further_than_its_curvature_noise_allows),
+        cmocka_unit_test(test_sigma_adaptation_never_worse_on_the_2x2_lqr),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
