@@ -69,9 +69,10 @@ npgpe_status explain(char *msg, std::size_t msg_cap, Check &&check) noexcept
 }
 
 // Runs body(h->*object, h->err) on a non-NULL handle, error cleared and every
-// exception caught; a NULL handle is NPGPE_EINVAL.
-template <class H, class Object, class F>
-npgpe_status with_handle(H *h, Object std::remove_const_t<H>::*object, F &&body) noexcept
+// exception caught; a NULL handle is NPGPE_EINVAL. `object` may be a member of
+// a base of H (handle.hpp's Handle).
+template <class H, class C, class Object, class F>
+npgpe_status with_handle(H *h, Object C::*object, F &&body) noexcept
 {
     if (!h)
         return NPGPE_EINVAL;

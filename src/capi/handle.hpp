@@ -1,5 +1,6 @@
-// The opaque handle behind `npgpe *`, shared by the C shims that need its
-// layout (npgpe.cpp, checkpoint.cpp).
+// The opaque handles behind the C API's pointers. Each owns one object of the
+// core or the models and the message of its last failure (guard.hpp's
+// with_handle reads both); create_checked in guard.hpp makes them all.
 #pragma once
 
 #include <utility>
@@ -7,6 +8,22 @@
 #include "core/engine.hpp"
 #include "core/error.hpp"
 
+namespace libnpgpe {
+
+// The handle of a model: `object` built from the create function's arguments.
+template <class Object>
+struct Handle {
+    Object object;
+    mutable Error err;
+
+    template <class... Args>
+    explicit Handle(Args &&...args) : object(std::forward<Args>(args)...) {}
+};
+
+} // namespace libnpgpe
+
+// The optimizer's handle names its object `engine`, as npgpe.cpp and
+// checkpoint.cpp read it.
 struct npgpe {
     libnpgpe::Engine engine;
     mutable libnpgpe::Error err;

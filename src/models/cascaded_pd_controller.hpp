@@ -8,6 +8,9 @@
 
 namespace libnpgpe::models {
 
+// The policy parameters: one gain per regulator.
+constexpr int GAIN_COUNT = 6;
+
 // Each regulator is k (e + T_d edot): the gain k is the policy parameter, the
 // derivative time T_d is fixed here (the loop's shape, not tuned by the policy).
 struct ControllerShape {

@@ -4,6 +4,9 @@
 
 namespace libnpgpe::models {
 
+// A change of H at rounding level: with quadratic convergence the error is far below it.
+constexpr double converged_tol = 1e-13;
+
 RiccatiSolution discounted_riccati(const LqrProblem &lqr)
 {
     const double root = std::sqrt(lqr.gamma);
@@ -15,8 +18,9 @@ RiccatiSolution discounted_riccati(const LqrProblem &lqr)
     Matrix G = Bd * lqr.R.llt().solve(Bd.transpose());
     Matrix H = lqr.Q;
     RiccatiSolution sol;
+    sol.why = "the discounted Riccati equation has no stabilizing solution (doubling did not converge)";
     bool converged = false;
-    for (int it = 0; it < 100 && !converged; ++it) {
+    for (int it = 0; it < max_doublings && !converged; ++it) {
         const Eigen::PartialPivLU<Matrix> W(I + G * H);
         const Matrix WA = W.solve(Ak), WG = W.solve(G);
         const Matrix Hn = H + Ak.transpose() * H * WA;
@@ -25,8 +29,7 @@ RiccatiSolution discounted_riccati(const LqrProblem &lqr)
         Ak = (Ak * WA).eval();
         if (!Hn.allFinite() || !G.allFinite() || !Ak.allFinite())
             return sol;
-        // Quadratic convergence: a change at rounding level means the error is far below it.
-        converged = (Hn - H).norm() <= 1e-13 * Hn.norm() || Ak.norm() == 0.0;
+        converged = (Hn - H).norm() <= converged_tol * Hn.norm() || Ak.norm() == 0.0;
         H = 0.5 * (Hn + Hn.transpose());
     }
     if (!converged)
@@ -38,6 +41,11 @@ RiccatiSolution discounted_riccati(const LqrProblem &lqr)
     const Matrix F = Ad + Bd * sol.K;
     const double radius = F.eigenvalues().cwiseAbs().maxCoeff();
     sol.ok = sol.K.allFinite() && radius < 1.0;
+    if (!sol.ok)
+        sol.why = "the discounted Riccati equation has no stabilizing solution (its gain does not "
+                  "stabilize sqrt(gamma) (A + B K))";
+    else
+        sol.why = "";
     return sol;
 }
 

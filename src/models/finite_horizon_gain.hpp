@@ -12,8 +12,10 @@ struct GainSearch {
 };
 
 // n = m = 1: global on |theta| <= |A/B| (where every maximizer lies), grid then
-// bisection on the analytic derivative. Otherwise Newton from `start` on the
-// analytic gradient with a finite-difference Hessian (a local maximizer).
-GainSearch finite_horizon_gain(const LqrProblem &lqr, const Matrix &start);
+// bisection on the analytic derivative. Otherwise Newton on the analytic
+// gradient with a finite-difference Hessian (a local maximizer), started from
+// the infinite-horizon gain, or from K = 0 where that does not exist. With
+// x0 = 0 every gain is optimal (J = 0): the result is that starting gain.
+GainSearch finite_horizon_gain(const LqrProblem &lqr);
 
 } // namespace libnpgpe::models

@@ -16,9 +16,14 @@ bool finite(const double *v, std::size_t n)
     return true;
 }
 
+// What Q and R may deviate from their properties, relative to their largest entry.
+constexpr double symmetry_tol = 1e-12;
+constexpr double semidefinite_tol = 1e-12; // Q's smallest eigenvalue may be this far below 0
+constexpr double definite_tol = 1e-14;     // R's smallest eigenvalue must exceed this
+
 bool symmetric(const Matrix &S)
 {
-    const double tol = 1e-12 * S.cwiseAbs().maxCoeff();
+    const double tol = symmetry_tol * S.cwiseAbs().maxCoeff();
     return (S - S.transpose()).cwiseAbs().maxCoeff() <= tol;
 }
 
@@ -49,14 +54,14 @@ inline double quadratic_form(const double *S, const double *v, std::size_t n) no
 
 double saturate_return(double J) { return std::isfinite(J) ? J : -DBL_MAX; }
 
-const char *LqrProblem::check(std::size_t n, std::size_t m, const double *A, const double *B,
-                              const double *Q, const double *R, const double *x0, double gamma,
-                              std::size_t horizon)
+npgpe_status LqrProblem::check(std::size_t n, std::size_t m, const double *A, const double *B,
+                                const double *Q, const double *R, const double *x0, double gamma,
+                                std::size_t horizon, Error &err)
 {
     if (n < 1 || n > max_dim)
-        return "n (states) must lie in [1, 1000]";
+        return err.fail(NPGPE_EINVAL, "n (states) = %zu must lie in [1, %zu]", n, max_dim);
     if (m < 1 || m > max_dim)
-        return "m (inputs) must lie in [1, 1000]";
+        return err.fail(NPGPE_EINVAL, "m (inputs) = %zu must lie in [1, %zu]", m, max_dim);
     const struct {
         const double *p;
         std::size_t count;
@@ -68,25 +73,25 @@ const char *LqrProblem::check(std::size_t n, std::size_t m, const double *A, con
                   {x0, n, "x0 is NULL", "x0 has a non-finite entry"}};
     for (const auto &a : arrays) {
         if (!a.p)
-            return a.null;
+            return err.fail(NPGPE_EINVAL, "%s", a.null);
         if (!finite(a.p, a.count))
-            return a.not_finite;
+            return err.fail(NPGPE_EINVAL, "%s", a.not_finite);
     }
     if (!(gamma >= 0.0 && gamma <= 1.0))
-        return "gamma must lie in [0, 1]";
+        return err.fail(NPGPE_EINVAL, "gamma = %g must lie in [0, 1]", gamma);
     if (horizon < 1)
-        return "the horizon must be >= 1";
+        return err.fail(NPGPE_EINVAL, "the horizon must be >= 1");
     const Matrix q = RowMajorMap(Q, Eigen::Index(n), Eigen::Index(n));
     const Matrix r = RowMajorMap(R, Eigen::Index(m), Eigen::Index(m));
     if (!symmetric(q))
-        return "Q is not symmetric";
+        return err.fail(NPGPE_EINVAL, "Q is not symmetric");
     if (!symmetric(r))
-        return "R is not symmetric";
-    if (min_eigenvalue(q) < -1e-12 * q.cwiseAbs().maxCoeff())
-        return "Q is not positive semi-definite";
-    if (!(min_eigenvalue(r) > 1e-14 * r.cwiseAbs().maxCoeff()))
-        return "R is not positive definite";
-    return nullptr;
+        return err.fail(NPGPE_EINVAL, "R is not symmetric");
+    if (min_eigenvalue(q) < -semidefinite_tol * q.cwiseAbs().maxCoeff())
+        return err.fail(NPGPE_EINVAL, "Q is not positive semi-definite");
+    if (!(min_eigenvalue(r) > definite_tol * r.cwiseAbs().maxCoeff()))
+        return err.fail(NPGPE_EINVAL, "R is not positive definite");
+    return NPGPE_OK;
 }
 
 LqrProblem::LqrProblem(std::size_t n, std::size_t m, const double *a, const double *b,
@@ -103,6 +108,18 @@ LqrProblem::LqrProblem(std::size_t n, std::size_t m, const double *a, const doub
     // Only the symmetric parts enter the quadratic forms; make them exact.
     Q = (0.5 * (Q + Q.transpose())).eval();
     R = (0.5 * (R + R.transpose())).eval();
+}
+
+Matrix LqrProblem::gain(const double *K) const
+{
+    return RowMajorMap(K, Eigen::Index(m()), Eigen::Index(n()));
+}
+
+void write_row_major(const Matrix &M, double *out)
+{
+    for (Eigen::Index i = 0; i < M.rows(); ++i)
+        for (Eigen::Index j = 0; j < M.cols(); ++j)
+            out[i * M.cols() + j] = M(i, j);
 }
 
 double LqrProblem::rollout_return(const double *K) const

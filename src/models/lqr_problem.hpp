@@ -8,6 +8,8 @@
 
 #include <Eigen/Dense>
 
+#include "core/error.hpp"
+
 namespace libnpgpe::models {
 
 using Matrix = Eigen::MatrixXd;
@@ -22,15 +24,19 @@ struct LqrProblem {
     double gamma = 1.0;
     std::size_t horizon = 1;
 
-    // nullptr if the arguments of npgpe_lqr_create make a problem, else why not.
-    static const char *check(std::size_t n, std::size_t m, const double *A, const double *B,
-                             const double *Q, const double *R, const double *x0, double gamma,
-                             std::size_t horizon);
+    // NPGPE_OK if the arguments of npgpe_lqr_create make a problem, else
+    // NPGPE_EINVAL and why not in err.
+    static npgpe_status check(std::size_t n, std::size_t m, const double *A, const double *B,
+                              const double *Q, const double *R, const double *x0, double gamma,
+                              std::size_t horizon, Error &err);
     LqrProblem(std::size_t n, std::size_t m, const double *A, const double *B, const double *Q,
                const double *R, const double *x0, double gamma, std::size_t horizon);
 
     std::size_t n() const { return std::size_t(A.rows()); }
     std::size_t m() const { return std::size_t(B.cols()); }
+
+    // The gain K (m x n) of m*n row-major doubles, as the C API passes it.
+    Matrix gain(const double *K) const;
 
     // The rollout of the gain K (m x n, row-major, finite), on the discounted
     // state z_t = gamma^(t/2) x_t, so that the weights cannot underflow against
@@ -50,6 +56,9 @@ private:
     // problem serves one thread at a time (as the C handle documents).
     mutable Vector z_, u_, next_;
 };
+
+// M's entries row by row into out (M.size() doubles), as the C API returns them.
+void write_row_major(const Matrix &M, double *out);
 
 // -DBL_MAX for a return that left the double range (every intermediate is then
 // non-finite: the inputs are finite and the rewards have one sign).

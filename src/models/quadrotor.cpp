@@ -13,31 +13,49 @@ Quadrotor::Quadrotor(npgpe_distance d)
     place_default_start();
 }
 
-const char *Quadrotor::check_parameter(npgpe_quadrotor_parameter which, double v) const
+namespace {
+
+npgpe_status too_many_steps(Error &err)
 {
+    return err.fail(NPGPE_EINVAL, "the flight would exceed %zu control steps", Quadrotor::max_steps);
+}
+
+} // namespace
+
+npgpe_status Quadrotor::check_parameter(npgpe_quadrotor_parameter which, double v, Error &err) const
+{
+    const auto refuse = [&](const char *why) {
+        return err.fail(NPGPE_EINVAL, "parameter %d = %g: %s", int(which), v, why);
+    };
     if (!std::isfinite(v))
-        return "the value is not finite";
+        return refuse("the value is not finite");
     switch (which) {
     case NPGPE_QUADROTOR_ROTOR_INERTIA:
     case NPGPE_QUADROTOR_GRAVITY:
-        return v >= 0.0 ? nullptr : "the value must be >= 0";
+        return v >= 0.0 ? NPGPE_OK : refuse("the value must be >= 0");
     case NPGPE_QUADROTOR_CONTROL_PERIOD:
-        if (!(v >= 1e-4 && v <= 1.0))
-            return "the control period must lie in [1e-4, 1] s";
+        if (!(v >= min_control_period && v <= max_control_period))
+            return err.fail(NPGPE_EINVAL, "the control period %g s does not lie in [%g, %g] s", v,
+                            min_control_period, max_control_period);
         if (!(setup_.reference.duration() >= v))
-            return "the control period is longer than the reference";
+            return refuse("the control period is longer than the reference");
         if (setup_.reference.duration() / v > double(max_steps))
-            return "the flight would exceed 1e7 control steps";
-        return nullptr;
+            return too_many_steps(err);
+        return NPGPE_OK;
     case NPGPE_QUADROTOR_DISCOUNT:
-        return v > 0.0 && v <= 1.0 ? nullptr : "the discount must lie in (0, 1]";
+        return v > 0.0 && v <= 1.0 ? NPGPE_OK : refuse("the discount must lie in (0, 1]");
     case NPGPE_QUADROTOR_ABS_TOLERANCE:
-        return v >= 1e-14 && v <= 1e-2 ? nullptr
-                                       : "the absolute tolerance must lie in [1e-14, 1e-2]";
+        if (v >= ZohIntegrator::min_abs_tol && v <= ZohIntegrator::max_tol)
+            return NPGPE_OK;
+        return err.fail(NPGPE_EINVAL, "the absolute tolerance %g does not lie in [%g, %g]", v,
+                        ZohIntegrator::min_abs_tol, ZohIntegrator::max_tol);
     case NPGPE_QUADROTOR_REL_TOLERANCE:
-        return v >= 0.0 && v <= 1e-2 ? nullptr : "the relative tolerance must lie in [0, 1e-2]";
+        if (v >= 0.0 && v <= ZohIntegrator::max_tol)
+            return NPGPE_OK;
+        return err.fail(NPGPE_EINVAL, "the relative tolerance %g does not lie in [0, %g]", v,
+                        ZohIntegrator::max_tol);
     default:
-        return v > 0.0 ? nullptr : "the value must be > 0";
+        return v > 0.0 ? NPGPE_OK : refuse("the value must be > 0");
     }
 }
 
@@ -95,26 +113,28 @@ void Quadrotor::set_distance(npgpe_distance d)
     forget_last_flight();
 }
 
-const char *Quadrotor::check_reference(std::size_t n, const double *t, const double *xyz) const
+npgpe_status Quadrotor::check_reference(std::size_t n, const double *t, const double *xyz,
+                                        Error &err) const
 {
-    if (n < 2)
-        return "a reference needs at least 2 points";
+    if (n < min_reference_points)
+        return err.fail(NPGPE_EINVAL, "a reference needs at least %zu points", min_reference_points);
     if (t[0] != 0.0)
-        return "the reference must start at t[0] = 0";
+        return err.fail(NPGPE_EINVAL, "the reference must start at t[0] = 0");
     for (std::size_t i = 0; i < n; ++i) {
         if (!std::isfinite(t[i]) || !std::isfinite(xyz[3 * i]) || !std::isfinite(xyz[3 * i + 1]) ||
             !std::isfinite(xyz[3 * i + 2]))
-            return "a reference value is not finite";
+            return err.fail(NPGPE_EINVAL, "reference point %zu is not finite", i);
         if (i > 0 && !(t[i] > t[i - 1]))
-            return "the reference times must increase strictly";
+            return err.fail(NPGPE_EINVAL, "the reference times must increase strictly (t[%zu])", i);
     }
     if (t[n - 1] > max_duration)
-        return "the reference lasts longer than 3600 s";
+        return err.fail(NPGPE_EINVAL, "the reference lasts %g s, longer than %g s", t[n - 1],
+                        max_duration);
     if (t[n - 1] < setup_.settings.control_period)
-        return "the reference is shorter than one control period";
+        return err.fail(NPGPE_EINVAL, "the reference is shorter than one control period");
     if (t[n - 1] / setup_.settings.control_period > double(max_steps))
-        return "the flight would exceed 1e7 control steps";
-    return nullptr;
+        return too_many_steps(err);
+    return NPGPE_OK;
 }
 
 void Quadrotor::set_reference(std::size_t n, const double *t, const double *xyz)
@@ -143,15 +163,16 @@ void Quadrotor::place_default_start()
         setup_.initial_state[c] = xyz[c];
 }
 
-const char *Quadrotor::check_initial_state(const double *state) const
+npgpe_status Quadrotor::check_initial_state(const double *state, Error &err) const
 {
     for (int i = 0; i < STATE_DIM; ++i)
         if (!std::isfinite(state[i]))
-            return "a state value is not finite";
+            return err.fail(NPGPE_EINVAL, "state[%d] is not finite", i);
     if (std::fabs(state[PHI]) > setup_.settings.max_tilt ||
         std::fabs(state[THETA]) > setup_.settings.max_tilt)
-        return "|phi| and |theta| must not exceed 1.4 rad";
-    return nullptr;
+        return err.fail(NPGPE_EINVAL, "|phi| and |theta| must not exceed %g rad",
+                        setup_.settings.max_tilt);
+    return NPGPE_OK;
 }
 
 void Quadrotor::set_initial_state(const double *state)
@@ -170,15 +191,38 @@ FlightResult Quadrotor::fly(const double *gains, double *rows)
     return last_;
 }
 
-bool Quadrotor::integrate(double *state, const double *omega, double duration)
+npgpe_status Quadrotor::derivative(const double *state, const double *omega, double *dstate,
+                                   Error &err) const
 {
+    if (!(std::fabs(state[THETA]) < euler_singularity))
+        return err.fail(NPGPE_EINVAL, "|theta| = %g is not below pi/2 (%g rad)",
+                        std::fabs(state[THETA]), euler_singularity);
+    double d[STATE_DIM];
+    quadrotor_derivative(setup_.params, state, omega, d);
+    for (int i = 0; i < STATE_DIM; ++i)
+        if (!std::isfinite(d[i]))
+            return err.fail(NPGPE_ENUMERIC, "dstate[%d] is not finite", i);
+    std::memcpy(dstate, d, sizeof d);
+    return NPGPE_OK;
+}
+
+npgpe_status Quadrotor::integrate(double *state, const double *omega, double duration, Error &err)
+{
+    if (!(std::fabs(state[THETA]) < ZohIntegrator::theta_limit))
+        return err.fail(NPGPE_EINVAL, "|theta| = %g is not below %g rad", std::fabs(state[THETA]),
+                        ZohIntegrator::theta_limit);
+    if (!(duration > 0.0 && duration <= max_duration))
+        return err.fail(NPGPE_EINVAL, "duration %g is not in (0, %g] s", duration, max_duration);
     double work[STATE_DIM];
     std::memcpy(work, state, sizeof work);
     integrator_.restart(std::fmin(duration, setup_.settings.control_period));
     if (!integrator_.advance(setup_.params, work, omega, duration))
-        return false;
+        return err.fail(NPGPE_ENUMERIC,
+                        "the integration failed: the state left the finite range, |theta| "
+                        "reached %g rad or rk8pd did not meet its tolerance within %lu steps",
+                        ZohIntegrator::theta_limit, ZohIntegrator::max_steps);
     std::memcpy(state, work, sizeof work);
-    return true;
+    return NPGPE_OK;
 }
 
 } // namespace libnpgpe::models

@@ -1,6 +1,8 @@
 // Eq. (3) of the paper: the rigid-body dynamics of the quadrotor.
 #pragma once
 
+#include <cmath>
+
 #include "models/quadrotor_parameters.hpp"
 
 namespace libnpgpe::models {
@@ -9,6 +11,11 @@ namespace libnpgpe::models {
 enum StateIndex {
     X = 0, Y, Z, VX, VY, VZ, PHI, THETA, PSI, P, Q, R, STATE_DIM
 };
+
+constexpr int ROTOR_COUNT = 4;
+
+// |theta| at which the ZYX Euler kinematics of Eq. (3) are singular (1 / cos theta).
+constexpr double euler_singularity = M_PI / 2;
 
 // The terms of Eq. (3) fixed by the parameters and the rotor speeds alone,
 // formed once per hold interval instead of at every stage of the stepper.
@@ -25,7 +32,7 @@ struct RotorTerms {
 RotorTerms rotor_terms(const QuadrotorParameters &par, const double *omega) noexcept;
 
 // dstate = f(state, omega) for the rotor terms of omega. |theta| must stay
-// below pi/2 (the Euler kinematics are singular there); the caller guards it.
+// below euler_singularity; the caller guards it.
 void quadrotor_derivative(const double *state, const RotorTerms &rotor, double *dstate) noexcept;
 
 // The same from the rotor speeds.

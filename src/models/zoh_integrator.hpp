@@ -15,6 +15,10 @@ public:
     // |err_i| <= abs_tol + rel_tol |y_i|.
     static constexpr double default_abs_tol = 1e-9;
     static constexpr double default_rel_tol = 1e-9;
+    // The tolerances a handle accepts: abs_tol in [min_abs_tol, max_tol],
+    // rel_tol in [0, max_tol].
+    static constexpr double min_abs_tol = 1e-14;
+    static constexpr double max_tol = 1e-2;
     // Steps (accepted or rejected) allowed in one interval before giving up.
     static constexpr unsigned long max_steps = 100000;
     // |theta| at which integration stops, short of the Euler singularity at pi/2.

@@ -1,6 +1,7 @@
 /* The LQR model against truths computed here: the paper's scalar closed form,
  * a discounted Riccati iteration, finite differences of a rollout written in
- * this file, and the published optima of reference-values.md. */
+ * this file, and the optimum the paper publishes (Manganini et al., IJCNN
+ * 2015, Sec. V-A: rho* = -0.6037). */
 #include <float.h>
 #include <math.h>
 #include <setjmp.h>
@@ -55,7 +56,9 @@ static void scalar_optimum_gamma_095_is_paper_rho_star(void **state)
     npgpe_lqr *q = scalar_lqr(0.95, 30);
     double th = 0.0, J = 0.0;
     assert_int_equal(npgpe_lqr_optimal_gain(q, &th), NPGPE_OK);
-    assert_true(fabs(th - (-0.60373)) < 5e-6);                 /* reference-values.md */
+    /* The paper's rho* = -0.6037 (Sec. V-A; it is the gamma = 0.95 optimum,
+     * although the text prints gamma = 0.99), to the digit it does not print. */
+    assert_true(fabs(th - (-0.6037)) < 5e-5);
     assert_true(fabs(th - paper_maximizer(0.95)) < 1e-7);      /* golden section here; its own
                                                                   resolution is ~1e-8 */
     assert_int_equal(npgpe_lqr_closed_form_return(q, &th, &J), NPGPE_OK);
@@ -123,7 +126,9 @@ static void scalar_values_match_paper_closed_form(void **state)
     double J;
     const double th = -0.1;
     assert_int_equal(npgpe_lqr_closed_form_return(q, &th, &J), NPGPE_OK);
-    assert_true(fabs(J - (-438.009)) < 1e-3); /* reference-values.md */
+    /* The closed form as a geometric series, c = 0.95 (1 - 0.1)^2 = 0.7695:
+     * J = -100 (1 + 0.01) (1 - c^30) / (1 - c) = -438.0089 (by hand). */
+    assert_true(fabs(J - (-438.009)) < 1e-3);
     npgpe_lqr_destroy(q);
 }
 

@@ -13,7 +13,9 @@
 
 #include "npgpe.h"
 
-/* OS4 parameters, as in reference-values.md. */
+/* The OS4 quadrotor's published parameters (Bouabdallah and Siegwart,
+ * "Backstepping and sliding-mode techniques applied to an indoor micro
+ * quadrotor", ICRA 2005), which the model takes as its defaults. */
 #define M_OS4 0.65
 #define IX 7.5e-3
 #define IY 7.5e-3
