@@ -62,35 +62,30 @@ static const char usage[] =
     "\n";
 
 typedef struct {
-    size_t runs, iterations;
-    uint64_t seed;
+    paper_lqr_experiment base; /* seed, runs, models, results, lock, progress */
+    size_t iterations;
     double theta_star[N_DOMAINS];
-    npgpe_lqr **lqr; /* [thread][domain] */
-    paper_run_result *results; /* [domain][method][run] */
     double *traces;            /* [domain][method][run][iterations + 1] */
-    uint64_t *seeds;
-    pthread_mutex_t lock;
     size_t done;
-    paper_progress progress;
 } experiment;
 
-static size_t n_tasks(const experiment *e) { return N_DOMAINS * N_METHODS * e->runs; }
+static size_t n_tasks(const experiment *e) { return N_DOMAINS * N_METHODS * e->base.runs; }
 
 static int run_task(void *ctx, size_t task, unsigned thread)
 {
     experiment *e = ctx;
-    const size_t run = task % e->runs, m = (task / e->runs) % N_METHODS,
-                 d = task / (e->runs * N_METHODS);
-    const uint64_t seed = paper_derive_seed(e->seed, SEED_LABEL + m, d, run);
-    e->seeds[task] = seed;
+    const size_t run = task % e->base.runs, m = (task / e->base.runs) % N_METHODS,
+                 d = task / (e->base.runs * N_METHODS);
+    const uint64_t seed = paper_derive_seed(e->base.seed, SEED_LABEL + m, d, run);
+    e->base.seeds[task] = seed;
     const paper_lqr_method *pm = &methods[m];
-    if (paper_lqr_run(pm, RETURNS_PER_STEP, e->lqr[thread * N_DOMAINS + d], e->theta_star[d], seed,
-                      e->iterations, 0, &e->results[task],
+    if (paper_lqr_run(pm, RETURNS_PER_STEP, e->base.lqr[thread * N_DOMAINS + d], e->theta_star[d], seed,
+                      e->iterations, 0, &e->base.results[task],
                       &e->traces[task * (e->iterations + 1)]))
         return -1;
-    pthread_mutex_lock(&e->lock);
+    pthread_mutex_lock(&e->base.lock);
     e->done++;
-    pthread_mutex_unlock(&e->lock);
+    pthread_mutex_unlock(&e->base.lock);
     return 0;
 }
 
@@ -98,14 +93,8 @@ static void monitor(void *ctx, size_t done, int final)
 {
     experiment *e = ctx;
     const double frac = (double)done / (double)n_tasks(e);
-    paper_progress_print(&e->progress, frac, final, "runs %zu/%zu (%zu iterations each, %d returns "
+    paper_progress_print(&e->base.progress, frac, final, "runs %zu/%zu (%zu iterations each, %d returns "
                          "per step)", done, n_tasks(e), e->iterations, RETURNS_PER_STEP);
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
 }
 
 static double quantile(const double *sorted, size_t n, double q)
@@ -127,11 +116,9 @@ int main(int argc, char **argv)
         return rc > 0 ? 0 : 2;
     experiment e;
     memset(&e, 0, sizeof e);
-    pthread_mutex_init(&e.lock, NULL);
-    e.seed = cli.seed;
-    e.runs = cli.setting == PAPER_FULL ? 100 : cli.setting == PAPER_MEDIUM ? 50 : 20;
+    paper_lqr_experiment_init(&e.base, &cli);
     e.iterations = 200;
-    if (runs_text && paper_parse_size("--runs", runs_text, 1, 100000, &e.runs))
+    if (runs_text && paper_parse_size("--runs", runs_text, 1, 100000, &e.base.runs))
         return 2;
     if (iter_text && paper_parse_size("--iterations", iter_text, 1, 100000, &e.iterations))
         return 2;
@@ -140,29 +127,25 @@ int main(int argc, char **argv)
     for (int d = 0; d < N_DOMAINS; ++d)
         if (paper_lqr_optimum(&domains[d], &e.theta_star[d]))
             return 1;
-    e.lqr = calloc((size_t)cli.threads * N_DOMAINS, sizeof *e.lqr);
-    for (unsigned t = 0; t < cli.threads; ++t)
-        for (int d = 0; d < N_DOMAINS; ++d)
-            if (paper_lqr_create(&domains[d], &e.lqr[t * N_DOMAINS + d]))
-                return 1;
+    if (paper_lqr_experiment_models(&e.base, domains, N_DOMAINS, cli.threads))
+        return 1;
     const size_t nt = n_tasks(&e), len = e.iterations + 1;
-    e.results = calloc(nt, sizeof *e.results);
-    e.seeds = calloc(nt, sizeof *e.seeds);
+    if (paper_lqr_experiment_alloc_runs(&e.base, nt))
+        return 1;
     e.traces = malloc(nt * len * sizeof *e.traces);
-    if (!e.results || !e.seeds || !e.traces) {
+    if (!e.traces) {
         fprintf(stderr, "out of memory\n");
         return 1;
     }
-    paper_progress_init(&e.progress, "npgpe-figure2");
+    paper_progress_init(&e.base.progress, "npgpe-figure2");
     fprintf(stderr, "[npgpe-figure2] setting %s, master seed %llu, %u threads, theta* = %.6f, "
             "%.6f, %.6f\n", paper_setting_name(cli.setting), (unsigned long long)cli.seed,
             cli.threads, e.theta_star[0], e.theta_star[1], e.theta_star[2]);
     const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
     if (paper_parallel_for(nt, 1, cli.threads, run_task, &e, monitor, &e))
         return 1;
-    paper_progress_done(&e.progress);
     char times[96];
-    paper_format_times(t0, cpu0, times, sizeof times);
+    paper_progress_finish(&e.base.progress, t0, cpu0, times, sizeof times);
 
     /* mu per iteration: run 0 and quantiles over the runs. */
     FILE *f = paper_open_out(cli.out, "figure2.csv");
@@ -170,23 +153,23 @@ int main(int argc, char **argv)
         return 1;
     fprintf(f, "domain,domain_text,theta_star,method,label,iteration,mu_run0,q10,q50,q90,"
             "diverged_share\n");
-    double *col = malloc(e.runs * sizeof *col);
+    double *col = malloc(e.base.runs * sizeof *col);
     for (int d = 0; d < N_DOMAINS; ++d)
         for (int m = 0; m < N_METHODS; ++m) {
-            const size_t base = ((size_t)d * N_METHODS + (size_t)m) * e.runs;
+            const size_t base = ((size_t)d * N_METHODS + (size_t)m) * e.base.runs;
             for (size_t it = 0; it < len; ++it) {
                 size_t k = 0;
-                for (size_t r = 0; r < e.runs; ++r) {
+                for (size_t r = 0; r < e.base.runs; ++r) {
                     const double mu = e.traces[(base + r) * len + it];
                     if (isfinite(mu))
                         col[k++] = mu;
                 }
-                qsort(col, k, sizeof *col, cmp_double);
+                qsort(col, k, sizeof *col, paper_cmp_double);
                 fprintf(f, "%s,\"%s\",%.6f,%s,\"%s\",%zu,%.8g,%.8g,%.8g,%.8g,%.4f\n",
                         domains[d].name, domains[d].text, e.theta_star[d], methods[m].key,
                         methods[m].label, it, e.traces[base * len + it], quantile(col, k, 0.1),
                         quantile(col, k, 0.5), quantile(col, k, 0.9),
-                        (double)(e.runs - k) / (double)e.runs);
+                        (double)(e.base.runs - k) / (double)e.base.runs);
             }
         }
     free(col);
@@ -198,11 +181,11 @@ int main(int argc, char **argv)
     fprintf(f, "domain,method,run,seed,outcome,iterations_to_tolerance,final_mean\n");
     static const char *outcome_name[] = {"converged", "not_converged", "diverged"};
     for (size_t task = 0; task < nt; ++task) {
-        const size_t run = task % e.runs, m = (task / e.runs) % N_METHODS,
-                     d = task / (e.runs * N_METHODS);
-        const paper_run_result *r = &e.results[task];
+        const size_t run = task % e.base.runs, m = (task / e.base.runs) % N_METHODS,
+                     d = task / (e.base.runs * N_METHODS);
+        const paper_run_result *r = &e.base.results[task];
         fprintf(f, "%s,%s,%zu,%llu,%s,", domains[d].name, methods[m].key, run,
-                (unsigned long long)e.seeds[task], outcome_name[r->outcome]);
+                (unsigned long long)e.base.seeds[task], outcome_name[r->outcome]);
         if (r->outcome == PAPER_RUN_CONVERGED)
             fprintf(f, "%zu,", r->iterations);
         else
@@ -217,21 +200,21 @@ int main(int argc, char **argv)
     paper_table_cell(&t, 0, 0, "method (step size fixed on the default domain)");
     for (int d = 0; d < N_DOMAINS; ++d)
         paper_table_cell(&t, 0, (size_t)d + 1, "%s (θ* = %.4f)", domains[d].text, e.theta_star[d]);
-    double *x = malloc(e.runs * sizeof *x);
+    double *x = malloc(e.base.runs * sizeof *x);
     for (int m = 0; m < N_METHODS; ++m) {
         paper_table_cell(&t, (size_t)m + 1, 0, "%s", methods[m].label);
         for (int d = 0; d < N_DOMAINS; ++d) {
-            const size_t base = ((size_t)d * N_METHODS + (size_t)m) * e.runs;
+            const size_t base = ((size_t)d * N_METHODS + (size_t)m) * e.base.runs;
             size_t conv = 0, div = 0;
-            for (size_t r = 0; r < e.runs; ++r) {
-                const paper_run_result *res = &e.results[base + r];
+            for (size_t r = 0; r < e.base.runs; ++r) {
+                const paper_run_result *res = &e.base.results[base + r];
                 if (res->outcome == PAPER_RUN_CONVERGED)
                     x[conv++] = (double)res->iterations;
                 div += res->outcome == PAPER_RUN_DIVERGED;
             }
             paper_stats s = paper_stats_of(x, conv);
             char text[128];
-            int w = snprintf(text, sizeof text, "%zu/%zu", conv, e.runs);
+            int w = snprintf(text, sizeof text, "%zu/%zu", conv, e.base.runs);
             if (conv >= 2)
                 w += snprintf(text + w, sizeof text - (size_t)w, " in %.1f ± %.1f it", s.mean, s.ci95);
             else if (conv == 1)
@@ -254,7 +237,7 @@ int main(int argc, char **argv)
         "for the gradient, 1000 for the Hessian). Step sizes fixed on the default domain: PGPE "
         "α = 10⁻³ (the paper's) and α = %s (tuned once for Table I), natural PGPE α = 0.5; "
         "N-PGPE has none. Master seed %llu, %u threads, %s.\n\n",
-        e.iterations, e.runs, PAPER_PGPE_ALPHA_TUNED_TEXT, (unsigned long long)cli.seed,
+        e.iterations, e.base.runs, PAPER_PGPE_ALPHA_TUNED_TEXT, (unsigned long long)cli.seed,
         cli.threads, times);
     paper_emit(cli.out, "figure2.md", out.data);
     paper_text_free(&out);
@@ -262,11 +245,7 @@ int main(int argc, char **argv)
 
     if (paper_plot(&cli, "figure2.py") == 0)
         fprintf(stderr, "[npgpe-figure2] wrote %s/figure2.png\n", cli.out);
-    for (size_t i = 0; i < (size_t)cli.threads * N_DOMAINS; ++i)
-        npgpe_lqr_destroy(e.lqr[i]);
-    free(e.lqr);
-    free(e.results);
-    free(e.seeds);
+    paper_lqr_experiment_free(&e.base, N_DOMAINS, cli.threads);
     free(e.traces);
     return 0;
 }

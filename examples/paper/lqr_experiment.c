@@ -2,8 +2,15 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 const paper_lqr_domain paper_lqr_default_domain = {"default", "A = B = Q = R = 1", 1, 1, 1, 1};
+
+size_t paper_lqr_runs_of(paper_setting s)
+{
+    return s == PAPER_FULL ? 100 : s == PAPER_MEDIUM ? 50 : 20;
+}
 
 npgpe_status paper_lqr_create(const paper_lqr_domain *d, npgpe_lqr **out)
 {
@@ -13,6 +20,54 @@ npgpe_status paper_lqr_create(const paper_lqr_domain *d, npgpe_lqr **out)
     if (s != NPGPE_OK)
         fprintf(stderr, "npgpe_lqr_create(%s): %s\n", d->name, npgpe_status_string(s));
     return s;
+}
+
+void paper_lqr_experiment_init(paper_lqr_experiment *x, const paper_cli *cli)
+{
+    memset(x, 0, sizeof *x);
+    pthread_mutex_init(&x->lock, NULL);
+    x->seed = cli->seed;
+    x->runs = paper_lqr_runs_of(cli->setting);
+}
+
+int paper_lqr_experiment_models(paper_lqr_experiment *x, const paper_lqr_domain *domains,
+                                size_t n_domains, unsigned threads)
+{
+    x->lqr = calloc((size_t)threads * n_domains, sizeof *x->lqr);
+    if (!x->lqr) {
+        fprintf(stderr, "out of memory\n");
+        return -1;
+    }
+    for (unsigned t = 0; t < threads; ++t)
+        for (size_t d = 0; d < n_domains; ++d)
+            if (paper_lqr_create(&domains[d], &x->lqr[t * n_domains + d]) != NPGPE_OK)
+                return -1;
+    return 0;
+}
+
+int paper_lqr_experiment_alloc_runs(paper_lqr_experiment *x, size_t n)
+{
+    free(x->results);
+    free(x->seeds);
+    x->results = calloc(n, sizeof *x->results);
+    x->seeds = calloc(n, sizeof *x->seeds);
+    if (x->results && x->seeds)
+        return 0;
+    fprintf(stderr, "out of memory\n");
+    return -1;
+}
+
+void paper_lqr_experiment_free(paper_lqr_experiment *x, size_t n_domains, unsigned threads)
+{
+    if (x->lqr)
+        for (size_t i = 0; i < (size_t)threads * n_domains; ++i)
+            npgpe_lqr_destroy(x->lqr[i]);
+    free(x->lqr);
+    free(x->results);
+    free(x->seeds);
+    x->lqr = NULL;
+    x->results = NULL;
+    x->seeds = NULL;
 }
 
 npgpe_status paper_lqr_optimum(const paper_lqr_domain *d, double *theta_star)

@@ -7,10 +7,13 @@
 #ifndef PAPER_LQR_EXPERIMENT_H
 #define PAPER_LQR_EXPERIMENT_H
 
+#include <pthread.h>
 #include <stddef.h>
 #include <stdint.h>
 
 #include <npgpe.h>
+
+#include "paper_common.h"
 
 #define PAPER_LQR_X0 10.0
 #define PAPER_LQR_HORIZON 30
@@ -28,6 +31,10 @@
  */
 #define PAPER_PGPE_ALPHA_TUNED 2e-4
 #define PAPER_PGPE_ALPHA_TUNED_TEXT "2e-4"
+
+/* Runs per cell of Table I and per method and domain of Figure 2: 20, 50,
+ * and the paper's 100 in the full setting. */
+size_t paper_lqr_runs_of(paper_setting s);
 
 /* One domain of the scalar LQR. */
 typedef struct {
@@ -61,6 +68,29 @@ typedef struct {
 
 /* Creates the domain's model; prints the library's message on failure. */
 npgpe_status paper_lqr_create(const paper_lqr_domain *d, npgpe_lqr **out);
+
+/* What Table I and Figure 2 share: their runs in parallel, each with its
+ * derived seed, on models of their own thread. */
+typedef struct {
+    uint64_t seed;             /* the master seed (--seed) */
+    size_t runs;               /* per cell */
+    npgpe_lqr **lqr;           /* [thread * n_domains + domain]: a handle serves one thread */
+    paper_run_result *results; /* one per run, in task order */
+    uint64_t *seeds;           /* the seed of each run */
+    pthread_mutex_t lock;      /* for the program's progress counters */
+    paper_progress progress;
+} paper_lqr_experiment;
+
+/* x zeroed and its lock made; the seed and the setting's runs from cli. */
+void paper_lqr_experiment_init(paper_lqr_experiment *x, const paper_cli *cli);
+/* The models, one per thread and domain. Returns 0, or -1 (message printed). */
+int paper_lqr_experiment_models(paper_lqr_experiment *x, const paper_lqr_domain *domains,
+                                size_t n_domains, unsigned threads);
+/* n results and seeds, zeroed, for the runs' tasks to fill (any before are
+ * freed). Returns 0, or -1 when out of memory (message printed). */
+int paper_lqr_experiment_alloc_runs(paper_lqr_experiment *x, size_t n);
+/* Destroys the models and frees the runs. */
+void paper_lqr_experiment_free(paper_lqr_experiment *x, size_t n_domains, unsigned threads);
 
 /* The optimal gain theta* of the domain (finite horizon, exact). */
 npgpe_status paper_lqr_optimum(const paper_lqr_domain *d, double *theta_star);

@@ -371,7 +371,20 @@ void paper_progress_done(paper_progress *p)
     p->last = -1e30;
 }
 
+void paper_progress_finish(paper_progress *p, double wall_start, double cpu_start, char *buf,
+                           size_t n)
+{
+    paper_progress_done(p);
+    paper_format_times(wall_start, cpu_start, buf, n);
+}
+
 /* ---- statistics -------------------------------------------------------- */
+
+int paper_cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
 
 paper_stats paper_stats_of(const double *x, size_t n)
 {

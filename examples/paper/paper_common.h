@@ -96,6 +96,10 @@ void paper_progress_init(paper_progress *p, const char *program);
 void paper_progress_print(paper_progress *p, double fraction, int force, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 void paper_progress_done(paper_progress *p);
+/* The end of the timed work: the progress line closed, and "wall time W (CPU
+ * time C)" since the given starts in buf, for the caption. */
+void paper_progress_finish(paper_progress *p, double wall_start, double cpu_start, char *buf,
+                           size_t n);
 void paper_format_duration(double seconds, char *buf, size_t n);
 
 /* ---- statistics -------------------------------------------------------- */
@@ -106,6 +110,9 @@ typedef struct {
 } paper_stats;
 
 paper_stats paper_stats_of(const double *x, size_t n);
+
+/* qsort's comparison of doubles, ascending. */
+int paper_cmp_double(const void *a, const void *b);
 
 /* ---- files ------------------------------------------------------------- */
 

@@ -88,20 +88,15 @@ static const char usage[] =
     "\n";
 
 typedef struct {
+    paper_lqr_experiment base; /* seed, runs, models, results, lock, progress */
     size_t sizes[N_SIZES_MAX];
-    size_t n_sizes, runs, cap;
+    size_t n_sizes, cap;
     int method_on[N_METHODS];
-    uint64_t seed;
     double theta_star;
-    npgpe_lqr **lqr; /* one per thread */
-    paper_run_result *results; /* [size][method][run] */
-    uint64_t *seeds;
     /* progress */
-    pthread_mutex_t lock;
     size_t done_runs, not_converged;
     size_t cell_runs[N_SIZES_MAX * 8];        /* finished runs per (size, method) */
     double cell_episodes[N_SIZES_MAX * 8];    /* their episodes */
-    paper_progress progress;
     size_t last_size, last_method; /* cell of the last finished run */
     int any_done;
     /* the sweep */
@@ -125,14 +120,14 @@ static double prior_iterations(int m, size_t n)
 
 static size_t task_methods(const experiment *e) { return e->sweep ? e->n_sweep : N_METHODS; }
 
-static size_t task_count(const experiment *e) { return e->n_sizes * task_methods(e) * e->runs; }
+static size_t task_count(const experiment *e) { return e->n_sizes * task_methods(e) * e->base.runs; }
 
 static void task_split(const experiment *e, size_t task, size_t *si, size_t *mi, size_t *run)
 {
     const size_t nm = e->sweep ? e->n_sweep : N_METHODS;
-    *run = task % e->runs;
-    *mi = (task / e->runs) % nm;
-    *si = task / (e->runs * nm);
+    *run = task % e->base.runs;
+    *mi = (task / e->base.runs) % nm;
+    *si = task / (e->base.runs * nm);
 }
 
 static const paper_lqr_method *task_method(const experiment *e, size_t mi)
@@ -145,7 +140,7 @@ static int run_task(void *ctx, size_t task, unsigned thread)
     experiment *e = ctx;
     size_t si, mi, run;
     task_split(e, task, &si, &mi, &run);
-    paper_run_result *r = &e->results[task];
+    paper_run_result *r = &e->base.results[task];
     if (!e->sweep && !e->method_on[mi]) {
         r->outcome = PAPER_RUN_CAPPED;
         return 0;
@@ -153,12 +148,12 @@ static int run_task(void *ctx, size_t task, unsigned thread)
     const paper_lqr_method *m = task_method(e, mi);
     const size_t n = e->sizes[si];
     const uint64_t label = e->sweep ? SEED_LABEL_TUNE + mi : mi;
-    const uint64_t seed = paper_derive_seed(e->seed, label, n, run);
-    e->seeds[task] = seed;
-    if (paper_lqr_run(m, m->batch_per_estimate * n, e->lqr[thread], e->theta_star, seed, e->cap, 1,
+    const uint64_t seed = paper_derive_seed(e->base.seed, label, n, run);
+    e->base.seeds[task] = seed;
+    if (paper_lqr_run(m, m->batch_per_estimate * n, e->base.lqr[thread], e->theta_star, seed, e->cap, 1,
                       r, NULL))
         return -1;
-    pthread_mutex_lock(&e->lock);
+    pthread_mutex_lock(&e->base.lock);
     e->cell_runs[si * task_methods(e) + mi]++;
     e->cell_episodes[si * task_methods(e) + mi] += (double)(r->iterations * m->batch_per_estimate * n);
     e->done_runs++;
@@ -166,7 +161,7 @@ static int run_task(void *ctx, size_t task, unsigned thread)
     e->last_size = n;
     e->last_method = mi;
     e->any_done = 1;
-    pthread_mutex_unlock(&e->lock);
+    pthread_mutex_unlock(&e->base.lock);
     return 0;
 }
 
@@ -174,7 +169,7 @@ static void monitor(void *ctx, size_t done, int final)
 {
     experiment *e = ctx;
     (void)done;
-    pthread_mutex_lock(&e->lock);
+    pthread_mutex_lock(&e->base.lock);
     /* Episodes done, and those left: finished runs' mean per cell, else a prior. */
     double done_ep = 0, left_ep = 0;
     for (size_t si = 0; si < e->n_sizes; ++si)
@@ -185,16 +180,24 @@ static void monitor(void *ctx, size_t done, int final)
                                    : batch * (e->sweep ? 100.0 : prior_iterations((int)mi, e->sizes[si]));
             done_ep += e->cell_episodes[c];
             if (e->sweep || e->method_on[mi])
-                left_ep += per_run * (double)(e->runs - e->cell_runs[c]);
+                left_ep += per_run * (double)(e->base.runs - e->cell_runs[c]);
         }
     const double frac = done_ep + left_ep > 0 ? done_ep / (done_ep + left_ep) : 0;
     const size_t runs = e->done_runs, bad = e->not_converged;
     char cell[96] = "-";
     if (e->any_done)
         snprintf(cell, sizeof cell, "N=%zu %s", e->last_size, task_method(e, e->last_method)->label);
-    pthread_mutex_unlock(&e->lock);
-    paper_progress_print(&e->progress, frac, final, "runs %zu/%zu (%.0f%% of the work), last: %s, "
+    pthread_mutex_unlock(&e->base.lock);
+    paper_progress_print(&e->base.progress, frac, final, "runs %zu/%zu (%.0f%% of the work), last: %s, "
                          "not converged so far %zu", runs, task_count(e), 100 * frac, cell, bad);
+}
+
+/* Every run of the table or the sweep, on cli->threads threads. */
+static int run_tasks(experiment *e, const paper_cli *cli)
+{
+    if (paper_lqr_experiment_alloc_runs(&e->base, task_count(e)))
+        return 1;
+    return paper_parallel_for(task_count(e), 1, cli->threads, run_task, e, monitor, e);
 }
 
 static int parse_sizes(const char *text, experiment *e)
@@ -237,26 +240,37 @@ static void format_count(char *buf, size_t len, double x)
         snprintf(buf, len, "%.0f", x);
 }
 
-/* Mean iterations over the runs of a cell, non-converged runs counted at the cap. */
-static paper_stats cell_stats(const experiment *e, size_t si, size_t mi, size_t n_methods,
-                              size_t *capped, size_t *diverged, double *modified_share)
+/* The iterations of a cell's runs (malloc'd, e->base.runs of them), the cap for
+ * runs that did not converge. */
+static double *cell_iterations(const experiment *e, size_t si, size_t mi, size_t n_methods)
 {
-    double *x = calloc(e->runs, sizeof *x);
+    double *x = calloc(e->base.runs, sizeof *x);
     if (!x) {
         fprintf(stderr, "out of memory\n");
         exit(1);
     }
+    for (size_t r = 0; r < e->base.runs; ++r) {
+        const paper_run_result *res = &e->base.results[(si * n_methods + mi) * e->base.runs + r];
+        x[r] = res->outcome == PAPER_RUN_CONVERGED ? (double)res->iterations : (double)e->cap;
+    }
+    return x;
+}
+
+/* Mean iterations over the runs of a cell, non-converged runs counted at the cap. */
+static paper_stats cell_stats(const experiment *e, size_t si, size_t mi, size_t n_methods,
+                              size_t *capped, size_t *diverged, double *modified_share)
+{
+    double *x = cell_iterations(e, si, mi, n_methods);
     size_t c = 0, d = 0;
     double mod = 0, steps = 0;
-    for (size_t r = 0; r < e->runs; ++r) {
-        const paper_run_result *res = &e->results[(si * n_methods + mi) * e->runs + r];
-        x[r] = res->outcome == PAPER_RUN_CONVERGED ? (double)res->iterations : (double)e->cap;
+    for (size_t r = 0; r < e->base.runs; ++r) {
+        const paper_run_result *res = &e->base.results[(si * n_methods + mi) * e->base.runs + r];
         c += res->outcome == PAPER_RUN_CAPPED;
         d += res->outcome == PAPER_RUN_DIVERGED;
         mod += (double)res->modified;
         steps += (double)res->iterations;
     }
-    paper_stats s = paper_stats_of(x, e->runs);
+    paper_stats s = paper_stats_of(x, e->base.runs);
     free(x);
     *capped = c;
     *diverged = d;
@@ -264,28 +278,14 @@ static paper_stats cell_stats(const experiment *e, size_t si, size_t mi, size_t 
     return s;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* Median and 90th percentile (nearest rank) of a cell's iterations, the cap for runs
  * that did not converge: the typical run, beside a mean that a few long runs pull up. */
 static void cell_quantiles(const experiment *e, size_t si, size_t mi, size_t n_methods,
                            double *median, double *p90, double *max)
 {
-    double *x = calloc(e->runs, sizeof *x);
-    if (!x) {
-        fprintf(stderr, "out of memory\n");
-        exit(1);
-    }
-    for (size_t r = 0; r < e->runs; ++r) {
-        const paper_run_result *res = &e->results[(si * n_methods + mi) * e->runs + r];
-        x[r] = res->outcome == PAPER_RUN_CONVERGED ? (double)res->iterations : (double)e->cap;
-    }
-    qsort(x, e->runs, sizeof *x, cmp_double);
-    const size_t n = e->runs;
+    double *x = cell_iterations(e, si, mi, n_methods);
+    qsort(x, e->base.runs, sizeof *x, paper_cmp_double);
+    const size_t n = e->base.runs;
     *median = n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
     size_t k = (size_t)ceil(0.9 * (double)n);
     *p90 = x[(k ? k : 1) - 1];
@@ -317,13 +317,11 @@ static int tune_pgpe(experiment *e, const paper_cli *cli)
     e->n_sweep = N_GRID;
     e->sizes[0] = 1000;
     e->n_sizes = 1;
-    e->runs = 20;
+    e->base.runs = 20;
     e->cap = 1000;
-    e->results = calloc(task_count(e), sizeof *e->results);
-    e->seeds = calloc(task_count(e), sizeof *e->seeds);
-    if (paper_parallel_for(task_count(e), 1, cli->threads, run_task, e, monitor, e))
+    if (run_tasks(e, cli))
         return 1;
-    paper_progress_done(&e->progress);
+    paper_progress_done(&e->base.progress);
 
     paper_table t;
     paper_table_init(&t, 4);
@@ -378,15 +376,13 @@ int main(int argc, char **argv)
 
     experiment e;
     memset(&e, 0, sizeof e);
-    pthread_mutex_init(&e.lock, NULL);
-    e.seed = cli.seed;
-    e.runs = cli.setting == PAPER_FULL ? 100 : cli.setting == PAPER_MEDIUM ? 50 : 20;
+    paper_lqr_experiment_init(&e.base, &cli);
     e.cap = 1000;
     e.n_sizes = N_PAPER_SIZES;
     memcpy(e.sizes, paper_sizes, sizeof paper_sizes);
     for (int m = 0; m < N_METHODS; ++m)
         e.method_on[m] = 1;
-    if (runs_text && paper_parse_size("--runs", runs_text, 2, 100000, &e.runs))
+    if (runs_text && paper_parse_size("--runs", runs_text, 2, 100000, &e.base.runs))
         return 2;
     if (cap_text && paper_parse_size("--cap", cap_text, 1, 1000000, &e.cap))
         return 2;
@@ -397,34 +393,24 @@ int main(int argc, char **argv)
 
     if (paper_lqr_optimum(&paper_lqr_default_domain, &e.theta_star))
         return 1;
-    e.lqr = calloc(cli.threads, sizeof *e.lqr);
-    for (unsigned t = 0; t < cli.threads; ++t)
-        if (paper_lqr_create(&paper_lqr_default_domain, &e.lqr[t]))
-            return 1;
-    paper_progress_init(&e.progress, "npgpe-table1");
+    if (paper_lqr_experiment_models(&e.base, &paper_lqr_default_domain, 1, cli.threads))
+        return 1;
+    paper_progress_init(&e.base.progress, "npgpe-table1");
     fprintf(stderr, "[npgpe-table1] setting %s, master seed %llu, %u threads, theta* = %.6f\n",
             paper_setting_name(cli.setting), (unsigned long long)cli.seed, cli.threads, e.theta_star);
     const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
 
     if (tune) {
         rc = tune_pgpe(&e, &cli);
-        for (unsigned t = 0; t < cli.threads; ++t)
-            npgpe_lqr_destroy(e.lqr[t]);
+        paper_lqr_experiment_free(&e.base, 1, cli.threads);
         return rc;
     }
 
     const size_t n_tasks = task_count(&e);
-    e.results = calloc(n_tasks, sizeof *e.results);
-    e.seeds = calloc(n_tasks, sizeof *e.seeds);
-    if (!e.results || !e.seeds) {
-        fprintf(stderr, "out of memory\n");
+    if (run_tasks(&e, &cli))
         return 1;
-    }
-    if (paper_parallel_for(n_tasks, 1, cli.threads, run_task, &e, monitor, &e))
-        return 1;
-    paper_progress_done(&e.progress);
     char times[96];
-    paper_format_times(t0, cpu0, times, sizeof times);
+    paper_progress_finish(&e.base.progress, t0, cpu0, times, sizeof times);
 
     /* Per-run CSV. */
     FILE *f = paper_open_out(cli.out, "table1_runs.csv");
@@ -436,10 +422,10 @@ int main(int argc, char **argv)
     for (size_t task = 0; task < n_tasks; ++task) {
         size_t si, mi, run;
         task_split(&e, task, &si, &mi, &run);
-        const paper_run_result *r = &e.results[task];
+        const paper_run_result *r = &e.base.results[task];
         const size_t batch = methods[mi].batch_per_estimate * e.sizes[si];
         fprintf(f, "%zu,%s,%zu,%llu,%zu,%s,%zu,%zu,%.10g,%zu\n", e.sizes[si], methods[mi].key, run,
-                (unsigned long long)e.seeds[task], batch, outcome_name[r->outcome], r->iterations,
+                (unsigned long long)e.base.seeds[task], batch, outcome_name[r->outcome], r->iterations,
                 r->iterations * batch, r->final_mean, r->modified);
     }
     fclose(f);
@@ -454,7 +440,7 @@ int main(int argc, char **argv)
 
     long exact[N_METHODS];
     for (int m = 0; m < N_METHODS; ++m)
-        exact[m] = paper_lqr_exact_iterations(&methods[m], e.lqr[0], e.theta_star, e.cap);
+        exact[m] = paper_lqr_exact_iterations(&methods[m], e.base.lqr[0], e.theta_star, e.cap);
 
     paper_table it, ep, med;
     paper_table_init(&it, 1 + N_METHODS + 3);
@@ -502,7 +488,7 @@ int main(int argc, char **argv)
             cell_quantiles(&e, si, (size_t)m, N_METHODS, &q50, &q90, &qmax);
             paper_table_cell(&med, si + 1, (size_t)m + 1, "%g [%g, %g]", q50, q90, qmax);
             fprintf(f, "%zu,%s,\"%s\",%zu,%zu,%zu,%zu,%zu,%.6g,%.6g,%.6g,%.6g,%.4f,%ld,", n,
-                    methods[m].key, methods[m].label, batch, e.runs, e.runs - capped - diverged,
+                    methods[m].key, methods[m].label, batch, e.base.runs, e.base.runs - capped - diverged,
                     capped, diverged, s.mean, s.ci95, s.mean * (double)batch,
                     s.ci95 * (double)batch, mod, exact[m]);
             if (pc && pi >= 0)
@@ -542,7 +528,7 @@ int main(int argc, char **argv)
         "\"≥ … (k ✗)\" means k runs did not converge within it (capped or diverged) and "
         "count as the cap. The last row is the same update rule with exact derivatives of "
         "J (N → ∞). Master seed %llu, %u threads, %s.\n\n",
-        e.runs, e.theta_star, PAPER_PGPE_ALPHA_TUNED_TEXT, e.cap, (unsigned long long)cli.seed, cli.threads, times);
+        e.base.runs, e.theta_star, PAPER_PGPE_ALPHA_TUNED_TEXT, e.cap, (unsigned long long)cli.seed, cli.threads, times);
     paper_text_printf(&out, "### Episodes to convergence (mean iterations × returns per step)\n\n");
     paper_table_render(&ep, &out);
     paper_text_printf(&out, "\nSame runs. Episodes = policies evaluated, one 30-step episode "
@@ -560,10 +546,6 @@ int main(int argc, char **argv)
 
     if (paper_plot(&cli, "table1.py") == 0)
         fprintf(stderr, "[npgpe-table1] wrote %s/table1.png\n", cli.out);
-    for (unsigned t = 0; t < cli.threads; ++t)
-        npgpe_lqr_destroy(e.lqr[t]);
-    free(e.lqr);
-    free(e.results);
-    free(e.seeds);
+    paper_lqr_experiment_free(&e.base, 1, cli.threads);
     return 0;
 }

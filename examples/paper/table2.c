@@ -408,17 +408,11 @@ static int measure_cost(batch_ctx *b, const paper_cli *cli, size_t repeats)
     return 0;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* "mean ± ci [min, max]" of the final returns of n runs (sorted on return). */
 static void spread_cell(paper_table *t, size_t row, size_t col, double *finals, size_t n, double J0)
 {
     const paper_stats st = paper_stats_of(finals, n);
-    qsort(finals, n, sizeof *finals, cmp_double);
+    qsort(finals, n, sizeof *finals, paper_cmp_double);
     if (n > 1)
         paper_table_cell(t, row, col, "%.4g ± %.2g (%+.1f%%) [%.4g, %.4g]", st.mean, st.ci95,
                          100.0 * (st.mean - J0) / fabs(J0), finals[0], finals[n - 1]);
@@ -484,10 +478,9 @@ static int run_alpha_grid(batch_ctx *b, const paper_cli *cli, size_t repeats, co
             }
             paper_table_cell(&t, best_row, 5, "best");
         }
-    paper_progress_done(&prog);
-    fclose(f);
     char times[96];
-    paper_format_times(t0, cpu0, times, sizeof times);
+    paper_progress_finish(&prog, t0, cpu0, times, sizeof times);
+    fclose(f);
     paper_text out = {0};
     paper_text_printf(&out, "### Table II step sizes — grid (%s setting, %s reference)\n\n",
                       paper_setting_name(cli->setting), b->reference_name);
@@ -728,10 +721,9 @@ int main(int argc, char **argv)
                                RES(d, m, k), &prog, before, total))
                     return 1;
             }
-    paper_progress_done(&prog);
     const double wall = paper_now() - t0, cpu = paper_cpu_seconds() - cpu0;
     char times[96];
-    paper_format_times(t0, cpu0, times, sizeof times);
+    paper_progress_finish(&prog, t0, cpu0, times, sizeof times);
     double flown = 0.0;
     for (size_t i = 0; i < n_res; ++i)
         if (res[i].curve && method_on[(i / repeats) % N_METHODS])

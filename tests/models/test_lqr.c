@@ -227,6 +227,23 @@ static void riccati_iteration_2d(double g, double K[2])
 }
 
 /* The discounted return of u = K x by simulation, written here. */
+static npgpe_lqr *two_dim_lqr(size_t T)
+{
+    npgpe_lqr *q = NULL;
+    assert_int_equal(npgpe_lqr_create(&q, 2, 1, A2, B2, Q2, R2, x02, 0.95, T), NPGPE_OK);
+    assert_non_null(q);
+    return q;
+}
+
+/* The gain the handle gives matches the Riccati iteration here to rel_tol. */
+static void assert_riccati_gain(const double K[2], double rel_tol)
+{
+    double truth[2];
+    riccati_iteration_2d(0.95, truth);
+    for (int j = 0; j < 2; ++j)
+        assert_true(fabs(K[j] - truth[j]) < rel_tol * (1.0 + fabs(truth[j])));
+}
+
 static double rollout_2d(const double K[2], double g, int T)
 {
     double x[2] = {x02[0], x02[1]}, J = 0.0, w = 1.0;
@@ -245,13 +262,10 @@ static double rollout_2d(const double K[2], double g, int T)
 static void two_dim_infinite_horizon_gain_matches_riccati_iteration(void **state)
 {
     (void)state;
-    npgpe_lqr *q = NULL;
-    assert_int_equal(npgpe_lqr_create(&q, 2, 1, A2, B2, Q2, R2, x02, 0.95, 50), NPGPE_OK);
-    double K[2], truth[2];
-    riccati_iteration_2d(0.95, truth);
+    npgpe_lqr *q = two_dim_lqr(50);
+    double K[2];
     assert_int_equal(npgpe_lqr_infinite_horizon_gain(q, K, NULL), NPGPE_OK);
-    for (int j = 0; j < 2; ++j)
-        assert_true(fabs(K[j] - truth[j]) < 1e-9 * (1.0 + fabs(truth[j])));
+    assert_riccati_gain(K, 1e-9);
     npgpe_lqr_destroy(q);
 }
 
@@ -260,13 +274,10 @@ static void two_dim_infinite_horizon_gain_matches_riccati_iteration(void **state
 static void two_dim_long_horizon_optimum_is_riccati_gain(void **state)
 {
     (void)state;
-    npgpe_lqr *q = NULL;
-    assert_int_equal(npgpe_lqr_create(&q, 2, 1, A2, B2, Q2, R2, x02, 0.95, 1500), NPGPE_OK);
-    double K[2], truth[2];
-    riccati_iteration_2d(0.95, truth);
+    npgpe_lqr *q = two_dim_lqr(1500);
+    double K[2];
     assert_int_equal(npgpe_lqr_optimal_gain(q, K), NPGPE_OK);
-    for (int j = 0; j < 2; ++j)
-        assert_true(fabs(K[j] - truth[j]) < 1e-6 * (1.0 + fabs(truth[j])));
+    assert_riccati_gain(K, 1e-6);
     npgpe_lqr_destroy(q);
 }
 
@@ -277,8 +288,7 @@ static void two_dim_short_horizon_optimum_maximizes_rollout(void **state)
 {
     (void)state;
     const int T = 12;
-    npgpe_lqr *q = NULL;
-    assert_int_equal(npgpe_lqr_create(&q, 2, 1, A2, B2, Q2, R2, x02, 0.95, (size_t)T), NPGPE_OK);
+    npgpe_lqr *q = two_dim_lqr((size_t)T);
     double K[2], ric[2];
     assert_int_equal(npgpe_lqr_optimal_gain(q, K), NPGPE_OK);
     riccati_iteration_2d(0.95, ric);

@@ -98,21 +98,34 @@ static void zero_thrust_is_free_fall(void **state)
     npgpe_quadrotor_destroy(q);
 }
 
-/* Omega_4 > Omega_2 with the sum of squares kept (no yaw torque, same
- * thrust): pdot = b l (W4^2 - W2^2) / I_x > 0, the quadrotor rolls positive
- * and then accelerates toward -y. */
+/* Rotor `up` 5 rad/s above hover and rotor `down` below it with the sum of
+ * squares kept (no yaw torque, same thrust), from rest at 1 m: the derivative
+ * in ds, and the rate b l (W_up^2 - W_down^2) / inertia that Eq. (3) gives the
+ * axis, which must be positive and be ds[axis]. */
+static double differential_torque(npgpe_quadrotor *q, int up, int down, double inertia, int axis,
+                                  double s[12], double omega[4], double ds[12])
+{
+    const double wh = hover_speed();
+    const double w_up = wh + 5.0, w_down = sqrt(2 * wh * wh - w_up * w_up);
+    for (int i = 0; i < 4; ++i)
+        omega[i] = i == up ? w_up : i == down ? w_down : wh;
+    memset(s, 0, 12 * sizeof *s);
+    s[2] = 1.0;
+    assert_int_equal(npgpe_quadrotor_derivative(q, s, omega, ds), NPGPE_OK);
+    const double rate = B_THRUST * L_ARM / inertia * (w_up * w_up - w_down * w_down);
+    assert_true(rate > 0.0);
+    assert_true(fabs(ds[axis] - rate) < 1e-12 * rate);
+    return rate;
+}
+
+/* Omega_4 > Omega_2: pdot = b l (W4^2 - W2^2) / I_x > 0, the quadrotor rolls
+ * positive and then accelerates toward -y. */
 static void roll_torque_from_rotor_4_over_rotor_2(void **state)
 {
     (void)state;
     npgpe_quadrotor *q = make(NPGPE_DISTANCE_L1);
-    const double wh = hover_speed();
-    const double w4 = wh + 5.0, w2 = sqrt(2 * wh * wh - w4 * w4);
-    const double omega[4] = {wh, w2, wh, w4};
-    double s[12] = {0, 0, 1.0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, ds[12];
-    assert_int_equal(npgpe_quadrotor_derivative(q, s, omega, ds), NPGPE_OK);
-    const double pdot = B_THRUST * L_ARM / IX * (w4 * w4 - w2 * w2);
-    assert_true(pdot > 0.0);
-    assert_true(fabs(ds[9] - pdot) < 1e-12 * pdot);
+    double s[12], omega[4], ds[12];
+    const double pdot = differential_torque(q, 3, 1, IX, 9, s, omega, ds);
     assert_true(fabs(ds[10]) < 1e-12 && fabs(ds[11]) < 1e-12);
     assert_true(fabs(ds[5]) < 1e-12); /* thrust still equals the weight */
     assert_int_equal(npgpe_quadrotor_integrate(q, s, omega, 0.2), NPGPE_OK);
@@ -128,13 +141,8 @@ static void pitch_torque_from_rotor_3_over_rotor_1(void **state)
 {
     (void)state;
     npgpe_quadrotor *q = make(NPGPE_DISTANCE_L1);
-    const double wh = hover_speed();
-    const double w3 = wh + 5.0, w1 = sqrt(2 * wh * wh - w3 * w3);
-    const double omega[4] = {w1, wh, w3, wh};
-    double s[12] = {0, 0, 1.0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, ds[12];
-    assert_int_equal(npgpe_quadrotor_derivative(q, s, omega, ds), NPGPE_OK);
-    const double qdot = B_THRUST * L_ARM / IY * (w3 * w3 - w1 * w1);
-    assert_true(fabs(ds[10] - qdot) < 1e-12 * qdot);
+    double s[12], omega[4], ds[12];
+    differential_torque(q, 2, 0, IY, 10, s, omega, ds);
     assert_int_equal(npgpe_quadrotor_integrate(q, s, omega, 0.2), NPGPE_OK);
     assert_true(s[7] > 0.0 && s[3] > 0.0 && s[0] > 0.0);
     npgpe_quadrotor_destroy(q);
