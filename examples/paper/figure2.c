@@ -130,8 +130,6 @@ int main(int argc, char **argv)
     if (paper_lqr_experiment_models(&e.base, domains, N_DOMAINS, cli.threads))
         return 1;
     const size_t nt = n_tasks(&e), len = e.iterations + 1;
-    if (paper_lqr_experiment_alloc_runs(&e.base, nt))
-        return 1;
     e.traces = malloc(nt * len * sizeof *e.traces);
     if (!e.traces) {
         fprintf(stderr, "out of memory\n");
@@ -141,11 +139,10 @@ int main(int argc, char **argv)
     fprintf(stderr, "[npgpe-figure2] setting %s, master seed %llu, %u threads, theta* = %.6f, "
             "%.6f, %.6f\n", paper_setting_name(cli.setting), (unsigned long long)cli.seed,
             cli.threads, e.theta_star[0], e.theta_star[1], e.theta_star[2]);
-    const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
-    if (paper_parallel_for(nt, 1, cli.threads, run_task, &e, monitor, &e))
-        return 1;
     char times[96];
-    paper_progress_finish(&e.base.progress, t0, cpu0, times, sizeof times);
+    if (paper_lqr_experiment_run(&e.base, nt, cli.threads, run_task, monitor, &e, times,
+                                 sizeof times))
+        return 1;
 
     /* mu per iteration: run 0 and quantiles over the runs. */
     FILE *f = paper_open_out(cli.out, "figure2.csv");

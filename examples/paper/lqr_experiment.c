@@ -45,16 +45,26 @@ int paper_lqr_experiment_models(paper_lqr_experiment *x, const paper_lqr_domain 
     return 0;
 }
 
-int paper_lqr_experiment_alloc_runs(paper_lqr_experiment *x, size_t n)
+int paper_lqr_experiment_run(paper_lqr_experiment *x, size_t n, unsigned threads,
+                             paper_task_fn fn, paper_monitor_fn monitor, void *ctx, char *times,
+                             size_t times_len)
 {
     free(x->results);
     free(x->seeds);
     x->results = calloc(n, sizeof *x->results);
     x->seeds = calloc(n, sizeof *x->seeds);
-    if (x->results && x->seeds)
-        return 0;
-    fprintf(stderr, "out of memory\n");
-    return -1;
+    if (!x->results || !x->seeds) {
+        fprintf(stderr, "out of memory\n");
+        return -1;
+    }
+    const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
+    const int rc = paper_parallel_for(n, 1, threads, fn, ctx, monitor, ctx);
+    if (rc)
+        return rc;
+    paper_progress_done(&x->progress);
+    if (times)
+        paper_format_times(t0, cpu0, times, times_len);
+    return 0;
 }
 
 void paper_lqr_experiment_free(paper_lqr_experiment *x, size_t n_domains, unsigned threads)

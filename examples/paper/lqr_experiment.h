@@ -86,9 +86,14 @@ void paper_lqr_experiment_init(paper_lqr_experiment *x, const paper_cli *cli);
 /* The models, one per thread and domain. Returns 0, or -1 (message printed). */
 int paper_lqr_experiment_models(paper_lqr_experiment *x, const paper_lqr_domain *domains,
                                 size_t n_domains, unsigned threads);
-/* n results and seeds, zeroed, for the runs' tasks to fill (any before are
- * freed). Returns 0, or -1 when out of memory (message printed). */
-int paper_lqr_experiment_alloc_runs(paper_lqr_experiment *x, size_t n);
+/* Runs fn(ctx, task, thread) for the n tasks on `threads` threads (monitor
+ * on ctx shows the progress), after making n zeroed results and seeds for the
+ * tasks to fill (any before are freed); then closes the progress line and,
+ * times non-NULL, writes "wall time W (CPU time C)" of the loop there.
+ * Returns 0, or non-zero on failure (message printed). */
+int paper_lqr_experiment_run(paper_lqr_experiment *x, size_t n, unsigned threads,
+                             paper_task_fn fn, paper_monitor_fn monitor, void *ctx, char *times,
+                             size_t times_len);
 /* Destroys the models and frees the runs. */
 void paper_lqr_experiment_free(paper_lqr_experiment *x, size_t n_domains, unsigned threads);
 

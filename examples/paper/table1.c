@@ -192,14 +192,6 @@ static void monitor(void *ctx, size_t done, int final)
                          "not converged so far %zu", runs, task_count(e), 100 * frac, cell, bad);
 }
 
-/* Every run of the table or the sweep, on cli->threads threads. */
-static int run_tasks(experiment *e, const paper_cli *cli)
-{
-    if (paper_lqr_experiment_alloc_runs(&e->base, task_count(e)))
-        return 1;
-    return paper_parallel_for(task_count(e), 1, cli->threads, run_task, e, monitor, e);
-}
-
 static int parse_sizes(const char *text, experiment *e)
 {
     e->n_sizes = 0;
@@ -319,9 +311,8 @@ static int tune_pgpe(experiment *e, const paper_cli *cli)
     e->n_sizes = 1;
     e->base.runs = 20;
     e->cap = 1000;
-    if (run_tasks(e, cli))
+    if (paper_lqr_experiment_run(&e->base, task_count(e), cli->threads, run_task, monitor, e, NULL, 0))
         return 1;
-    paper_progress_done(&e->base.progress);
 
     paper_table t;
     paper_table_init(&t, 4);
@@ -398,7 +389,6 @@ int main(int argc, char **argv)
     paper_progress_init(&e.base.progress, "npgpe-table1");
     fprintf(stderr, "[npgpe-table1] setting %s, master seed %llu, %u threads, theta* = %.6f\n",
             paper_setting_name(cli.setting), (unsigned long long)cli.seed, cli.threads, e.theta_star);
-    const double t0 = paper_now(), cpu0 = paper_cpu_seconds();
 
     if (tune) {
         rc = tune_pgpe(&e, &cli);
@@ -407,10 +397,10 @@ int main(int argc, char **argv)
     }
 
     const size_t n_tasks = task_count(&e);
-    if (run_tasks(&e, &cli))
-        return 1;
     char times[96];
-    paper_progress_finish(&e.base.progress, t0, cpu0, times, sizeof times);
+    if (paper_lqr_experiment_run(&e.base, n_tasks, cli.threads, run_task, monitor, &e, times,
+                                 sizeof times))
+        return 1;
 
     /* Per-run CSV. */
     FILE *f = paper_open_out(cli.out, "table1_runs.csv");
