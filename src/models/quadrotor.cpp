@@ -20,6 +20,31 @@ npgpe_status too_many_steps(Error &err)
     return err.fail(NPGPE_EINVAL, "the flight would exceed %zu control steps", Quadrotor::max_steps);
 }
 
+// The field of a parameter other than the tolerances, which the integrator
+// keeps; Setup is FlightSetup or const FlightSetup.
+template <class Setup>
+auto *field_of(Setup &s, npgpe_quadrotor_parameter which)
+{
+    switch (which) {
+    case NPGPE_QUADROTOR_MASS: return &s.params.mass;
+    case NPGPE_QUADROTOR_INERTIA_X: return &s.params.inertia_x;
+    case NPGPE_QUADROTOR_INERTIA_Y: return &s.params.inertia_y;
+    case NPGPE_QUADROTOR_INERTIA_Z: return &s.params.inertia_z;
+    case NPGPE_QUADROTOR_ARM_LENGTH: return &s.params.arm_length;
+    case NPGPE_QUADROTOR_THRUST_COEFF: return &s.params.thrust_coeff;
+    case NPGPE_QUADROTOR_DRAG_COEFF: return &s.params.drag_coeff;
+    case NPGPE_QUADROTOR_ROTOR_INERTIA: return &s.params.rotor_inertia;
+    case NPGPE_QUADROTOR_GRAVITY: return &s.params.gravity;
+    case NPGPE_QUADROTOR_OMEGA_MAX: return &s.params.omega_max;
+    case NPGPE_QUADROTOR_CONTROL_PERIOD: return &s.settings.control_period;
+    case NPGPE_QUADROTOR_DISCOUNT: return &s.settings.discount;
+    case NPGPE_QUADROTOR_MAX_POSITION_ERROR: return &s.settings.max_position_error;
+    case NPGPE_QUADROTOR_ABS_TOLERANCE:
+    case NPGPE_QUADROTOR_REL_TOLERANCE: break;
+    }
+    return decltype(&s.params.mass)(nullptr);
+}
+
 } // namespace
 
 npgpe_status Quadrotor::check_parameter(npgpe_quadrotor_parameter which, double v, Error &err) const
@@ -61,50 +86,22 @@ npgpe_status Quadrotor::check_parameter(npgpe_quadrotor_parameter which, double 
 
 void Quadrotor::set_parameter(npgpe_quadrotor_parameter which, double v)
 {
-    QuadrotorParameters &p = setup_.params;
-    FlightSettings &s = setup_.settings;
-    switch (which) {
-    case NPGPE_QUADROTOR_MASS: p.mass = v; break;
-    case NPGPE_QUADROTOR_INERTIA_X: p.inertia_x = v; break;
-    case NPGPE_QUADROTOR_INERTIA_Y: p.inertia_y = v; break;
-    case NPGPE_QUADROTOR_INERTIA_Z: p.inertia_z = v; break;
-    case NPGPE_QUADROTOR_ARM_LENGTH: p.arm_length = v; break;
-    case NPGPE_QUADROTOR_THRUST_COEFF: p.thrust_coeff = v; break;
-    case NPGPE_QUADROTOR_DRAG_COEFF: p.drag_coeff = v; break;
-    case NPGPE_QUADROTOR_ROTOR_INERTIA: p.rotor_inertia = v; break;
-    case NPGPE_QUADROTOR_GRAVITY: p.gravity = v; break;
-    case NPGPE_QUADROTOR_OMEGA_MAX: p.omega_max = v; break;
-    case NPGPE_QUADROTOR_CONTROL_PERIOD: s.control_period = v; break;
-    case NPGPE_QUADROTOR_DISCOUNT: s.discount = v; break;
-    case NPGPE_QUADROTOR_ABS_TOLERANCE: integrator_.set_tolerances(v, integrator_.rel_tol()); break;
-    case NPGPE_QUADROTOR_REL_TOLERANCE: integrator_.set_tolerances(integrator_.abs_tol(), v); break;
-    case NPGPE_QUADROTOR_MAX_POSITION_ERROR: s.max_position_error = v; break;
-    }
+    if (which == NPGPE_QUADROTOR_ABS_TOLERANCE)
+        integrator_.set_tolerances(v, integrator_.rel_tol());
+    else if (which == NPGPE_QUADROTOR_REL_TOLERANCE)
+        integrator_.set_tolerances(integrator_.abs_tol(), v);
+    else
+        *field_of(setup_, which) = v;
     forget_last_flight();
 }
 
 double Quadrotor::parameter(npgpe_quadrotor_parameter which) const
 {
-    const QuadrotorParameters &p = setup_.params;
-    const FlightSettings &s = setup_.settings;
-    switch (which) {
-    case NPGPE_QUADROTOR_MASS: return p.mass;
-    case NPGPE_QUADROTOR_INERTIA_X: return p.inertia_x;
-    case NPGPE_QUADROTOR_INERTIA_Y: return p.inertia_y;
-    case NPGPE_QUADROTOR_INERTIA_Z: return p.inertia_z;
-    case NPGPE_QUADROTOR_ARM_LENGTH: return p.arm_length;
-    case NPGPE_QUADROTOR_THRUST_COEFF: return p.thrust_coeff;
-    case NPGPE_QUADROTOR_DRAG_COEFF: return p.drag_coeff;
-    case NPGPE_QUADROTOR_ROTOR_INERTIA: return p.rotor_inertia;
-    case NPGPE_QUADROTOR_GRAVITY: return p.gravity;
-    case NPGPE_QUADROTOR_OMEGA_MAX: return p.omega_max;
-    case NPGPE_QUADROTOR_CONTROL_PERIOD: return s.control_period;
-    case NPGPE_QUADROTOR_DISCOUNT: return s.discount;
-    case NPGPE_QUADROTOR_ABS_TOLERANCE: return integrator_.abs_tol();
-    case NPGPE_QUADROTOR_REL_TOLERANCE: return integrator_.rel_tol();
-    case NPGPE_QUADROTOR_MAX_POSITION_ERROR: return s.max_position_error;
-    }
-    return 0.0;
+    if (which == NPGPE_QUADROTOR_ABS_TOLERANCE)
+        return integrator_.abs_tol();
+    if (which == NPGPE_QUADROTOR_REL_TOLERANCE)
+        return integrator_.rel_tol();
+    return *field_of(setup_, which);
 }
 
 void Quadrotor::set_distance(npgpe_distance d)
