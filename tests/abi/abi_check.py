@@ -17,7 +17,7 @@
 abidiff's exit status is a bit set: 1 error, 2 usage error, 4 the ABI
 changed, 8 the change is incompatible. libabigail sets 8 only for removed
 symbols; a parameter whose type changed is reported with 4 alone. Our policy
-(README.md, "ABI policy") allows additions only, so 4 is accepted only when the
+(docs/abi.md) allows additions only, so 4 is accepted only when the
 same comparison without added symbols (--no-added-syms) reports nothing.
 
 Exit 0 pass, 1 fail, 77 skip (tools missing, or a baseline for another
@@ -138,7 +138,7 @@ def check(lib, include_dir, baseline_dir):
     if not ok:
         print('If no release has shipped the baseline interface yet, regenerate it with '
               'tests/abi/update-baseline.sh. Once released, an incompatible change needs a new '
-              'SONAME (abi_version in meson.build); see README.md, "ABI policy".')
+              'SONAME (abi_version in meson.build); see docs/abi.md.')
     return 0 if ok else 1
 
 

@@ -1,8 +1,8 @@
-/* The three version sources agree: the header macros this test is compiled
- * with, the library it runs against (npgpe_version, npgpe_version_string)
- * and the release in meson.build (NPGPE_PROJECT_VERSION, passed by
- * tests/abi/meson.build). A program detects a header/library mismatch by
- * exactly this comparison, so it must hold for the library as built. */
+/* The library this test runs against (npgpe_version, npgpe_version_string)
+ * and the header macros it is compiled with each equal the release that
+ * meson.build declares (NPGPE_PROJECT_VERSION, passed by tests/abi/meson.build):
+ * the library is built from the same header, so comparing the two with each
+ * other could not fail; the release is set apart from both. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -18,24 +18,31 @@
 #error "NPGPE_PROJECT_VERSION must be defined by the build"
 #endif
 
-static void runtime_version_matches_header_macros(void **state)
+/* The release meson.build declares, as three numbers: the truth the library
+ * and the header are compared with (neither produced it). */
+static void release_numbers(int *major, int *minor, int *patch)
 {
-    (void)state;
-    int major = -1, minor = -1, patch = -1;
-    npgpe_version(&major, &minor, &patch);
-    assert_int_equal(major, NPGPE_VERSION_MAJOR);
-    assert_int_equal(minor, NPGPE_VERSION_MINOR);
-    assert_int_equal(patch, NPGPE_VERSION_PATCH);
+    char rest = 0;
+    assert_int_equal(sscanf(NPGPE_PROJECT_VERSION, "%d.%d.%d%c", major, minor, patch, &rest), 3);
 }
 
-static void version_string_is_major_minor_patch_of_the_macros(void **state)
+static void library_reports_the_release_in_meson_build(void **state)
 {
     (void)state;
-    char expected[64];
-    snprintf(expected, sizeof expected, "%d.%d.%d", NPGPE_VERSION_MAJOR, NPGPE_VERSION_MINOR,
-             NPGPE_VERSION_PATCH);
+    int want_major, want_minor, want_patch;
+    release_numbers(&want_major, &want_minor, &want_patch);
+    int major = -1, minor = -1, patch = -1;
+    npgpe_version(&major, &minor, &patch);
+    assert_int_equal(major, want_major);
+    assert_int_equal(minor, want_minor);
+    assert_int_equal(patch, want_patch);
+}
+
+static void library_version_string_is_the_release_in_meson_build(void **state)
+{
+    (void)state;
     assert_non_null(npgpe_version_string());
-    assert_string_equal(npgpe_version_string(), expected);
+    assert_string_equal(npgpe_version_string(), NPGPE_PROJECT_VERSION);
 }
 
 static void header_macros_match_the_release_in_meson_build(void **state)
@@ -59,8 +66,8 @@ static void version_accepts_null_outputs(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(runtime_version_matches_header_macros),
-        cmocka_unit_test(version_string_is_major_minor_patch_of_the_macros),
+        cmocka_unit_test(library_reports_the_release_in_meson_build),
+        cmocka_unit_test(library_version_string_is_the_release_in_meson_build),
         cmocka_unit_test(header_macros_match_the_release_in_meson_build),
         cmocka_unit_test(version_accepts_null_outputs),
     };

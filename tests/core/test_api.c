@@ -1,5 +1,6 @@
-/* The C API contract of include/npgpe.h: reproducibility, out-of-order
- * telling, and every error path, each leaving the handle unchanged. */
+/* The C API contract of include/npgpe.h: reproducibility, the documented
+ * generator, out-of-order telling, batch calls. Every misuse and its status
+ * is tests/reliability/test_misuse.c's. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -113,147 +114,21 @@ static void test_out_of_order_tell(void **state)
     }
 }
 
-static void test_create_rejects_bad_arguments(void **state)
+/* Every status has its own description and anything else is "unknown status",
+ * as the header documents; that each misuse gives its status is
+ * tests/reliability/test_misuse.c's. */
+static void test_every_status_has_its_own_description(void **state)
 {
     (void)state;
-    const double mu[2] = {0, 0}, sigma[2] = {1, 1}, bad_sigma[2] = {1, 0}, inf_sigma[2] = {1, INFINITY};
-    const double nan_mu[2] = {0, NAN};
-    npgpe *h = (npgpe *)&h; /* must be reset to NULL on failure */
-    assert_int_equal(npgpe_create(NULL, NPGPE_NEWTON, 2, mu, sigma, 10, 1), NPGPE_EINVAL);
-    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, NULL, sigma, 10, 1), NPGPE_EINVAL);
-    assert_null(h);
-    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, mu, NULL, 10, 1), NPGPE_EINVAL);
-    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 0, mu, sigma, 10, 1), NPGPE_EINVAL);
-    assert_int_equal(npgpe_create(&h, (npgpe_method)7, 2, mu, sigma, 10, 1), NPGPE_EINVAL);
-    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, mu, bad_sigma, 10, 1), NPGPE_EINVAL);
-    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, mu, inf_sigma, 10, 1), NPGPE_EINVAL);
-    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, nan_mu, sigma, 10, 1), NPGPE_EINVAL);
-    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, mu, sigma, 0, 1), NPGPE_EINVAL);
-    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, mu, sigma, 1, 1), NPGPE_EINVAL);
-    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, (size_t)1 << 40, mu, sigma, 10, 1), NPGPE_EINVAL);
-    assert_null(h);
-}
-
-static void test_setters_validate_and_refuse_after_sampling(void **state)
-{
-    (void)state;
-    npgpe *h = newton3(10, 1);
-    assert_failed_with_message(h, npgpe_set_step_size(h, 0.1), NPGPE_ESTATE); /* Newton has no step size */
-    assert_failed_with_message(h, npgpe_set_gradient_baseline(h, (npgpe_baseline)5), NPGPE_EINVAL);
-    assert_failed_with_message(h, npgpe_set_hessian_baseline(h, (npgpe_baseline)-1), NPGPE_EINVAL);
-    assert_failed_with_message(h, npgpe_set_eigen_floor(h, 0.0), NPGPE_EINVAL);
-    assert_failed_with_message(h, npgpe_set_eigen_floor(h, NAN), NPGPE_EINVAL);
-    assert_failed_with_message(h, npgpe_set_max_pending(h, 0), NPGPE_EINVAL);
-    assert_int_equal(npgpe_set_antithetic(h, 1), NPGPE_OK);
-    assert_failed_with_message(h, npgpe_set_max_pending(h, 3), NPGPE_EINVAL); /* odd with pairs */
-    assert_int_equal(npgpe_set_antithetic(h, 0), NPGPE_OK);
-    double theta[3];
-    uint64_t id;
-    assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
-    assert_string_equal(npgpe_last_error(h), "");
-    assert_failed_with_message(h, npgpe_set_hessian_baseline(h, NPGPE_BASELINE_NONE), NPGPE_ESTATE);
-    assert_failed_with_message(h, npgpe_set_gradient_baseline(h, NPGPE_BASELINE_NONE), NPGPE_ESTATE);
-    assert_failed_with_message(h, npgpe_set_double_sampling(h, 0), NPGPE_ESTATE);
-    assert_failed_with_message(h, npgpe_set_antithetic(h, 1), NPGPE_ESTATE);
-    assert_failed_with_message(h, npgpe_set_max_pending(h, 4), NPGPE_ESTATE);
-    assert_int_equal(npgpe_pending(h), 1); /* the pending sample survived every failure */
-    npgpe_destroy(h);
-
-    const double mu = 0, sigma = 1;
-    assert_int_equal(npgpe_create(&h, NPGPE_PGPE, 1, &mu, &sigma, 5, 1), NPGPE_OK);
-    assert_failed_with_message(h, npgpe_set_step_size(h, -1.0), NPGPE_EINVAL);
-    assert_failed_with_message(h, npgpe_set_step_size(h, INFINITY), NPGPE_EINVAL);
-    assert_failed_with_message(h, npgpe_set_hessian_baseline(h, NPGPE_BASELINE_NONE), NPGPE_ESTATE);
-    assert_failed_with_message(h, npgpe_set_double_sampling(h, 0), NPGPE_ESTATE);
-    assert_failed_with_message(h, npgpe_set_antithetic(h, 1), NPGPE_EINVAL); /* odd batch */
-    double H;
-    assert_failed_with_message(h, npgpe_get_hessian(h, &H), NPGPE_ESTATE);
-    npgpe_destroy(h);
-
-    /* Double sampling with pairs needs a pair in each half. */
-    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 1, &mu, &sigma, 2, 1), NPGPE_OK);
-    assert_failed_with_message(h, npgpe_set_antithetic(h, 1), NPGPE_EINVAL);
-    assert_int_equal(npgpe_set_double_sampling(h, 0), NPGPE_OK);
-    assert_int_equal(npgpe_set_antithetic(h, 1), NPGPE_OK);
-    npgpe_destroy(h);
-}
-
-static void test_ask_tell_errors_keep_samples_pending(void **state)
-{
-    (void)state;
-    npgpe *h = newton3(4, 3);
-    double theta[3], mean_before[3], mean_after[3];
-    uint64_t ids[4], id;
-    npgpe_get_mean(h, mean_before);
-    assert_failed_with_message(h, npgpe_step(h), NPGPE_ESTATE); /* nothing told */
-    assert_failed_with_message(h, npgpe_sample(h, NULL, &id), NPGPE_EINVAL);
-    assert_failed_with_message(h, npgpe_sample(h, theta, NULL), NPGPE_EINVAL);
-    for (int k = 0; k < 4; ++k)
-        assert_int_equal(npgpe_sample(h, theta, &ids[k]), NPGPE_OK);
-    assert_failed_with_message(h, npgpe_sample(h, theta, &id), NPGPE_ESTATE); /* past the batch */
-    assert_failed_with_message(h, npgpe_report_return(h, 0, 1.0), NPGPE_EUNKNOWN_ID);
-    assert_failed_with_message(h, npgpe_report_return(h, ids[3] + 1, 1.0), NPGPE_EUNKNOWN_ID);
-    assert_failed_with_message(h, npgpe_report_return(h, ids[0], NAN), NPGPE_ENUMERIC);
-    assert_failed_with_message(h, npgpe_report_return(h, ids[0], INFINITY), NPGPE_ENUMERIC);
-    assert_failed_with_message(h, npgpe_report_return(h, ids[0], -INFINITY), NPGPE_ENUMERIC);
-    assert_int_equal(npgpe_pending(h), 4);
-    assert_int_equal(npgpe_report_return(h, ids[0], 1.0), NPGPE_OK); /* still pending: accepted */
-    assert_failed_with_message(h, npgpe_report_return(h, ids[0], 1.0), NPGPE_EUNKNOWN_ID); /* told twice */
-    assert_failed_with_message(h, npgpe_step(h), NPGPE_ESTATE); /* 1 of 4 told */
-    assert_int_equal(npgpe_report_return(h, ids[1], 2.0), NPGPE_OK);
-    assert_int_equal(npgpe_report_return(h, ids[2], 3.0), NPGPE_OK);
-    npgpe_get_mean(h, mean_after);
-    assert_memory_equal(mean_before, mean_after, sizeof mean_before);
-    assert_int_equal(npgpe_report_return(h, ids[3], 4.0), NPGPE_OK);
-    assert_int_equal(npgpe_step(h), NPGPE_OK);
-    assert_int_equal(npgpe_iteration(h), 1);
-    assert_failed_with_message(h, npgpe_report_return(h, ids[3], 4.0), NPGPE_EUNKNOWN_ID); /* earlier batch */
-    npgpe_destroy(h);
-}
-
-/* Identical returns: the optimal baselines make both estimates zero, which is
- * a valid step of length zero; without a baseline the gradient is not zero
- * but the Hessian of constant returns, with baseline, is, and the step is
- * refused with the batch kept until it is discarded. */
-static void test_max_pending_bounds_asks(void **state)
-{
-    (void)state;
-    npgpe *h = newton3(10, 5);
-    assert_int_equal(npgpe_set_max_pending(h, 2), NPGPE_OK);
-    double theta[3];
-    uint64_t a, b, c;
-    assert_int_equal(npgpe_sample(h, theta, &a), NPGPE_OK);
-    assert_int_equal(npgpe_sample(h, theta, &b), NPGPE_OK);
-    assert_failed_with_message(h, npgpe_sample(h, theta, &c), NPGPE_ESTATE);
-    assert_int_equal(npgpe_report_return(h, a, 1.0), NPGPE_OK);
-    assert_int_equal(npgpe_sample(h, theta, &c), NPGPE_OK); /* a slot is free again */
-    assert_true(c != a && c != b);
-    npgpe_destroy(h);
-}
-
-static void test_null_handle_and_strings(void **state)
-{
-    (void)state;
-    double x;
-    uint64_t id;
-    assert_int_equal(npgpe_sample(NULL, &x, &id), NPGPE_EINVAL);
-    assert_int_equal(npgpe_report_return(NULL, 1, 1.0), NPGPE_EINVAL);
-    assert_int_equal(npgpe_step(NULL), NPGPE_EINVAL);
-    assert_int_equal(npgpe_get_mean(NULL, &x), NPGPE_EINVAL);
-    assert_int_equal(npgpe_set_antithetic(NULL, 1), NPGPE_EINVAL);
-    assert_int_equal(npgpe_iteration(NULL), 0);
-    assert_non_null(npgpe_last_error(NULL));
-    npgpe_destroy(NULL);
     const npgpe_status all[] = {NPGPE_OK, NPGPE_EINVAL, NPGPE_ESTATE, NPGPE_ENOMEM, NPGPE_ENUMERIC,
                                 NPGPE_EUNKNOWN_ID, NPGPE_ECORRUPT, NPGPE_EINTERNAL};
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; ++i)
+    const size_t n = sizeof all / sizeof all[0];
+    for (size_t i = 0; i < n; ++i) {
         assert_string_not_equal(npgpe_status_string(all[i]), "unknown status");
+        for (size_t j = 0; j < i; ++j)
+            assert_string_not_equal(npgpe_status_string(all[i]), npgpe_status_string(all[j]));
+    }
     assert_string_equal(npgpe_status_string((npgpe_status)-42), "unknown status");
-    int major = -1, minor = -1, patch = -1;
-    npgpe_version(&major, &minor, &patch);
-    assert_int_equal(major, NPGPE_VERSION_MAJOR);
-    assert_int_equal(minor, NPGPE_VERSION_MINOR);
-    assert_int_equal(patch, NPGPE_VERSION_PATCH);
 }
 
 /* Huge and tiny returns in one batch: the running sums rescale and the step stays finite. */
@@ -327,11 +202,7 @@ int main(void)
         cmocka_unit_test(test_same_seed_same_trajectory),
         cmocka_unit_test(test_draws_are_gsl_mt19937_ziggurat),
         cmocka_unit_test(test_out_of_order_tell),
-        cmocka_unit_test(test_create_rejects_bad_arguments),
-        cmocka_unit_test(test_setters_validate_and_refuse_after_sampling),
-        cmocka_unit_test(test_ask_tell_errors_keep_samples_pending),
-        cmocka_unit_test(test_max_pending_bounds_asks),
-        cmocka_unit_test(test_null_handle_and_strings),
+        cmocka_unit_test(test_every_status_has_its_own_description),
         cmocka_unit_test(test_returns_of_any_magnitude),
         cmocka_unit_test(test_batch_calls_are_all_or_nothing),
     };

@@ -1,4 +1,4 @@
-/* Every misuse of the API (the table in README.md, "Reliability"): its
+/* Every misuse of the API (the tables in docs/reliability.md): its
  * status, a message, and the guarantee that the handle is unchanged (its
  * checkpoint blob is byte-identical before and after) and that no pending
  * sample is lost (each can still be told afterwards). Run with
