@@ -1,7 +1,12 @@
 #!/usr/bin/env python3
-"""Checks the bind(c) interfaces of npgpe.f90 against the C header.
+"""Checks the bind(c) interfaces of the Fortran module against the C header.
 
-  check_interfaces.py [--selftest] npgpe.f90 INCLUDE_DIR HEADER_API_DIR
+  check_interfaces.py [--selftest] npgpe.f90 npgpe_c.inc INCLUDE_DIR
+
+The module is npgpe.f90 with the file it includes (npgpe_c.inc, which
+gen_interfaces.py writes from the header): the generator and this checker
+map C types to Fortran each by its own rules, and gfortran compiles the
+result, so a mapping mistake in either shows here or there.
 
 For every `function|subroutine X(...) bind(c, name='npgpe_...')`:
   - the C function is declared NPGPE_API in include/*.h;
@@ -19,8 +24,12 @@ that they say what the library does. --selftest plants known mistakes and
 expects each to be caught. Exit 0 pass, 1 fail.
 """
 
+import os
 import re
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'tests', 'abi'))
+import binding_check  # noqa: E402
 
 # iso_c_binding kind -> C types passed (by value, or pointed to by reference).
 KINDS = {
@@ -145,7 +154,7 @@ def dummy_matches(du, c):
     # by reference: the dummy is what the C pointer points to
     if c.depth == 0:
         return 'passed by reference, C has the scalar %r' % c
-    if c.const and du.intent in ('out', 'inout'):
+    if c.const and c.depth == 1 and du.intent in ('out', 'inout'):
         return 'C points to const, the dummy is intent(%s)' % du.intent
     target = c.pointee()
     if du.type == ('type', 'c_ptr'):
@@ -172,6 +181,7 @@ def result_matches(kind, rtype, c):
 
 
 def check(text, api):
+    """(problems, summary) of the module text against the header."""
     problems = []
     interfaces = parse_interfaces(text)
     for cname, (fname, kind, dummies, rtype) in sorted(interfaces.items()):
@@ -193,14 +203,9 @@ def check(text, api):
             if why:
                 problems.append('%s: argument %d %s (C %r %s): %s'
                                 % (fname, k + 1, du.name, ct, pname, why))
-    core = {n for n, f in api.functions.items() if f.header == 'npgpe.h'}
-    for name in sorted(core - set(interfaces)):
-        problems.append('%s (%s) has no bind(c) interface' % (name, api.functions[name].where()))
+    problems += binding_check.unbound(api, interfaces, 'has no bind(c) interface')
     consts = parse_constants(text)
-    wanted = {}
-    for e in api.enums.values():
-        if e.header == 'npgpe.h':
-            wanted.update({n.lower(): v for n, v in e.enumerators})
+    wanted = {n.lower(): v for n, v in binding_check.core_enumerators(api)}
     wanted.update({n.lower(): v for n, v in api.defines.items()
                    if n.startswith(('NPGPE_VERSION_', 'NPGPE_FLAG_'))})
     for name, value in sorted(wanted.items()):
@@ -208,7 +213,7 @@ def check(text, api):
             problems.append('no named constant %s (= %d)' % (name.upper(), value))
         elif consts[name] != value:
             problems.append('%s = %d, the header says %d' % (name.upper(), consts[name], value))
-    return problems, interfaces, core
+    return problems, '%d bind(c) interfaces checked' % len(interfaces)
 
 
 MUTATIONS = [
@@ -230,34 +235,7 @@ MUTATIONS = [
 
 
 def main(argv):
-    args = [a for a in argv[1:] if a != '--selftest']
-    if len(args) != 3:
-        sys.exit(__doc__)
-    source, include_dir, header_api_dir = args
-    sys.path.insert(0, header_api_dir)
-    import header_api
-    api = header_api.load(include_dir)
-    text = open(source, encoding='utf-8').read()
-    problems, interfaces, core = check(text, api)
-    if '--selftest' in argv:
-        if problems:
-            print('selftest needs a clean module first:', *problems, sep='\n  ')
-            return 1
-        failures = 0
-        for what, old, new in MUTATIONS:
-            if old not in text:
-                print('selftest: %r not found in the module (update MUTATIONS)' % old)
-                failures += 1
-                continue
-            found, _, _ = check(text.replace(old, new, 1), api)
-            failures += not found
-            print('%-28s %s' % (what, ('caught: ' + found[0]) if found else 'NOT CAUGHT'))
-        return 1 if failures else 0
-    print('%d bind(c) interfaces checked against %s (%d core functions)'
-          % (len(interfaces), ', '.join(api.headers), len(core)))
-    for p in problems:
-        print('FAIL:', p)
-    return 1 if problems else 0
+    return binding_check.main(argv, __doc__, check, MUTATIONS)
 
 
 if __name__ == '__main__':

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Checks every ccall of NPGPE.jl against the C header and the built library.
 
-  check_ccalls.py [--selftest] NPGPE.jl INCLUDE_DIR LIBNPGPE.so HEADER_API_DIR
+  check_ccalls.py [--selftest] NPGPE.jl INCLUDE_DIR LIBNPGPE.so
 
 No Julia runtime is available on the build machines, so the binding is
 checked as text. For each `ccall((:name, libnpgpe), Ret, (Args...,), args...)`:
@@ -20,10 +20,14 @@ With --selftest, known mistakes are planted in the binding and each must be
 caught. Exit 0 pass, 1 fail.
 """
 
+import functools
 import os
 import re
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'tests', 'abi'))
+import binding_check  # noqa: E402
 
 # Julia type -> the C types (header_api canonical names) it passes by value.
 SCALARS = {
@@ -159,6 +163,7 @@ def julia_matches(jt, c):
     return ('enum' if c.kind == 'enum' else c.base) in SCALARS.get(jt, set())
 
 
+@functools.lru_cache(maxsize=None)
 def exported_symbols(lib):
     nm = os.environ.get('NM', 'nm')
     out = subprocess.run([nm, '-D', '--defined-only', lib], stdout=subprocess.PIPE, text=True,
@@ -176,9 +181,9 @@ def parse_enums(text):
     return members
 
 
-def check(text, api, exported, source='NPGPE.jl', lib='libnpgpe.so'):
-    """The problems of the binding `text` (raw Julia source)."""
-    core = {n for n, f in api.functions.items() if f.header == 'npgpe.h'}
+def check(text, api, lib, source='NPGPE.jl'):
+    """(problems, summary) of the binding `text` (raw Julia source)."""
+    exported = exported_symbols(lib)
     text = strip_comments(text)
     problems, called = [], set()
 
@@ -223,25 +228,22 @@ def check(text, api, exported, source='NPGPE.jl', lib='libnpgpe.so'):
                 problems.append('%s: %s argument %d (%r %s) declared as %s'
                                 % (where, name, i + 1, ct, pname, jt))
 
-    for name in sorted(core - called):
-        problems.append('%s (%s) is not bound: no ccall names it'
-                        % (name, api.functions[name].where()))
+    problems += binding_check.unbound(api, called, 'is not bound: no ccall names it')
 
     enums = parse_enums(text)
-    for e in api.enums.values():
-        if e.header != 'npgpe.h':
+    for cname, value in binding_check.core_enumerators(api):
+        jname = cname[len('NPGPE_'):]
+        if jname not in enums:
+            problems.append('%s (= %d) has no @enum member %s' % (cname, value, jname))
             continue
-        for cname, value in e.enumerators:
-            jname = cname[len('NPGPE_'):]
-            if jname not in enums:
-                problems.append('%s (%s = %d) has no @enum member %s' % (cname, e.name, value, jname))
-                continue
-            etype, base, jvalue = enums[jname]
-            if jvalue != value:
-                problems.append('@enum %s: %s = %d, the header says %d' % (etype, jname, jvalue, value))
-            if base != 'Cint':
-                problems.append('@enum %s must be ::Cint (C enums are int), is ::%s' % (etype, base))
-    return problems, len(re.findall(r'\bccall\s*\(', text)), called, core
+        etype, base, jvalue = enums[jname]
+        if jvalue != value:
+            problems.append('@enum %s: %s = %d, the header says %d' % (etype, jname, jvalue, value))
+        if base != 'Cint':
+            problems.append('@enum %s must be ::Cint (C enums are int), is ::%s' % (etype, base))
+    return problems, '%d ccalls of %d functions checked' % (
+        len(re.findall(r'\bccall\s*\(', text)), len(called))
+
 
 
 # Mistakes the checker must catch: (description, old text, new text) applied
@@ -262,42 +264,8 @@ MUTATIONS = [
 ]
 
 
-def selftest(text, api, exported):
-    base, _, _, _ = check(text, api, exported)
-    if base:
-        print('selftest needs a clean binding first:', *base, sep='\n  ')
-        return 1
-    failures = 0
-    for what, old, new in MUTATIONS:
-        if old not in text:
-            print('selftest: %r not found in the binding (update MUTATIONS)' % old)
-            failures += 1
-            continue
-        problems, _, _, _ = check(text.replace(old, new, 1), api, exported)
-        caught = bool(problems)
-        failures += not caught
-        print('%-32s %s' % (what, ('caught: ' + problems[0]) if caught else 'NOT CAUGHT'))
-    return 1 if failures else 0
-
-
 def main(argv):
-    args = [a for a in argv[1:] if a != '--selftest']
-    if len(args) != 4:
-        sys.exit(__doc__)
-    source, include_dir, lib, header_api_dir = args
-    sys.path.insert(0, header_api_dir)
-    import header_api
-    api = header_api.load(include_dir)
-    exported = exported_symbols(lib)
-    text = open(source, encoding='utf-8').read()
-    if '--selftest' in argv:
-        return selftest(text, api, exported)
-    problems, ncalls, called, core = check(text, api, exported, source, lib)
-    print('%d ccalls of %d functions checked against %s (%d core functions)'
-          % (ncalls, len(called), ', '.join(api.headers), len(core)))
-    for p in problems:
-        print('FAIL:', p)
-    return 1 if problems else 0
+    return binding_check.main(argv, __doc__, check, MUTATIONS, n_extra=1)
 
 
 if __name__ == '__main__':

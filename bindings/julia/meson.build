@@ -3,8 +3,7 @@
 # (check_ccalls.py), and the checker must catch planted mistakes (--selftest).
 julia_check_args = [files('NPGPE.jl/src/NPGPE.jl'),
   meson.project_source_root() / 'include',
-  libnpgpe.get_shared_lib(),
-  meson.project_source_root() / 'tests' / 'abi']
+  libnpgpe.get_shared_lib()]
 julia_check_env = {
   'NM' : find_program('nm').full_path(),
   'PYTHONDONTWRITEBYTECODE' : '1',

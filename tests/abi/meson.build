@@ -35,7 +35,7 @@ test('static-archive-defines-only-npgpe-names', abi_py,
 test_version = executable('test_version', 'test_version.c',
   c_args : ['-DNPGPE_PROJECT_VERSION="@0@"'.format(meson.project_version())],
   dependencies : [npgpe_dep, cmocka])
-test('runtime-version-matches-header', test_version, suite : 'abi')
+test('library-version-is-the-release-in-meson-build', test_version, suite : 'abi')
 
 test('abidiff-against-baseline', abi_py,
   args : [abi_check, 'check', libnpgpe_shared, public_include_dir, meson.current_source_dir()],

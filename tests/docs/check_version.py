@@ -5,9 +5,9 @@ other file that states it must agree:
   check_version.py VERSION SOURCE_ROOT
 
 include/npgpe.h (NPGPE_VERSION_MAJOR/MINOR/PATCH), bindings/python/pyproject.toml,
-bindings/julia/NPGPE.jl/Project.toml, bindings/fortran/npgpe.f90
-(NPGPE_VERSION_* parameters), and CHANGELOG.md, which must have a section for
-it. Exit 1 naming each file that disagrees.
+bindings/julia/NPGPE.jl/Project.toml, and CHANGELOG.md, which must have a
+section for it. (The Fortran module's NPGPE_VERSION_* are written from the
+header at build time.) Exit 1 naming each file that disagrees.
 """
 
 import os
@@ -35,8 +35,6 @@ def main(argv):
     found = {
         'include/npgpe.h': triple(read(root, 'include/npgpe.h'),
                                   r'#define\s+NPGPE_VERSION_%s\s+(\d+)'),
-        'bindings/fortran/npgpe.f90': triple(read(root, 'bindings/fortran/npgpe.f90'),
-                                             r'NPGPE_VERSION_%s\s*=\s*(\d+)'),
     }
     for path in ('bindings/python/pyproject.toml', 'bindings/julia/NPGPE.jl/Project.toml'):
         m = re.search(r'(?m)^version\s*=\s*"([^"]+)"', read(root, path))
