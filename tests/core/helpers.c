@@ -89,3 +89,29 @@ void welford_add(welford *w, double x)
 
 double welford_variance(const welford *w) { return w->n > 1 ? w->m2 / (double)(w->n - 1) : 0.0; }
 double welford_standard_error(const welford *w) { return sqrt(welford_variance(w) / (double)w->n); }
+
+void assert_same_mean(const npgpe *a, const npgpe *b)
+{
+    double ma[64], mb[64];
+    const size_t d = npgpe_dim(a);
+    assert_true(d <= 64 && d == npgpe_dim(b));
+    assert_int_equal(npgpe_get_mean(a, ma), NPGPE_OK);
+    assert_int_equal(npgpe_get_mean(b, mb), NPGPE_OK);
+    assert_memory_equal(ma, mb, d * sizeof *ma);
+}
+
+void assert_same_run(npgpe *a, npgpe *b, objective f, const void *ctx, int iterations)
+{
+    const size_t n = npgpe_dim(a) * npgpe_batch_size(a);
+    assert_int_equal(npgpe_batch_size(b), npgpe_batch_size(a));
+    double *ta = malloc(n * sizeof *ta), *tb = malloc(n * sizeof *tb);
+    assert_true(ta && tb);
+    for (int it = 0; it < iterations; ++it) {
+        assert_int_equal(run_batch(a, f, ctx, ta, NULL), NPGPE_OK);
+        assert_int_equal(run_batch(b, f, ctx, tb, NULL), NPGPE_OK);
+        assert_memory_equal(ta, tb, n * sizeof *ta);
+    }
+    free(ta);
+    free(tb);
+    assert_same_mean(a, b);
+}

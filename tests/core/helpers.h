@@ -35,6 +35,13 @@ typedef double (*objective)(const void *ctx, const double *theta);
 npgpe_status run_batch(npgpe *h, objective f, const void *ctx, double *thetas, double *rets);
 double quadratic_objective(const void *ctx, const double *theta);
 
+/* The two handles' means are the same bits. */
+void assert_same_mean(const npgpe *a, const npgpe *b);
+/* Runs `iterations` batches of f on a and b in lockstep (run_batch) and
+ * asserts that every batch draws the same bits on both, and that the means
+ * end the same: the "same seed, same trajectory" check. */
+void assert_same_run(npgpe *a, npgpe *b, objective f, const void *ctx, int iterations);
+
 /* Running mean and variance (Welford). */
 typedef struct {
     size_t n;

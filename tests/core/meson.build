@@ -18,30 +18,16 @@ foreach t : core_tests
 endforeach
 
 # Internals, through the static archive.
-test('test_newton_direction',
-  executable('test_newton_direction', 'test_newton_direction.cpp',
-    dependencies : [npgpe_internal_dep, cmocka]),
-  suite : 'core')
+foreach t : ['test_newton_direction', 'test_symmetric_eigen', 'test_regression_stderr']
+  test(t, executable(t, t + '.cpp', dependencies : [npgpe_internal_dep, cmocka]), suite : 'core')
+endforeach
 
-test('test_symmetric_eigen',
-  executable('test_symmetric_eigen', 'test_symmetric_eigen.cpp',
-    dependencies : [npgpe_internal_dep, cmocka]),
-  suite : 'core')
-
-# Reads the checkpoint envelope with the helpers of tests/reliability.
-test('test_stop_checkpoint',
-  executable('test_stop_checkpoint', 'test_stop_checkpoint.c', 'helpers.c',
+# With pieces of tests/reliability: the checkpoint envelope's reader
+# (blob_layout.h) and the allocation counter.
+foreach t, extra : {'test_stop_checkpoint' : ['helpers.c'],
+                    'test_stop_no_alloc' : ['../reliability/alloc_counter.cpp']}
+  test(t, executable(t, t + '.c', extra,
     include_directories : include_directories('../reliability'),
     dependencies : [npgpe_dep, cmocka, gsl, m_dep]),
-  suite : 'core')
-
-# With the allocation counter of tests/reliability.
-test('test_stop_no_alloc',
-  executable('test_stop_no_alloc', 'test_stop_no_alloc.c', '../reliability/alloc_counter.cpp',
-    include_directories : include_directories('../reliability'),
-    dependencies : [npgpe_dep, cmocka]),
-  suite : 'core')
-test('test_regression_stderr',
-  executable('test_regression_stderr', 'test_regression_stderr.cpp',
-    dependencies : [npgpe_internal_dep, cmocka]),
-  suite : 'core')
+    suite : 'core')
+endforeach

@@ -34,26 +34,21 @@ static void test_same_seed_same_trajectory(void **state)
 {
     (void)state;
     quadratic q = quadratic_make(3);
-    static double t1[40 * 3], t2[40 * 3], t3[40 * 3];
+    static double ta[40 * 3], tc[40 * 3];
     for (npgpe_method m = NPGPE_PGPE; m <= NPGPE_NEWTON; ++m) {
         const double mu0[3] = {0.5, 0.5, 0.5}, sigma[3] = {0.1, 0.1, 0.1};
         npgpe *a, *b, *c;
         assert_int_equal(npgpe_create(&a, m, 3, mu0, sigma, 40, 42), NPGPE_OK);
         assert_int_equal(npgpe_create(&b, m, 3, mu0, sigma, 40, 42), NPGPE_OK);
-        assert_int_equal(npgpe_create(&c, m, 3, mu0, sigma, 40, 43), NPGPE_OK);
-        for (int it = 0; it < 5; ++it) {
-            assert_int_equal(run_batch(a, quadratic_objective, &q, t1, NULL), NPGPE_OK);
-            assert_int_equal(run_batch(b, quadratic_objective, &q, t2, NULL), NPGPE_OK);
-            assert_int_equal(run_batch(c, quadratic_objective, &q, t3, NULL), NPGPE_OK);
-            assert_memory_equal(t1, t2, sizeof t1);
-            assert_memory_not_equal(t1, t3, sizeof t1);
-            double ma[3], mb[3];
-            npgpe_get_mean(a, ma);
-            npgpe_get_mean(b, mb);
-            assert_memory_equal(ma, mb, sizeof ma);
-        }
+        assert_same_run(a, b, quadratic_objective, &q, 5);
         npgpe_destroy(a);
         npgpe_destroy(b);
+        assert_int_equal(npgpe_create(&a, m, 3, mu0, sigma, 40, 42), NPGPE_OK);
+        assert_int_equal(npgpe_create(&c, m, 3, mu0, sigma, 40, 43), NPGPE_OK);
+        assert_int_equal(run_batch(a, quadratic_objective, &q, ta, NULL), NPGPE_OK);
+        assert_int_equal(run_batch(c, quadratic_objective, &q, tc, NULL), NPGPE_OK);
+        assert_memory_not_equal(ta, tc, sizeof ta);
+        npgpe_destroy(a);
         npgpe_destroy(c);
     }
 }
@@ -188,10 +183,7 @@ static void test_batch_calls_are_all_or_nothing(void **state)
         assert_int_equal(npgpe_report_return(a, ia[k], rets[k]), NPGPE_OK);
     assert_int_equal(npgpe_step(a), NPGPE_OK);
     assert_int_equal(npgpe_step(b), NPGPE_OK);
-    double ma[3], mb[3];
-    npgpe_get_mean(a, ma);
-    npgpe_get_mean(b, mb);
-    assert_memory_equal(ma, mb, sizeof ma);
+    assert_same_mean(a, b);
     npgpe_destroy(a);
     npgpe_destroy(b);
 }

@@ -133,16 +133,7 @@ static void test_wide_bounds_leave_the_trajectory_bit_identical(void **state)
     assert_int_equal(npgpe_create(&a, NPGPE_NEWTON, 3, mu0, sigma, 40, 21), NPGPE_OK);
     assert_int_equal(npgpe_create(&b, NPGPE_NEWTON, 3, mu0, sigma, 40, 21), NPGPE_OK);
     assert_int_equal(npgpe_set_bounds(b, lo, hi), NPGPE_OK);
-    static double ta[40 * 3], tb[40 * 3];
-    for (int it = 0; it < 6; ++it) {
-        assert_int_equal(run_batch(a, quadratic_objective, &q, ta, NULL), NPGPE_OK);
-        assert_int_equal(run_batch(b, quadratic_objective, &q, tb, NULL), NPGPE_OK);
-        assert_memory_equal(ta, tb, sizeof ta);
-    }
-    double ma[3], mb[3];
-    npgpe_get_mean(a, ma);
-    npgpe_get_mean(b, mb);
-    assert_memory_equal(ma, mb, sizeof ma);
+    assert_same_run(a, b, quadratic_objective, &q, 6);
     npgpe_destroy(a);
     npgpe_destroy(b);
 }

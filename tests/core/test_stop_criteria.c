@@ -368,10 +368,8 @@ static void test_optimize_nan_is_enumeric_and_resuming_loses_nothing(void **stat
     assert_int_equal(npgpe_optimize(h, counted_objective, &b, &why), NPGPE_OK);
     assert_int_equal(why, NPGPE_STOP_MAX_EVALUATIONS);
     assert_int_equal(b.calls, a.calls + 1); /* only the failed call was repeated */
-    double ma[2], mb[2], ba, bb;
-    npgpe_get_mean(clean, ma);
-    npgpe_get_mean(h, mb);
-    assert_memory_equal(ma, mb, sizeof ma);
+    assert_same_mean(clean, h);
+    double ba, bb;
     npgpe_get_best(clean, NULL, &ba);
     npgpe_get_best(h, NULL, &bb);
     assert_true(ba == bb && bb >= best);

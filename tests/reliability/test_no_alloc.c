@@ -341,32 +341,46 @@ static int skip_without_injection(void)
     return 0;
 }
 
+/* Calls f(ctx) with its nth allocation failing. Returns 1 if that allocation
+ * was made: f then failed with NPGPE_ENOMEM and left nothing allocated; 0 if
+ * f made fewer than n allocations, and then succeeded. */
+typedef npgpe_status (*fallible)(void *ctx);
+static int fails_at_allocation(unsigned long n, fallible f, void *ctx)
+{
+    alloc_counter_start();
+    alloc_counter_fail_nth(n);
+    const npgpe_status s = f(ctx);
+    const int failed = alloc_counter_failed();
+    alloc_counter_fail_nth(0);
+    alloc_counter_stop();
+    assert_int_equal(s, failed ? NPGPE_ENOMEM : NPGPE_OK);
+    if (failed)
+        assert_int_equal(alloc_counter_live(), 0);
+    return failed;
+}
+
+static npgpe_status create_newton3(void *out)
+{
+    const double mean0[3] = {0, 1, 2}, sigma[3] = {1, 1, 1};
+    return npgpe_create(out, NPGPE_NEWTON, 3, mean0, sigma, 10, 5);
+}
+
 static void test_failed_allocation_in_create_is_enomem_and_leaks_nothing(void **state)
 {
     (void)state;
     if (skip_without_injection())
         skip();
-    const double mean0[3] = {0, 1, 2}, sigma[3] = {1, 1, 1};
     unsigned long n = 1;
-    for (;; ++n) {
-        npgpe *h = (npgpe *)&n; /* must be set to NULL on failure */
-        alloc_counter_start();
-        alloc_counter_fail_nth(n);
-        const npgpe_status s = npgpe_create(&h, NPGPE_NEWTON, 3, mean0, sigma, 10, 5);
-        const int failed = alloc_counter_failed();
-        alloc_counter_fail_nth(0);
-        alloc_counter_stop();
-        if (!failed) {
-            assert_int_equal(s, NPGPE_OK);
-            npgpe_destroy(h);
-            break;
-        }
-        assert_int_equal(s, NPGPE_ENOMEM);
+    npgpe *h = (npgpe *)&n; /* must be set to NULL on failure */
+    for (; fails_at_allocation(n, create_newton3, &h); ++n) {
         assert_null(h);
-        assert_int_equal(alloc_counter_live(), 0);
+        h = (npgpe *)&n;
     }
+    npgpe_destroy(h);
     assert_true(n > 3); /* the handle, the generator and Eigen's arrays were all tried */
 }
+
+static npgpe_status set_max_pending_4(void *h) { return npgpe_set_max_pending(h, 4); }
 
 static void test_failed_allocation_in_set_max_pending_changes_nothing(void **state)
 {
@@ -380,20 +394,8 @@ static void test_failed_allocation_in_set_max_pending_changes_nothing(void **sta
     size_t nb = 0, na = 0;
     assert_int_equal(npgpe_save(h, before, sizeof before, &nb), NPGPE_OK);
     unsigned long n = 1;
-    for (;; ++n) {
-        alloc_counter_start();
-        alloc_counter_fail_nth(n);
-        const npgpe_status s = npgpe_set_max_pending(h, 4);
-        const int failed = alloc_counter_failed();
-        alloc_counter_fail_nth(0);
-        alloc_counter_stop();
-        if (!failed) {
-            assert_int_equal(s, NPGPE_OK);
-            break;
-        }
-        assert_int_equal(s, NPGPE_ENOMEM);
+    for (; fails_at_allocation(n, set_max_pending_4, h); ++n) {
         assert_true(npgpe_last_error(h)[0] != '\0');
-        assert_int_equal(alloc_counter_live(), 0);
         assert_int_equal(npgpe_save(h, after, sizeof after, &na), NPGPE_OK);
         assert_int_equal(na, nb);
         assert_memory_equal(before, after, nb);
@@ -401,6 +403,9 @@ static void test_failed_allocation_in_set_max_pending_changes_nothing(void **sta
     assert_true(n > 1);
     npgpe_destroy(h);
 }
+
+static size_t saved_len;
+static npgpe_status load_saved(void *out) { return npgpe_load(out, save_buf, saved_len); }
 
 static void test_failed_allocation_in_load_is_enomem_and_leaks_nothing(void **state)
 {
@@ -413,27 +418,15 @@ static void test_failed_allocation_in_load_is_enomem_and_leaks_nothing(void **st
     uint64_t id;
     assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, mean0, sigma, 6, 5), NPGPE_OK);
     assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
-    size_t len = 0;
-    assert_int_equal(npgpe_save(h, save_buf, sizeof save_buf, &len), NPGPE_OK);
+    assert_int_equal(npgpe_save(h, save_buf, sizeof save_buf, &saved_len), NPGPE_OK);
     npgpe_destroy(h);
     unsigned long n = 1;
-    for (;; ++n) {
-        npgpe *g = (npgpe *)&n;
-        alloc_counter_start();
-        alloc_counter_fail_nth(n);
-        const npgpe_status s = npgpe_load(&g, save_buf, len);
-        const int failed = alloc_counter_failed();
-        alloc_counter_fail_nth(0);
-        alloc_counter_stop();
-        if (!failed) {
-            assert_int_equal(s, NPGPE_OK);
-            npgpe_destroy(g);
-            break;
-        }
-        assert_int_equal(s, NPGPE_ENOMEM);
+    npgpe *g = (npgpe *)&n;
+    for (; fails_at_allocation(n, load_saved, &g); ++n) {
         assert_null(g);
-        assert_int_equal(alloc_counter_live(), 0);
+        g = (npgpe *)&n;
     }
+    npgpe_destroy(g);
     assert_true(n > 3);
 }
 
