@@ -145,16 +145,16 @@ PROTOTYPES = {
 }
 
 
-class Status(enum.IntEnum):
-    """npgpe_status; the values never change."""
-    OK = 0
-    EINVAL = -1
-    ESTATE = -2
-    ENOMEM = -3
-    ENUMERIC = -4
-    EUNKNOWN_ID = -5
-    ECORRUPT = -6
-    EINTERNAL = -99
+def c_enum(name, doc, module, flag=False, **members):
+    """A C enum (or NPGPE_FLAG_* bits) as an IntEnum (IntFlag) of `module`."""
+    e = (enum.IntFlag if flag else enum.IntEnum)(name, list(members.items()), module=module)
+    e.__doc__ = doc
+    return e
+
+
+Status = c_enum('Status', 'npgpe_status; the values never change.', __name__,
+                OK=0, EINVAL=-1, ESTATE=-2, ENOMEM=-3, ENUMERIC=-4, EUNKNOWN_ID=-5, ECORRUPT=-6,
+                EINTERNAL=-99)
 
 
 class NPGPEError(Exception):

@@ -1,56 +1,31 @@
 """The bundled models of npgpe_models.h: the LQR and the quadrotor."""
 
 import ctypes
-import enum
 
 import numpy as np
 
 from . import _lib
-from ._lib import Handle, P, Status, c_double, c_size_t, call, lib
+from ._lib import Handle, P, Status, c_double, c_enum, c_size_t, call, lib
 
 TRAJECTORY_COLUMNS = 16  # NPGPE_QUADROTOR_TRAJECTORY_COLUMNS
 STATE_DIM = 12
 
 
-class Distance(enum.IntEnum):
-    """npgpe_distance: the reward's distance to the reference."""
-    L1 = 1
-    L2_SQUARED = 2
-
-
-class QuadrotorParameter(enum.IntEnum):
-    """npgpe_quadrotor_parameter (units and defaults in npgpe_models.h)."""
-    MASS = 0
-    INERTIA_X = 1
-    INERTIA_Y = 2
-    INERTIA_Z = 3
-    ARM_LENGTH = 4
-    THRUST_COEFF = 5
-    DRAG_COEFF = 6
-    ROTOR_INERTIA = 7
-    GRAVITY = 8
-    OMEGA_MAX = 9
-    CONTROL_PERIOD = 10
-    DISCOUNT = 11
-    ABS_TOLERANCE = 12
-    REL_TOLERANCE = 13
-    MAX_POSITION_ERROR = 14
-
-
-class QuadrotorReference(enum.IntEnum):
-    """npgpe_quadrotor_reference: the built-in references (npgpe_models.h)."""
-    WAYPOINTS = 1
-    FIGURE_EIGHT = 2
-
-
-class FlightOutcome(enum.IntEnum):
-    """npgpe_flight_outcome: how the last flight ended."""
-    NONE = 0
-    COMPLETED = 1
-    DIVERGED_NONFINITE = 2
-    DIVERGED_ATTITUDE = 3
-    DIVERGED_POSITION = 4
-    DIVERGED_INTEGRATOR = 5
+# The enums of npgpe_models.h (values are the ABI's).
+Distance = c_enum('Distance', "npgpe_distance: the reward's distance to the reference.",
+                  __name__, L1=1, L2_SQUARED=2)
+QuadrotorParameter = c_enum(
+    'QuadrotorParameter', 'npgpe_quadrotor_parameter (units and defaults in npgpe_models.h).',
+    __name__, MASS=0, INERTIA_X=1, INERTIA_Y=2, INERTIA_Z=3, ARM_LENGTH=4, THRUST_COEFF=5,
+    DRAG_COEFF=6, ROTOR_INERTIA=7, GRAVITY=8, OMEGA_MAX=9, CONTROL_PERIOD=10, DISCOUNT=11,
+    ABS_TOLERANCE=12, REL_TOLERANCE=13, MAX_POSITION_ERROR=14)
+QuadrotorReference = c_enum(
+    'QuadrotorReference', 'npgpe_quadrotor_reference: the built-in references (npgpe_models.h).',
+    __name__, WAYPOINTS=1, FIGURE_EIGHT=2)
+FlightOutcome = c_enum(
+    'FlightOutcome', 'npgpe_flight_outcome: how the last flight ended.', __name__,
+    NONE=0, COMPLETED=1, DIVERGED_NONFINITE=2, DIVERGED_ATTITUDE=3, DIVERGED_POSITION=4,
+    DIVERGED_INTEGRATOR=5)
 
 
 def _array(x, shape, name):

@@ -1,64 +1,28 @@
 """The optimizer handle (npgpe *) as a Python object."""
 
 import ctypes
-import enum
 
 import numpy as np
 
 from . import _lib
-from ._lib import Handle, NPGPEError, P, Status, c_double, c_int, c_size_t, c_uint, c_uint64, call, lib
+from ._lib import (Handle, NPGPEError, P, Status, c_double, c_enum, c_int, c_size_t, c_uint,
+                   c_uint64, call, lib)
 
 
-class Method(enum.IntEnum):
-    """npgpe_method."""
-    PGPE = 0
-    NATURAL = 1
-    NEWTON = 2
-
-
-class Baseline(enum.IntEnum):
-    """npgpe_baseline."""
-    NONE = 0
-    OPTIMAL = 1
-
-
-class Estimator(enum.IntEnum):
-    """npgpe_estimator (Newton only)."""
-    SCORE = 0
-    REGRESSION = 1
-
-
-class StepControl(enum.IntEnum):
-    """npgpe_step_control (Newton only)."""
-    UNIT = 0
-    LINE_SEARCH = 1
-    TRUST_REGION = 2
-
-
-class Safeguard(enum.IntEnum):
-    """npgpe_safeguard (Newton only)."""
-    NOISE = 0
-    PAPER = 1
-
-
-class StopReason(enum.IntEnum):
-    """npgpe_stop_reason: why Optimizer.should_stop() says a run is over."""
-    NONE = 0
-    MAX_EVALUATIONS = 1
-    TARGET = 2
-    XTOL = 3
-    NO_PROGRESS = 4
-
-
-class StepFlags(enum.IntFlag):
-    """NPGPE_FLAG_* bits of Optimizer.step_flags."""
-    HESSIAN_MODIFIED = 1
-    SCORE_FALLBACK = 2
-    STEP_SHORTENED = 4
-    STEP_EXTENDED = 8
-    STEP_REJECTED = 16
-    NOISE_LIMITED = 32
-    NO_INFORMATION = 64
+# The enums of npgpe.h (values are the ABI's).
+Method = c_enum('Method', 'npgpe_method.', __name__, PGPE=0, NATURAL=1, NEWTON=2)
+Baseline = c_enum('Baseline', 'npgpe_baseline.', __name__, NONE=0, OPTIMAL=1)
+Estimator = c_enum('Estimator', 'npgpe_estimator (Newton only).', __name__,
+                   SCORE=0, REGRESSION=1)
+StepControl = c_enum('StepControl', 'npgpe_step_control (Newton only).', __name__,
+                     UNIT=0, LINE_SEARCH=1, TRUST_REGION=2)
+Safeguard = c_enum('Safeguard', 'npgpe_safeguard (Newton only).', __name__, NOISE=0, PAPER=1)
+StopReason = c_enum('StopReason',
+                    'npgpe_stop_reason: why Optimizer.should_stop() says a run is over.',
+                    __name__, NONE=0, MAX_EVALUATIONS=1, TARGET=2, XTOL=3, NO_PROGRESS=4)
+StepFlags = c_enum('StepFlags', 'NPGPE_FLAG_* bits of Optimizer.step_flags.', __name__,
+                   flag=True, HESSIAN_MODIFIED=1, SCORE_FALLBACK=2, STEP_SHORTENED=4,
+                   STEP_EXTENDED=8, STEP_REJECTED=16, NOISE_LIMITED=32, NO_INFORMATION=64)
 
 
 def _vector(x, n, name, scalar_ok=False):
@@ -100,6 +64,19 @@ def _integer(x, name, lo=0, hi=2**64):
 
 def _dptr(a):
     return a.ctypes.data_as(P(c_double))
+
+
+def _on(on):
+    return int(bool(on))
+
+
+def _setter(function, convert):
+    """The method set_<option>(value): function(handle, convert(value))."""
+    def set_option(self, value):
+        self._call(function, convert(value))
+    set_option.__name__ = function[len('npgpe_'):]
+    set_option.__doc__ = 'Calls %s.' % function
+    return set_option
 
 
 class Optimizer(Handle):
@@ -199,50 +176,21 @@ class Optimizer(Handle):
                 raise TypeError('unknown option %r' % k)
             setter(v)
 
-    def set_step_size(self, alpha):
-        self._call('npgpe_set_step_size', float(alpha))
-
-    def set_gradient_baseline(self, b):
-        self._call('npgpe_set_gradient_baseline', int(Baseline(b)))
-
-    def set_hessian_baseline(self, b):
-        self._call('npgpe_set_hessian_baseline', int(Baseline(b)))
-
-    def set_double_sampling(self, on):
-        self._call('npgpe_set_double_sampling', int(bool(on)))
-
-    def set_antithetic(self, on):
-        self._call('npgpe_set_antithetic', int(bool(on)))
-
-    def set_max_pending(self, n):
-        self._call('npgpe_set_max_pending', int(n))
-
-    def set_eigen_floor(self, delta_rel):
-        self._call('npgpe_set_eigen_floor', float(delta_rel))
-
-    def set_estimator(self, e):
-        self._call('npgpe_set_estimator', int(Estimator(e)))
-
-    def set_step_control(self, c):
-        self._call('npgpe_set_step_control', int(StepControl(c)))
-
-    def set_candidate_evaluations(self, m):
-        self._call('npgpe_set_candidate_evaluations', int(m))
-
-    def set_sigma_adaptation(self, on):
-        self._call('npgpe_set_sigma_adaptation', int(bool(on)))
-
-    def set_safeguard(self, s):
-        self._call('npgpe_set_safeguard', int(Safeguard(s)))
-
-    def set_baseline_split(self, on):
-        self._call('npgpe_set_baseline_split', int(bool(on)))
-
-    def set_sample_reuse(self, m):
-        self._call('npgpe_set_sample_reuse', _integer(m, 'sample_reuse'))
-
-    def set_adaptive_sampling(self, on):
-        self._call('npgpe_set_adaptive_sampling', int(bool(on)))
+    set_step_size = _setter('npgpe_set_step_size', float)
+    set_gradient_baseline = _setter('npgpe_set_gradient_baseline', Baseline)
+    set_hessian_baseline = _setter('npgpe_set_hessian_baseline', Baseline)
+    set_double_sampling = _setter('npgpe_set_double_sampling', _on)
+    set_antithetic = _setter('npgpe_set_antithetic', _on)
+    set_max_pending = _setter('npgpe_set_max_pending', int)
+    set_eigen_floor = _setter('npgpe_set_eigen_floor', float)
+    set_estimator = _setter('npgpe_set_estimator', Estimator)
+    set_step_control = _setter('npgpe_set_step_control', StepControl)
+    set_candidate_evaluations = _setter('npgpe_set_candidate_evaluations', int)
+    set_sigma_adaptation = _setter('npgpe_set_sigma_adaptation', _on)
+    set_safeguard = _setter('npgpe_set_safeguard', Safeguard)
+    set_baseline_split = _setter('npgpe_set_baseline_split', _on)
+    set_sample_reuse = _setter('npgpe_set_sample_reuse', lambda m: _integer(m, 'sample_reuse'))
+    set_adaptive_sampling = _setter('npgpe_set_adaptive_sampling', _on)
 
     # ---- stop criteria, best so far, bounds ----------------------------------
 
@@ -383,6 +331,9 @@ class Optimizer(Handle):
         self._call(name, _dptr(out))
         return out
 
+    def _matrix_getter(self, name):
+        return self._vector_getter(name, self._dim * self._dim).reshape(self._dim, self._dim)
+
     @property
     def mean(self):
         return self._vector_getter('npgpe_get_mean', self._dim)
@@ -399,8 +350,7 @@ class Optimizer(Handle):
     @property
     def hessian(self):
         """The last step's raw Hessian estimate, (dim, dim). Newton only."""
-        return self._vector_getter('npgpe_get_hessian', self._dim * self._dim).reshape(
-            self._dim, self._dim)
+        return self._matrix_getter('npgpe_get_hessian')
 
     @property
     def gradient_stderr(self):
@@ -410,8 +360,7 @@ class Optimizer(Handle):
     @property
     def hessian_stderr(self):
         """Standard errors of the last Hessian estimate, (dim, dim). Newton only."""
-        return self._vector_getter('npgpe_get_hessian_stderr', self._dim * self._dim).reshape(
-            self._dim, self._dim)
+        return self._matrix_getter('npgpe_get_hessian_stderr')
 
     @property
     def noise_estimate(self):
