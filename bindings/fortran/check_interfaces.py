@@ -187,13 +187,9 @@ def check(text, api):
     for cname, (fname, kind, dummies, rtype) in sorted(interfaces.items()):
         if not cname.startswith('npgpe_'):
             continue  # libc helpers such as strlen
-        f = api.functions.get(cname)
-        if f is None:
-            problems.append('%s binds %s, which no public header declares' % (fname, cname))
-            continue
-        if len(dummies) != len(f.params):
-            problems.append('%s: %d dummy arguments, %s has %d (%s)'
-                            % (fname, len(dummies), cname, len(f.params), f))
+        f, why = binding_check.declared(api, cname, len(dummies), fname)
+        if why:
+            problems.append(why)
             continue
         if not result_matches(kind, rtype, f.ret):
             problems.append('%s: %s %s does not return %r' % (fname, kind,

@@ -40,6 +40,15 @@ SCALARS = {
 }
 
 
+def string_end(text, i):
+    """Index just past the string literal that opens at text[i] (a '"'), or
+    the end of text if it is not closed."""
+    j = i + 1
+    while j < len(text) and text[j] != '"':
+        j += 2 if text[j] == '\\' else 1
+    return min(j + 1, len(text))
+
+
 def strip_comments(text):
     out, i, n = [], 0, len(text)
     while i < n:
@@ -62,11 +71,9 @@ def strip_comments(text):
             out.append(re.sub(r'[^\n]', ' ', text[i:j]))  # docstrings: blank, keep lines
             i = j
         elif text[i] == '"':
-            j = i + 1
-            while j < n and text[j] != '"':
-                j += 2 if text[j] == '\\' else 1
-            out.append(text[i:j + 1])
-            i = j + 1
+            j = string_end(text, i)
+            out.append(text[i:j])
+            i = j
         elif text[i] == "'" and re.match(r"'(\\.|[^\\'])'", text[i:i + 4]):
             m = re.match(r"'(\\.|[^\\'])'", text[i:i + 4])
             out.append(m.group(0))
@@ -84,10 +91,7 @@ def balanced(text, start):
     while i < len(text):
         c = text[i]
         if c == '"':
-            j = i + 1
-            while text[j] != '"':
-                j += 2 if text[j] == '\\' else 1
-            i = j + 1
+            i = string_end(text, i)
             continue
         if c in pairs:
             stack.append(pairs[c])
@@ -106,11 +110,9 @@ def split_top(text):
     while i < len(text):
         c = text[i]
         if c == '"':
-            j = i + 1
-            while text[j] != '"':
-                j += 2 if text[j] == '\\' else 1
-            cur.append(text[i:j + 1])
-            i = j + 1
+            j = string_end(text, i)
+            cur.append(text[i:j])
+            i = j
             continue
         if c in '([{':
             depth += 1
@@ -210,13 +212,9 @@ def check(text, api, lib, source='NPGPE.jl'):
             problems.append('%s: %s is called in %s, not libnpgpe' % (where, name, library))
         if name not in exported:
             problems.append('%s: %s is not exported by %s' % (where, name, os.path.basename(lib)))
-        f = api.functions.get(name)
-        if f is None:
-            problems.append('%s: %s is declared in no public header' % (where, name))
-            continue
-        if len(types) != len(f.params):
-            problems.append('%s: %s takes %d arguments (%s), the ccall declares %d'
-                            % (where, name, len(f.params), f, len(types)))
+        f, why = binding_check.declared(api, name, len(types), where)
+        if why:
+            problems.append(why)
             continue
         if len(values) != len(types):
             problems.append('%s: %s declares %d argument types but passes %d values'

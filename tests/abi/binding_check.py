@@ -29,6 +29,18 @@ def core_enumerators(api):
             for n, v in e.enumerators]
 
 
+def declared(api, cname, nargs, where):
+    """(the header's Function, None) if cname is declared with nargs
+    parameters, else (None, the problem)."""
+    f = api.functions.get(cname)
+    if f is None:
+        return None, '%s: %s is declared in no public header' % (where, cname)
+    if nargs != len(f.params):
+        return None, '%s: %s takes %d arguments (%s), the binding declares %d' % (
+            where, cname, len(f.params), f, nargs)
+    return f, None
+
+
 def unbound(api, bound, how):
     """A problem for every core function that `bound` lacks."""
     return ['%s (%s) %s' % (n, api.functions[n].where(), how)
