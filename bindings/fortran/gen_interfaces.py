@@ -1,13 +1,17 @@
 #!/usr/bin/env python3
-"""Writes the raw layer of the Fortran module from include/npgpe.h.
+"""Writes the parts of the Fortran module that follow from include/npgpe.h.
 
-  gen_interfaces.py INCLUDE_DIR HEADER_API_DIR OUTPUT
+  gen_interfaces.py INCLUDE_DIR HEADER_API_DIR npgpe.f90 SPEC_OUT CONTAINS_OUT
 
-OUTPUT (npgpe_c.inc, included by npgpe.f90) holds, for npgpe.h as
-tests/abi/header_api.py reads it:
+From npgpe.h as tests/abi/header_api.py reads it, SPEC_OUT (npgpe_c.inc,
+included by npgpe.f90 before `contains`) holds
   - a named constant for every enumerator and integer macro, with its value;
-  - a bind(c) interface c_npgpe_<name> for every function, and a public
-    statement naming them all.
+  - a bind(c) interface c_npgpe_<name> for every function (the raw layer);
+  - the public statement of the module: every c_npgpe_* and npgpe_* name;
+and CONTAINS_OUT (npgpe_f.inc, included after `contains`) the Fortran-terms
+function npgpe_<name> of every function that npgpe.f90 does not define itself
+and whose parameters the rules of fortran_terms() cover (scalars, one-value
+outputs, strings; arrays, whose sizes need checking, are written by hand).
 A function added to the header is in the module at the next build.
 
 How a C parameter is passed (what check_interfaces.py then verifies):
@@ -26,6 +30,7 @@ error, so the table cannot drift silently.
 """
 
 import os
+import re
 import sys
 
 ARRAY_OUTPUTS = {
@@ -145,6 +150,107 @@ def interface(f):
     return out
 
 
+# ---- the Fortran-terms layer ---------------------------------------------------
+
+class NotCovered(Exception):
+    pass
+
+
+def term_param(fname, ct, pname, name, returns_status):
+    """(declaration, actual argument, [lines before the call], [lines after],
+    [local declarations]) of one parameter in Fortran terms."""
+    if ct.kind == 'opaque' and ct.depth == 1:
+        return 'type(c_ptr), intent(in) :: ' + name, name, [], [], []
+    if ct.depth == 0 and ct.kind != 'callback':
+        c = 'enum' if ct.kind == 'enum' else ct.base
+        if c == 'int' and pname == 'on':
+            return 'logical, intent(in) :: ' + name, 'c_bool_int(%s)' % name, [], [], []
+        if c in ('enum', 'int', 'unsigned int'):
+            return 'integer, intent(in) :: ' + name, 'int(%s, c_int)' % name, [], [], []
+        if c == 'double':
+            return 'real(c_double), intent(in) :: ' + name, name, [], [], []
+        if c in ('uint64_t', 'int64_t'):
+            return 'integer(c_int64_t), intent(in) :: ' + name, name, [], [], []
+        if c == 'size_t' and returns_status:
+            check = ['if (%s < 0) then' % name, '    status = NPGPE_EINVAL', '    return', 'end if']
+            return 'integer, intent(in) :: ' + name, 'int(%s, c_size_t)' % name, check, [], []
+    if ct.depth == 1 and not ct.const and ct.kind != 'opaque' \
+            and pname not in ARRAY_OUTPUTS.get(fname, ()):
+        c = 'enum' if ct.kind == 'enum' else ct.base
+        if c == 'double':
+            return 'real(c_double), intent(out) :: ' + name, name, [], [], []
+        if c in ('uint64_t', 'int64_t'):
+            return 'integer(c_int64_t), intent(out) :: ' + name, name, [], [], []
+        if c in ('enum', 'int', 'unsigned int', 'size_t'):
+            t = 't_' + name
+            return ('integer, intent(out) :: ' + name, t, ['%s = 0' % t],
+                    ['%s = int(%s)' % (name, t)], ['%s :: %s' % (kind_of(ct.pointee(), fname), t)])
+    if ct.depth == 2 and ct.base == 'char' and ct.const:
+        t = 't_' + name
+        return ('character(len=:), allocatable, intent(out) :: ' + name, t,
+                ['%s = c_null_ptr' % t],  # a failed call may leave it unwritten
+                ['%s = c_to_f_string(%s)' % (name, t)], ['type(c_ptr) :: ' + t])
+    raise NotCovered()
+
+
+def term_result(ct):
+    """(function prefix, result declaration or None, how the call's value is kept)."""
+    if ct.depth == 0 and ct.base == 'void':
+        return None
+    if ct.kind == 'enum' and ct.base == 'npgpe_status':
+        return 'integer function', None, 'status = %s'
+    if ct.depth == 0 and (ct.kind == 'enum' or ct.base in ('size_t', 'int', 'unsigned int')):
+        return 'integer function', None, 'res = int(%s)'
+    if ct.depth == 0 and ct.base in ('uint64_t', 'int64_t'):
+        return 'integer(c_int64_t) function', None, 'res = %s'
+    if ct.depth == 0 and ct.base == 'double':
+        return 'real(c_double) function', None, 'res = %s'
+    if ct.depth == 1 and ct.base == 'char' and ct.const:
+        return 'function', 'character(len=:), allocatable :: res', 'res = c_to_f_string(%s)'
+    raise NotCovered()
+
+
+def fortran_terms(f):
+    """The lines of npgpe_<name> over c_npgpe_<name>; NotCovered if a type is
+    not one the rules know."""
+    names = fortran_names(f.params)
+    res = term_result(f.ret)
+    status = res is not None and res[2].startswith('status')
+    if {'status', 'res'} & set(names):
+        raise NotCovered()
+    decls, args, before, after, local = [], [], [], [], []
+    for (ct, pname), name in zip(f.params, names):
+        d, a, b, af, lo = term_param(f.name, ct, pname, name, status)
+        decls.append(d)
+        args.append(a)
+        before += b
+        after += af
+        local += lo
+    call = 'c_%s(%s)' % (f.name, ', '.join(args))
+    if res is None:
+        head, body, end = 'subroutine %s(%s)' % (f.name, ', '.join(names)), ['call ' + call], \
+            'end subroutine'
+    else:
+        head = '%s %s(%s) result(%s)' % (res[0], f.name, ', '.join(names),
+                                           'status' if status else 'res')
+        body, end = [res[2] % call], 'end function'
+        if res[1]:
+            decls.append(res[1])
+    out = wrap(str(f).split(', '), '    ! ', '    !     ')
+    out = [l[:-2] if l.endswith(' &') else l for l in out]
+    out.append('    ' + head)
+    out += ['        ' + l for l in decls + local + before + body + after]
+    out += ['    ' + end, '']
+    return out
+
+
+def handwritten(module_text):
+    """Names of the npgpe_* procedures npgpe.f90 defines itself."""
+    return set(m.lower() for m in re.findall(
+        r'^[ \t]*(?!end\b)[^!\n]*?\b(?:function|subroutine)[ \t]+(npgpe_\w+)[ \t]*\(',
+        module_text, re.M | re.I))
+
+
 def constants(api):
     out = []
     for e in api.enums.values():
@@ -162,7 +268,8 @@ def constants(api):
     return out
 
 
-def generate(include_dir, header_api):
+def generate(include_dir, header_api, module_text):
+    """(SPEC_OUT text, CONTAINS_OUT text)."""
     api = header_api.Api()
     header_api.parse_header(os.path.join(include_dir, HEADER), api)
     for fname, params in sorted(ARRAY_OUTPUTS.items()):
@@ -178,22 +285,38 @@ def generate(include_dir, header_api):
     for f in api.functions.values():
         lines += interface(f) + ['']
     lines[-1] = '    end interface'
-    lines += [''] + wrap(['c_' + n for n in api.functions], '    public :: ', '        ')
-    return '\n'.join(lines) + '\n'
+    own = handwritten(module_text)
+    contains = ['! Generated from include/%s by bindings/fortran/gen_interfaces.py: do not edit.'
+                % HEADER, '']
+    generated = []
+    for f in api.functions.values():
+        if f.name in own:
+            continue
+        try:
+            contains += fortran_terms(f)
+            generated.append(f.name)
+        except NotCovered:
+            pass  # the raw layer only
+    public = ['c_' + n for n in api.functions] + sorted(own) + generated
+    lines += [''] + wrap(public, '    public :: ', '        ')
+    return '\n'.join(lines) + '\n', '\n'.join(contains) + '\n'
 
 
 def main(argv):
-    if len(argv) != 4:
+    if len(argv) != 6:
         sys.exit(__doc__)
-    include_dir, header_api_dir, output = argv[1:]
+    include_dir, header_api_dir, module, spec_out, contains_out = argv[1:]
     sys.path.insert(0, header_api_dir)
     import header_api
+    with open(module, encoding='utf-8') as f:
+        module_text = f.read()
     try:
-        text = generate(include_dir, header_api)
+        texts = generate(include_dir, header_api, module_text)
     except (GenError, header_api.HeaderError) as e:
         sys.exit('gen_interfaces.py: %s' % e)
-    with open(output, 'w', encoding='utf-8') as out:
-        out.write(text)
+    for path, text in zip((spec_out, contains_out), texts):
+        with open(path, 'w', encoding='utf-8') as out:
+            out.write(text)
     return 0
 
 

@@ -2,19 +2,20 @@
 # `gfortran $(pkg-config --variable=fflags npgpe) prog.f90
 # $(pkg-config --variable=flibs npgpe)`) and the compiled module procedures in
 # libnpgpe_fortran.a. A .mod file belongs to the compiler that wrote it.
-# The raw layer (constants and bind(c) interfaces, included by npgpe.f90) is
+# The raw layer (constants and bind(c) interfaces) and the Fortran-terms
+# functions that only translate scalar types, both included by npgpe.f90, are
 # written from include/npgpe.h at build time, so every function of the header
 # is bound without editing the module.
 header_api_dir = meson.project_source_root() / 'tests' / 'abi'
-npgpe_c_inc = custom_target('npgpe_c.inc',
-  output : 'npgpe_c.inc',
+npgpe_generated = custom_target('npgpe_c.inc',
+  output : ['npgpe_c.inc', 'npgpe_f.inc'],
   input : ['gen_interfaces.py', meson.project_source_root() / 'include' / 'npgpe.h',
-           header_api_dir / 'header_api.py'],
+           header_api_dir / 'header_api.py', 'npgpe.f90'],
   command : [bindings_python, '@INPUT0@', meson.project_source_root() / 'include', header_api_dir,
-             '@OUTPUT@'],
+             '@INPUT3@', '@OUTPUT0@', '@OUTPUT1@'],
   env : {'PYTHONDONTWRITEBYTECODE' : '1'})
 if have_fortran
-  libnpgpe_fortran = static_library('npgpe_fortran', 'npgpe.f90', npgpe_c_inc,
+  libnpgpe_fortran = static_library('npgpe_fortran', 'npgpe.f90', npgpe_generated,
     fortran_args : ['-std=f2018'],
     pic : true,
     install : true)
@@ -34,7 +35,7 @@ endif
 # The Fortran module with its generated raw layer is checked against the
 # header without a compiler (check_interfaces.py), then built with gfortran and run on an objective
 # written in Fortran. Without gfortran only the second part is skipped.
-fortran_check_args = [files('npgpe.f90'), npgpe_c_inc, meson.project_source_root() / 'include']
+fortran_check_args = [files('npgpe.f90'), npgpe_generated, meson.project_source_root() / 'include']
 test('fortran-interfaces-match-header', bindings_python,
   args : [files('check_interfaces.py')] + fortran_check_args,
   env : {'PYTHONDONTWRITEBYTECODE' : '1'}, suite : ['bindings', 'fortran'])
@@ -44,7 +45,7 @@ test('fortran-interface-checker-catches-mistakes', bindings_python,
 
 if have_fortran
   fortran_quadratic = executable('test_fortran_quadratic',
-    'npgpe.f90', npgpe_c_inc, 'tests/test_quadratic.f90',
+    'npgpe.f90', npgpe_generated, 'tests/test_quadratic.f90',
     fortran_args : ['-std=f2018'],
     link_with : libnpgpe.get_shared_lib(),
     link_language : 'fortran')

@@ -9,6 +9,8 @@
 !    size gives the dimension, default integers, logicals for on/off, and
 !    deferred-length character results for the C strings. Functions return
 !    the npgpe_status code (NPGPE_OK = 0); npgpe_last_error(h) has the message.
+!    Those that only translate scalar types are generated too (npgpe_f.inc);
+!    this file holds the ones with arrays, buffers and messages.
 !
 ! The handle is a type(c_ptr), c_null_ptr when there is none:
 !     type(c_ptr) :: h
@@ -33,25 +35,10 @@ module npgpe
         end function
     end interface
 
-    public :: npgpe_create, npgpe_destroy, npgpe_set_step_size, npgpe_set_gradient_baseline, &
-        npgpe_set_hessian_baseline, npgpe_set_double_sampling, npgpe_set_antithetic, &
-        npgpe_set_max_pending, npgpe_set_eigen_floor, npgpe_set_estimator, &
-        npgpe_set_step_control, npgpe_set_candidate_evaluations, npgpe_set_sigma_adaptation, &
-        npgpe_asks_left, npgpe_sample, npgpe_report_return, npgpe_sample_batch, &
-        npgpe_report_batch, npgpe_step, npgpe_discard_batch, npgpe_get_mean, npgpe_get_sigma, &
-        npgpe_get_gradient, npgpe_get_hessian, npgpe_get_baselines, npgpe_get_hessian_modified, &
-        npgpe_get_step_flags, npgpe_get_step_length, npgpe_iteration, npgpe_dim, &
-        npgpe_batch_size, npgpe_pending, npgpe_save, npgpe_load, npgpe_validate_checkpoint, &
-        npgpe_status_string, npgpe_last_error, npgpe_version_string, npgpe_version, &
-        npgpe_hessian_sample_bound, npgpe_set_safeguard, npgpe_set_baseline_split, &
-        npgpe_get_gradient_stderr, npgpe_get_hessian_stderr, npgpe_create_recommended, &
-        npgpe_set_sample_reuse, npgpe_set_adaptive_sampling, npgpe_get_noise_estimate, &
-        npgpe_set_max_evaluations, npgpe_set_target_return, &
-        npgpe_set_xtol, npgpe_set_no_progress_iterations, npgpe_should_stop, &
-        npgpe_stop_reason_string, npgpe_evaluations, npgpe_get_best, npgpe_set_bounds, &
-        npgpe_get_bounds, npgpe_optimize
-
 contains
+
+    ! The npgpe_<name> functions that only translate types (gen_interfaces.py).
+    include 'npgpe_f.inc'
 
     ! A NUL-terminated C string as a Fortran character (deferred length).
     function c_to_f_string(p) result(s)
@@ -167,122 +154,7 @@ contains
         h = c_null_ptr
     end subroutine
 
-    ! ---- options --------------------------------------------------------------
-
-    integer function npgpe_set_step_size(h, alpha) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(in) :: alpha
-        status = c_npgpe_set_step_size(h, alpha)
-    end function
-
-    integer function npgpe_set_gradient_baseline(h, b) result(status)
-        type(c_ptr), intent(in) :: h
-        integer, intent(in) :: b
-        status = c_npgpe_set_gradient_baseline(h, int(b, c_int))
-    end function
-
-    integer function npgpe_set_hessian_baseline(h, b) result(status)
-        type(c_ptr), intent(in) :: h
-        integer, intent(in) :: b
-        status = c_npgpe_set_hessian_baseline(h, int(b, c_int))
-    end function
-
-    integer function npgpe_set_double_sampling(h, on) result(status)
-        type(c_ptr), intent(in) :: h
-        logical, intent(in) :: on
-        status = c_npgpe_set_double_sampling(h, c_bool_int(on))
-    end function
-
-    integer function npgpe_set_antithetic(h, on) result(status)
-        type(c_ptr), intent(in) :: h
-        logical, intent(in) :: on
-        status = c_npgpe_set_antithetic(h, c_bool_int(on))
-    end function
-
-    integer function npgpe_set_max_pending(h, max_pending) result(status)
-        type(c_ptr), intent(in) :: h
-        integer, intent(in) :: max_pending
-        if (max_pending < 0) then
-            status = NPGPE_EINVAL
-            return
-        end if
-        status = c_npgpe_set_max_pending(h, int(max_pending, c_size_t))
-    end function
-
-    integer function npgpe_set_eigen_floor(h, delta_rel) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(in) :: delta_rel
-        status = c_npgpe_set_eigen_floor(h, delta_rel)
-    end function
-
-    integer function npgpe_set_estimator(h, e) result(status)
-        type(c_ptr), intent(in) :: h
-        integer, intent(in) :: e
-        status = c_npgpe_set_estimator(h, int(e, c_int))
-    end function
-
-    integer function npgpe_set_step_control(h, c) result(status)
-        type(c_ptr), intent(in) :: h
-        integer, intent(in) :: c
-        status = c_npgpe_set_step_control(h, int(c, c_int))
-    end function
-
-    integer function npgpe_set_candidate_evaluations(h, m) result(status)
-        type(c_ptr), intent(in) :: h
-        integer, intent(in) :: m
-        if (m < 0) then
-            status = NPGPE_EINVAL
-            return
-        end if
-        status = c_npgpe_set_candidate_evaluations(h, int(m, c_size_t))
-    end function
-
-    integer function npgpe_set_sigma_adaptation(h, on) result(status)
-        type(c_ptr), intent(in) :: h
-        logical, intent(in) :: on
-        status = c_npgpe_set_sigma_adaptation(h, c_bool_int(on))
-    end function
-
-    integer function npgpe_set_safeguard(h, s) result(status)
-        type(c_ptr), intent(in) :: h
-        integer, intent(in) :: s
-        status = c_npgpe_set_safeguard(h, int(s, c_int))
-    end function
-
-    integer function npgpe_set_baseline_split(h, on) result(status)
-        type(c_ptr), intent(in) :: h
-        logical, intent(in) :: on
-        status = c_npgpe_set_baseline_split(h, c_bool_int(on))
-    end function
-
-    integer function npgpe_set_sample_reuse(h, m) result(status)
-        type(c_ptr), intent(in) :: h
-        integer, intent(in) :: m
-        if (m < 0) then
-            status = NPGPE_EINVAL
-            return
-        end if
-        status = c_npgpe_set_sample_reuse(h, int(m, c_size_t))
-    end function
-
-    integer function npgpe_set_adaptive_sampling(h, on) result(status)
-        type(c_ptr), intent(in) :: h
-        logical, intent(in) :: on
-        status = c_npgpe_set_adaptive_sampling(h, c_bool_int(on))
-    end function
-
-    integer function npgpe_get_noise_estimate(h, sd) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(out) :: sd
-        status = c_npgpe_get_noise_estimate(h, sd)
-    end function
-
     ! ---- ask / tell -----------------------------------------------------------
-
-    integer function npgpe_asks_left(h) result(n)
-        type(c_ptr), intent(in) :: h
-        n = int(c_npgpe_asks_left(h))
-    end function
 
     !> Ask: theta (at least npgpe_dim(h) values) receives a sample, id its id.
     integer function npgpe_sample(h, theta, id) result(status)
@@ -295,14 +167,6 @@ contains
             return
         end if
         status = c_npgpe_sample(h, theta, id)
-    end function
-
-    !> Tell: the return of sample id, in any order.
-    integer function npgpe_report_return(h, id, ret) result(status)
-        type(c_ptr), intent(in) :: h
-        integer(c_int64_t), intent(in) :: id
-        real(c_double), intent(in) :: ret
-        status = c_npgpe_report_return(h, id, ret)
     end function
 
     !> size(ids) samples at once: sample j in thetas(:, j) (dim rows).
@@ -326,16 +190,6 @@ contains
             return
         end if
         status = c_npgpe_report_batch(h, int(size(ids), c_size_t), ids, returns)
-    end function
-
-    integer function npgpe_step(h) result(status)
-        type(c_ptr), intent(in) :: h
-        status = c_npgpe_step(h)
-    end function
-
-    integer function npgpe_discard_batch(h) result(status)
-        type(c_ptr), intent(in) :: h
-        status = c_npgpe_discard_batch(h)
     end function
 
     ! ---- getters --------------------------------------------------------------
@@ -409,52 +263,12 @@ contains
         status = c_npgpe_get_hessian_stderr(h, se)
     end function
 
-    integer function npgpe_get_baselines(h, b_grad, b_hess) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(out) :: b_grad, b_hess
-        status = c_npgpe_get_baselines(h, b_grad, b_hess)
-    end function
-
     integer function npgpe_get_hessian_modified(h, modified) result(status)
         type(c_ptr), intent(in) :: h
         logical, intent(out) :: modified
         integer(c_int) :: m
         status = c_npgpe_get_hessian_modified(h, m)
         modified = m /= 0
-    end function
-
-    integer function npgpe_get_step_flags(h, flags) result(status)
-        type(c_ptr), intent(in) :: h
-        integer, intent(out) :: flags
-        integer(c_int) :: f
-        status = c_npgpe_get_step_flags(h, f)
-        flags = int(f)
-    end function
-
-    integer function npgpe_get_step_length(h, t) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(out) :: t
-        status = c_npgpe_get_step_length(h, t)
-    end function
-
-    integer function npgpe_iteration(h) result(n)
-        type(c_ptr), intent(in) :: h
-        n = int(c_npgpe_iteration(h))
-    end function
-
-    integer function npgpe_dim(h) result(n)
-        type(c_ptr), intent(in) :: h
-        n = int(c_npgpe_dim(h))
-    end function
-
-    integer function npgpe_batch_size(h) result(n)
-        type(c_ptr), intent(in) :: h
-        n = int(c_npgpe_batch_size(h))
-    end function
-
-    integer function npgpe_pending(h) result(n)
-        type(c_ptr), intent(in) :: h
-        n = int(c_npgpe_pending(h))
     end function
 
     ! ---- checkpoint -----------------------------------------------------------
@@ -491,52 +305,6 @@ contains
 
     ! ---- stop criteria, best so far, bounds, whole loop --------------------------
 
-    !> At most n returns told (0: no limit); npgpe_asks_left never passes it.
-    integer function npgpe_set_max_evaluations(h, n) result(status)
-        type(c_ptr), intent(in) :: h
-        integer(c_int64_t), intent(in) :: n
-        status = c_npgpe_set_max_evaluations(h, n)
-    end function
-
-    !> Stop once a told return is >= target (the library maximizes).
-    integer function npgpe_set_target_return(h, target) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(in) :: target
-        status = c_npgpe_set_target_return(h, target)
-    end function
-
-    !> Stop once the last accepted step is below tol sigma in every coordinate.
-    integer function npgpe_set_xtol(h, tol) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(in) :: tol
-        status = c_npgpe_set_xtol(h, tol)
-    end function
-
-    !> Stop after n iterations without a new best (default 20, 0: off).
-    integer function npgpe_set_no_progress_iterations(h, n) result(status)
-        type(c_ptr), intent(in) :: h
-        integer, intent(in) :: n
-        status = c_npgpe_set_no_progress_iterations(h, int(n, c_size_t))
-    end function
-
-    !> NPGPE_STOP_* reason the run should end, NPGPE_STOP_NONE to go on.
-    integer function npgpe_should_stop(h) result(reason)
-        type(c_ptr), intent(in) :: h
-        reason = int(c_npgpe_should_stop(h))
-    end function
-
-    function npgpe_stop_reason_string(reason) result(s)
-        integer, intent(in) :: reason
-        character(len=:), allocatable :: s
-        s = c_to_f_string(c_npgpe_stop_reason_string(int(reason, c_int)))
-    end function
-
-    !> Returns told over the handle's life.
-    integer(c_int64_t) function npgpe_evaluations(h) result(n)
-        type(c_ptr), intent(in) :: h
-        n = c_npgpe_evaluations(h)
-    end function
-
     !> The best return told so far and its theta (size(theta) = dim).
     integer function npgpe_get_best(h, theta, ret) result(status)
         type(c_ptr), intent(in) :: h
@@ -572,35 +340,7 @@ contains
         reason = int(r)
     end function
 
-    ! ---- errors, version, theory ----------------------------------------------
-
-    function npgpe_status_string(status) result(s)
-        integer, intent(in) :: status
-        character(len=:), allocatable :: s
-        s = c_to_f_string(c_npgpe_status_string(int(status, c_int)))
-    end function
-
-    !> The message of the handle's last failure, "" after a success.
-    function npgpe_last_error(h) result(s)
-        type(c_ptr), intent(in) :: h
-        character(len=:), allocatable :: s
-        s = c_to_f_string(c_npgpe_last_error(h))
-    end function
-
-    function npgpe_version_string() result(s)
-        character(len=:), allocatable :: s
-        s = c_to_f_string(c_npgpe_version_string())
-    end function
-
-    !> The linked library's version; compare with NPGPE_VERSION_* of this module.
-    subroutine npgpe_version(major, minor, patch)
-        integer, intent(out) :: major, minor, patch
-        integer(c_int) :: a, b, c
-        call c_npgpe_version(a, b, c)
-        major = a
-        minor = b
-        patch = c
-    end subroutine
+    ! ---- theory ----------------------------------------------------------------
 
     !> Theorem IV.4's number of samples; NaN outside the domain.
     real(c_double) function npgpe_hessian_sample_bound(sigma, gamma, horizon, r_min, r_max, &
