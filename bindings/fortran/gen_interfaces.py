@@ -22,7 +22,7 @@ How a C parameter is passed (what check_interfaces.py then verifies):
   const void *               integer(c_int8_t), intent(in) :: x(*)   (bytes)
   char *                     character(kind=c_char), intent(out) :: x(*)
   T * (T a number)           T, intent(out) :: x        (one value written) unless
-                             ARRAY_OUTPUTS lists it:    T, intent(out) :: x(*)
+                             ARRAYS lists it:           T, intent(out) :: x(*)
   a callback typedef         type(c_funptr), value
 C cannot say whether a T * is one value or an array, so the arrays a
 function writes are listed below; a listed name the header lacks is an
@@ -33,17 +33,22 @@ import os
 import re
 import sys
 
-ARRAY_OUTPUTS = {
-    'npgpe_sample': {'theta'},
-    'npgpe_sample_batch': {'thetas', 'ids'},
-    'npgpe_get_mean': {'mean'},
-    'npgpe_get_sigma': {'sigma'},
-    'npgpe_get_gradient': {'g'},
-    'npgpe_get_hessian': {'H'},
-    'npgpe_get_gradient_stderr': {'se'},
-    'npgpe_get_hessian_stderr': {'se'},
-    'npgpe_get_best': {'theta'},
-    'npgpe_get_bounds': {'lower', 'upper'},
+# The arrays of npgpe.h's functions and their lengths. A T * the function
+# writes is one value unless listed here; a listed 'dim' array is an
+# assumed-shape array of npgpe_dim(h) values in the Fortran-terms layer (its
+# size checked, NPGPE_EINVAL otherwise); other lengths are written by hand.
+ARRAYS = {
+    'npgpe_sample': {'theta': 'dim'},
+    'npgpe_sample_batch': {'thetas': 'k*dim', 'ids': 'k'},
+    'npgpe_get_mean': {'mean': 'dim'},
+    'npgpe_get_sigma': {'sigma': 'dim'},
+    'npgpe_get_gradient': {'g': 'dim'},
+    'npgpe_get_hessian': {'H': 'dim*dim'},
+    'npgpe_get_gradient_stderr': {'se': 'dim'},
+    'npgpe_get_hessian_stderr': {'se': 'dim*dim'},
+    'npgpe_get_best': {'theta': 'dim'},
+    'npgpe_set_bounds': {'lower': 'dim', 'upper': 'dim'},
+    'npgpe_get_bounds': {'lower': 'dim', 'upper': 'dim'},
 }
 
 # header_api's canonical C type -> the iso_c_binding type passing it. Fortran
@@ -89,7 +94,7 @@ def dummy(fname, ct, pname):
         return ('integer(c_int8_t), intent(in)', '(*)') if ct.const else ('type(c_ptr), value', '')
     if ct.const or ct.base == 'char':
         return kind_of(ct, where) + (', intent(in)' if ct.const else ', intent(out)'), '(*)'
-    if pname in ARRAY_OUTPUTS.get(fname, ()):
+    if pname in ARRAYS.get(fname, ()):
         return kind_of(ct, where) + ', intent(out)', '(*)'
     return kind_of(ct, where) + ', intent(out)', ''
 
@@ -156,7 +161,7 @@ class NotCovered(Exception):
     pass
 
 
-def term_param(fname, ct, pname, name, returns_status):
+def term_param(fname, ct, pname, name, returns_status, has_h):
     """(declaration, actual argument, [lines before the call], [lines after],
     [local declarations]) of one parameter in Fortran terms."""
     if ct.kind == 'opaque' and ct.depth == 1:
@@ -174,8 +179,13 @@ def term_param(fname, ct, pname, name, returns_status):
         if c == 'size_t' and returns_status:
             check = ['if (%s < 0) then' % name, '    status = NPGPE_EINVAL', '    return', 'end if']
             return 'integer, intent(in) :: ' + name, 'int(%s, c_size_t)' % name, check, [], []
-    if ct.depth == 1 and not ct.const and ct.kind != 'opaque' \
-            and pname not in ARRAY_OUTPUTS.get(fname, ()):
+    length = ARRAYS.get(fname, {}).get(pname)
+    if ct.depth == 1 and ct.base == 'double' and length == 'dim' and returns_status and has_h:
+        check = ['if (size(%s) /= npgpe_dim(h)) then' % name, '    status = NPGPE_EINVAL',
+                 '    return', 'end if']
+        return ('real(c_double), intent(%s) :: %s(:)' % ('in' if ct.const else 'out', name), name,
+                check, [], [])
+    if ct.depth == 1 and not ct.const and ct.kind != 'opaque' and length is None:
         c = 'enum' if ct.kind == 'enum' else ct.base
         if c == 'double':
             return 'real(c_double), intent(out) :: ' + name, name, [], [], []
@@ -218,9 +228,10 @@ def fortran_terms(f):
     status = res is not None and res[2].startswith('status')
     if {'status', 'res'} & set(names):
         raise NotCovered()
+    has_h = bool(f.params) and f.params[0][0].kind == 'opaque' and names[0] == 'h'
     decls, args, before, after, local = [], [], [], [], []
     for (ct, pname), name in zip(f.params, names):
-        d, a, b, af, lo = term_param(f.name, ct, pname, name, status)
+        d, a, b, af, lo = term_param(f.name, ct, pname, name, status, has_h)
         decls.append(d)
         args.append(a)
         before += b
@@ -272,11 +283,11 @@ def generate(include_dir, header_api, module_text):
     """(SPEC_OUT text, CONTAINS_OUT text)."""
     api = header_api.Api()
     header_api.parse_header(os.path.join(include_dir, HEADER), api)
-    for fname, params in sorted(ARRAY_OUTPUTS.items()):
+    for fname, params in sorted(ARRAYS.items()):
         f = api.functions.get(fname)
-        missing = params - {p for _, p in f.params} if f else params
+        missing = set(params) - {p for _, p in f.params} if f else set(params)
         if missing:
-            raise GenError('ARRAY_OUTPUTS: %s has no parameter %s in %s'
+            raise GenError('ARRAYS: %s has no parameter %s in %s'
                            % (fname, ', '.join(sorted(missing)), HEADER))
     lines = ['! Generated from include/%s by bindings/fortran/gen_interfaces.py: do not edit.' % HEADER,
              '', '    ! ---- constants of %s (part of the ABI: never renumbered) ----' % HEADER]

@@ -194,36 +194,6 @@ contains
 
     ! ---- getters --------------------------------------------------------------
 
-    integer function npgpe_get_mean(h, mean) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(out) :: mean(:)
-        if (size(mean) /= npgpe_dim(h)) then
-            status = NPGPE_EINVAL
-            return
-        end if
-        status = c_npgpe_get_mean(h, mean)
-    end function
-
-    integer function npgpe_get_sigma(h, sigma) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(out) :: sigma(:)
-        if (size(sigma) /= npgpe_dim(h)) then
-            status = NPGPE_EINVAL
-            return
-        end if
-        status = c_npgpe_get_sigma(h, sigma)
-    end function
-
-    integer function npgpe_get_gradient(h, g) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(out) :: g(:)
-        if (size(g) /= npgpe_dim(h)) then
-            status = NPGPE_EINVAL
-            return
-        end if
-        status = c_npgpe_get_gradient(h, g)
-    end function
-
     !> The last raw Hessian estimate as a dim x dim matrix (C stores it row-major).
     integer function npgpe_get_hessian(h, hess) result(status)
         type(c_ptr), intent(in) :: h
@@ -238,16 +208,6 @@ contains
         allocate (rows(d * d))
         status = c_npgpe_get_hessian(h, rows)
         if (status == NPGPE_OK) hess = transpose(reshape(rows, [d, d]))
-    end function
-
-    integer function npgpe_get_gradient_stderr(h, se) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(out) :: se(:)
-        if (size(se) /= npgpe_dim(h)) then
-            status = NPGPE_EINVAL
-            return
-        end if
-        status = c_npgpe_get_gradient_stderr(h, se)
     end function
 
     !> Standard errors of the last Hessian estimate, dim x dim (symmetric, as the estimate).
@@ -304,26 +264,6 @@ contains
     end function
 
     ! ---- stop criteria, best so far, bounds, whole loop --------------------------
-
-    !> The best return told so far and its theta (size(theta) = dim).
-    integer function npgpe_get_best(h, theta, ret) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(out) :: theta(:), ret
-        status = c_npgpe_get_best(h, theta, ret)
-    end function
-
-    !> Box bounds, +-huge or ieee infinities for no bound (size dim each).
-    integer function npgpe_set_bounds(h, lower, upper) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(in) :: lower(:), upper(:)
-        status = c_npgpe_set_bounds(h, lower, upper)
-    end function
-
-    integer function npgpe_get_bounds(h, lower, upper) result(status)
-        type(c_ptr), intent(in) :: h
-        real(c_double), intent(out) :: lower(:), upper(:)
-        status = c_npgpe_get_bounds(h, lower, upper)
-    end function
 
     !> The whole loop: objective is a bind(c) function
     !>     real(c_double) function f(theta, user) bind(c)
