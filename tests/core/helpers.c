@@ -115,3 +115,28 @@ void assert_same_run(npgpe *a, npgpe *b, objective f, const void *ctx, int itera
     free(tb);
     assert_same_mean(a, b);
 }
+
+npgpe_status run_phase(npgpe *h, objective f, const void *ctx, size_t *told)
+{
+    double theta[64];
+    assert_true(npgpe_dim(h) <= 64);
+    while (npgpe_asks_left(h) > 0) {
+        uint64_t id;
+        assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
+        assert_int_equal(npgpe_report_return(h, id, f(ctx, theta)), NPGPE_OK);
+        if (told)
+            ++*told;
+    }
+    return npgpe_step(h);
+}
+
+size_t run_iteration(npgpe *h, objective f, const void *ctx)
+{
+    const size_t it = npgpe_iteration(h);
+    size_t told = 0;
+    for (int phases = 0; npgpe_iteration(h) == it; ++phases) {
+        assert_true(phases < 1000);
+        assert_int_equal(run_phase(h, f, ctx, &told), NPGPE_OK);
+    }
+    return told;
+}

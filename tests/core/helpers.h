@@ -35,6 +35,15 @@ typedef double (*objective)(const void *ctx, const double *theta);
 npgpe_status run_batch(npgpe *h, objective f, const void *ctx, double *thetas, double *rets);
 double quadratic_objective(const void *ctx, const double *theta);
 
+/* One pass of the loop every host writes: while asks are left, ask, evaluate
+ * f, tell; then step. Returns the step's status; *told (if not NULL) grows by
+ * the returns told. */
+npgpe_status run_phase(npgpe *h, objective f, const void *ctx, size_t *told);
+/* Runs phases, asserting that each step succeeds, until one more iteration
+ * is complete (line search and trust region take several); returns the
+ * returns told. */
+size_t run_iteration(npgpe *h, objective f, const void *ctx);
+
 /* The two handles' means are the same bits. */
 void assert_same_mean(const npgpe *a, const npgpe *b);
 /* Runs `iterations` batches of f on a and b in lockstep (run_batch) and

@@ -13,29 +13,6 @@
 
 #include "helpers.h"
 
-/* One pass of the loop every host writes: while asks are left, ask, evaluate,
- * tell; then step. Returns the step's status. */
-static npgpe_status run_phase(npgpe *h, objective f, const void *ctx)
-{
-    double theta[MAX_DIM];
-    while (npgpe_asks_left(h) > 0) {
-        uint64_t id;
-        assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
-        assert_int_equal(npgpe_report_return(h, id, f(ctx, theta)), NPGPE_OK);
-    }
-    return npgpe_step(h);
-}
-
-/* Runs phases until one more iteration is complete. */
-static void run_iteration(npgpe *h, objective f, const void *ctx)
-{
-    const size_t it = npgpe_iteration(h);
-    for (int guard = 0; npgpe_iteration(h) == it; ++guard) {
-        assert_true(guard < 100);
-        assert_int_equal(run_phase(h, f, ctx), NPGPE_OK);
-    }
-}
-
 static double distance_to_optimum(const quadratic *q, const double *mu)
 {
     double s = 0;
@@ -166,7 +143,7 @@ static void test_line_search_protocol(void **state)
     assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);
     assert_int_equal(npgpe_set_step_control(h, NPGPE_STEP_LINE_SEARCH), NPGPE_OK);
     assert_int_equal(npgpe_asks_left(h), 6);
-    assert_int_equal(run_phase(h, quadratic_objective, &q), NPGPE_OK);
+    assert_int_equal(run_phase(h, quadratic_objective, &q, NULL), NPGPE_OK);
     assert_int_equal(npgpe_iteration(h), 0);
     assert_int_equal(npgpe_asks_left(h), 2); /* f(0) is not known yet: the mean, then t = 1 */
     double theta[2];
@@ -181,7 +158,7 @@ static void test_line_search_protocol(void **state)
     assert_int_equal(npgpe_step(h), NPGPE_OK);
     assert_int_equal(npgpe_iteration(h), 0); /* t = 1 was accepted; t = 2 is tried */
     assert_int_equal(npgpe_asks_left(h), 1);
-    assert_int_equal(run_phase(h, quadratic_objective, &q), NPGPE_OK);
+    assert_int_equal(run_phase(h, quadratic_objective, &q, NULL), NPGPE_OK);
     assert_int_equal(npgpe_iteration(h), 1); /* t = 2 was worse: the search ends at t = 1 */
     double t = 0, mu[2];
     npgpe_get_step_length(h, &t);

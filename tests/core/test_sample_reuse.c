@@ -26,27 +26,6 @@ static double noisy_objective(const void *ctx, const double *theta)
     return quadratic_value(n->q, theta) + (n->sd > 0 ? gsl_ran_gaussian_ziggurat(n->rng, n->sd) : 0.0);
 }
 
-/* Runs phases (asks_left, tell, step) until the iteration count moves;
- * returns the returns told. */
-static size_t one_iteration(npgpe *h, objective f, const void *ctx)
-{
-    const size_t before = npgpe_iteration(h), d = npgpe_dim(h);
-    size_t told = 0;
-    double theta[MAX_DIM];
-    while (npgpe_iteration(h) == before) {
-        while (npgpe_asks_left(h) > 0) {
-            uint64_t id;
-            assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
-            assert_int_equal(npgpe_report_return(h, id, f(ctx, theta)), NPGPE_OK);
-            ++told;
-        }
-        assert_int_equal(npgpe_step(h), NPGPE_OK);
-        assert_true(told < 100000);
-    }
-    (void)d;
-    return told;
-}
-
 static double relative_error(const double *a, const double *b, size_t n)
 {
     double num = 0.0, den = 0.0;
@@ -79,7 +58,7 @@ static void test_reuse_fits_a_quadratic_exactly_from_fewer_new_samples(void **st
     assert_int_equal(npgpe_set_sample_reuse(h, 3 * p), NPGPE_OK);
     assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);
 
-    const size_t first = one_iteration(h, quadratic_objective, &q);
+    const size_t first = run_iteration(h, quadratic_objective, &q);
     assert_int_equal(first, 12); /* three batches: the first two leave the design rank deficient */
     assert_int_equal(npgpe_get_gradient(h, g), NPGPE_OK);
     assert_int_equal(npgpe_get_hessian(h, H), NPGPE_OK);
@@ -90,7 +69,7 @@ static void test_reuse_fits_a_quadratic_exactly_from_fewer_new_samples(void **st
     assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK); /* the exact Newton step lands on theta* */
     assert_true(relative_error(mu, q.theta_star, d) < 1e-8);
 
-    const size_t second = one_iteration(h, quadratic_objective, &q);
+    const size_t second = run_iteration(h, quadratic_objective, &q);
     assert_int_equal(second, batch);
     assert_true(second < p);
     assert_int_equal(npgpe_get_gradient(h, g), NPGPE_OK);
@@ -151,7 +130,7 @@ static void test_sigma_never_falls_below_its_noise_bound(void **state)
     double sigma[MAX_DIM], H[MAX_DIM * MAX_DIM], s = 0.0;
     int shrunk = 0;
     for (int it = 0; it < 200; ++it) {
-        one_iteration(h, noisy_objective, &nq);
+        run_iteration(h, noisy_objective, &nq);
         assert_int_equal(npgpe_get_sigma(h, sigma), NPGPE_OK);
         assert_int_equal(npgpe_get_hessian(h, H), NPGPE_OK);
         assert_int_equal(npgpe_get_noise_estimate(h, &s), NPGPE_OK);
@@ -190,12 +169,12 @@ static void test_recommended_handle_converges_on_a_quadratic(void **state)
     double mu[4];
     /* Three batches of 6 determine the p = 15 coefficients; the line search
      * then accepts the exact Newton step. */
-    const size_t told = one_iteration(h, quadratic_objective, &q);
+    const size_t told = run_iteration(h, quadratic_objective, &q);
     assert_true(told < 2 * 15);
     assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
     assert_true(relative_error(mu, q.theta_star, d) < 1e-8);
     for (int it = 0; it < 20; ++it) /* and stays there */
-        one_iteration(h, quadratic_objective, &q);
+        run_iteration(h, quadratic_objective, &q);
     assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
     assert_true(relative_error(mu, q.theta_star, d) < 1e-8);
     npgpe_destroy(h);
