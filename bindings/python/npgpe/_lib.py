@@ -305,6 +305,12 @@ def as_str(b):
     return b.decode('utf-8', 'replace') if b is not None else ''
 
 
+def query(function, doc=None):
+    """A read-only property: function(handle), for the getters that return
+    their value (counts, sizes)."""
+    return property(lambda self: lib()(function)(self._handle()), doc=doc or 'Calls %s.' % function)
+
+
 class Handle:
     """Owns one libnpgpe handle: closed by close(), the context manager or the
     collector. Subclasses name their destroy and last-error functions."""

@@ -5,7 +5,7 @@ import ctypes
 import numpy as np
 
 from . import _lib
-from ._lib import Handle, P, Status, c_double, c_enum, c_size_t, call, lib
+from ._lib import Handle, P, c_double, c_enum, c_size_t, call, query
 
 TRAJECTORY_COLUMNS = 16  # NPGPE_QUADROTOR_TRAJECTORY_COLUMNS
 STATE_DIM = 12
@@ -93,13 +93,9 @@ class LQR(Handle):
         self._call('npgpe_lqr_infinite_horizon_gain', _dptr(K), _dptr(Pm))
         return K, Pm
 
-    @property
-    def state_dim(self):
-        return lib()('npgpe_lqr_state_dim')(self._handle())
+    state_dim = query('npgpe_lqr_state_dim')
 
-    @property
-    def input_dim(self):
-        return lib()('npgpe_lqr_input_dim')(self._handle())
+    input_dim = query('npgpe_lqr_input_dim')
 
 
 class Quadrotor(Handle):

@@ -6,7 +6,7 @@ import numpy as np
 
 from . import _lib
 from ._lib import (Handle, NPGPEError, P, Status, c_double, c_enum, c_int, c_size_t, c_uint,
-                   c_uint64, call, lib)
+                   c_uint64, call, lib, query)
 
 
 # The enums of npgpe.h (values are the ABI's).
@@ -253,10 +253,8 @@ class Optimizer(Handle):
         """The StopReason that ends the run, NONE to go on; valid between asks too."""
         return StopReason(lib()('npgpe_should_stop')(self._handle()))
 
-    @property
-    def evaluations(self):
-        """Returns told over the optimizer's life (what max_evaluations counts)."""
-        return lib()('npgpe_evaluations')(self._handle())
+    evaluations = query('npgpe_evaluations',
+                        "Returns told over the optimizer's life (what max_evaluations counts).")
 
     @property
     def best(self):
@@ -303,9 +301,7 @@ class Optimizer(Handle):
     def discard_batch(self):
         self._call('npgpe_discard_batch')
 
-    @property
-    def asks_left(self):
-        return lib()('npgpe_asks_left')(self._handle())
+    asks_left = query('npgpe_asks_left')
 
     def optimize(self, objective, iterations=None):
         """Runs the ask/tell/step loop on objective(theta) -> float (a cost under
@@ -394,21 +390,15 @@ class Optimizer(Handle):
         self._call('npgpe_get_step_length', ctypes.byref(t))
         return t.value
 
-    @property
-    def iteration(self):
-        return lib()('npgpe_iteration')(self._handle())
+    iteration = query('npgpe_iteration')
 
     @property
     def dim(self):
         return self._dim
 
-    @property
-    def batch_size(self):
-        return lib()('npgpe_batch_size')(self._handle())
+    batch_size = query('npgpe_batch_size')
 
-    @property
-    def pending(self):
-        return lib()('npgpe_pending')(self._handle())
+    pending = query('npgpe_pending')
 
     # ---- checkpoint --------------------------------------------------------
 
