@@ -79,6 +79,15 @@ def _setter(function, convert):
     return set_option
 
 
+def _array_property(function, doc, matrix=False):
+    """A read-only property: the dim doubles (dim x dim, row-major) function writes."""
+    def get(self):
+        out = np.empty((self._dim, self._dim) if matrix else self._dim)
+        self._call(function, _dptr(out))
+        return out
+    return property(get, doc=doc)
+
+
 class Optimizer(Handle):
     """A search distribution N(mu, diag(sigma^2)) driven by ask/tell.
 
@@ -322,41 +331,18 @@ class Optimizer(Handle):
 
     # ---- getters -----------------------------------------------------------
 
-    def _vector_getter(self, name, n):
-        out = np.empty(n)
-        self._call(name, _dptr(out))
-        return out
-
-    def _matrix_getter(self, name):
-        return self._vector_getter(name, self._dim * self._dim).reshape(self._dim, self._dim)
-
-    @property
-    def mean(self):
-        return self._vector_getter('npgpe_get_mean', self._dim)
-
-    @property
-    def sigma(self):
-        return self._vector_getter('npgpe_get_sigma', self._dim)
-
-    @property
-    def gradient(self):
-        """The last step's gradient estimate."""
-        return self._vector_getter('npgpe_get_gradient', self._dim)
-
-    @property
-    def hessian(self):
-        """The last step's raw Hessian estimate, (dim, dim). Newton only."""
-        return self._matrix_getter('npgpe_get_hessian')
-
-    @property
-    def gradient_stderr(self):
-        """Standard errors of the last gradient estimate (inf where unknown)."""
-        return self._vector_getter('npgpe_get_gradient_stderr', self._dim)
-
-    @property
-    def hessian_stderr(self):
-        """Standard errors of the last Hessian estimate, (dim, dim). Newton only."""
-        return self._matrix_getter('npgpe_get_hessian_stderr')
+    mean = _array_property('npgpe_get_mean', 'The search mean (with bounds, its image in the box).')
+    sigma = _array_property('npgpe_get_sigma', 'The search standard deviations.')
+    gradient = _array_property('npgpe_get_gradient', "The last step's gradient estimate.")
+    hessian = _array_property('npgpe_get_hessian',
+                              "The last step's raw Hessian estimate, (dim, dim). Newton only.",
+                              matrix=True)
+    gradient_stderr = _array_property(
+        'npgpe_get_gradient_stderr',
+        'Standard errors of the last gradient estimate (inf where unknown).')
+    hessian_stderr = _array_property(
+        'npgpe_get_hessian_stderr',
+        'Standard errors of the last Hessian estimate, (dim, dim). Newton only.', matrix=True)
 
     @property
     def noise_estimate(self):
