@@ -20,6 +20,18 @@ typedef struct {
     double sd; /* additive Gaussian noise */
 } noisy_quadratic;
 
+/* q plus Gaussian noise of standard deviation sd, from GSL's mt19937 seeded
+ * with seed; noisy_free releases the generator. */
+static noisy_quadratic noisy_make(const quadratic *q, unsigned long seed, double sd)
+{
+    noisy_quadratic n = {q, gsl_rng_alloc(gsl_rng_mt19937), sd};
+    assert_non_null(n.rng);
+    gsl_rng_set(n.rng, seed);
+    return n;
+}
+
+static void noisy_free(const noisy_quadratic *n) { gsl_rng_free(n->rng); }
+
 static double noisy_objective(const void *ctx, const double *theta)
 {
     const noisy_quadratic *n = ctx;
@@ -92,9 +104,7 @@ static void test_noise_estimate_matches_the_known_noise_level(void **state)
     (void)state;
     const size_t d = 2, n = 2000, p = 6;
     const quadratic q = quadratic_make(d);
-    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(rng, 99);
-    const noisy_quadratic nq = {&q, rng, 0.7};
+    const noisy_quadratic nq = noisy_make(&q, 99, 0.7);
     const double mu0[2] = {0.5, 0.5}, sigma[2] = {0.3, 0.3};
     npgpe *h = NULL;
     assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, d, mu0, sigma, n, 11), NPGPE_OK);
@@ -107,7 +117,7 @@ static void test_noise_estimate_matches_the_known_noise_level(void **state)
     const double rse = 1.0 / sqrt(2.0 * (double)(n - p));
     assert_true(fabs(s / nq.sd - 1.0) < 4.0 * rse);
     npgpe_destroy(h);
-    gsl_rng_free(rng);
+    noisy_free(&nq);
 }
 
 /* The recommended handle on a noisy quadratic (d = 2, noise sd 2): sigma
@@ -121,9 +131,7 @@ static void test_sigma_never_falls_below_its_noise_bound(void **state)
     (void)state;
     const size_t d = 2;
     const quadratic q = quadratic_make(d);
-    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(rng, 5);
-    const noisy_quadratic nq = {&q, rng, 2.0};
+    const noisy_quadratic nq = noisy_make(&q, 5, 2.0);
     const double mu0[2] = {1.5, 1.5}, sigma0[2] = {1.0, 1.0};
     npgpe *h = NULL;
     assert_int_equal(npgpe_create_recommended(&h, d, mu0, sigma0, 3), NPGPE_OK);
@@ -147,7 +155,7 @@ static void test_sigma_never_falls_below_its_noise_bound(void **state)
     }
     (void)shrunk;
     npgpe_destroy(h);
-    gsl_rng_free(rng);
+    noisy_free(&nq);
 }
 
 /* npgpe_create_recommended: its batch, its refusals, and that it reaches the
