@@ -75,6 +75,7 @@ def _setter(function, convert):
     def set_option(self, value):
         self._call(function, convert(value))
     set_option.__name__ = function[len('npgpe_'):]
+    set_option.__qualname__ = 'Optimizer.' + set_option.__name__
     set_option.__doc__ = 'Calls %s.' % function
     return set_option
 
@@ -184,22 +185,6 @@ class Optimizer(Handle):
             if setter is None:
                 raise TypeError('unknown option %r' % k)
             setter(v)
-
-    set_step_size = _setter('npgpe_set_step_size', float)
-    set_gradient_baseline = _setter('npgpe_set_gradient_baseline', Baseline)
-    set_hessian_baseline = _setter('npgpe_set_hessian_baseline', Baseline)
-    set_double_sampling = _setter('npgpe_set_double_sampling', _on)
-    set_antithetic = _setter('npgpe_set_antithetic', _on)
-    set_max_pending = _setter('npgpe_set_max_pending', int)
-    set_eigen_floor = _setter('npgpe_set_eigen_floor', float)
-    set_estimator = _setter('npgpe_set_estimator', Estimator)
-    set_step_control = _setter('npgpe_set_step_control', StepControl)
-    set_candidate_evaluations = _setter('npgpe_set_candidate_evaluations', int)
-    set_sigma_adaptation = _setter('npgpe_set_sigma_adaptation', _on)
-    set_safeguard = _setter('npgpe_set_safeguard', Safeguard)
-    set_baseline_split = _setter('npgpe_set_baseline_split', _on)
-    set_sample_reuse = _setter('npgpe_set_sample_reuse', lambda m: _integer(m, 'sample_reuse'))
-    set_adaptive_sampling = _setter('npgpe_set_adaptive_sampling', _on)
 
     # ---- stop criteria, best so far, bounds ----------------------------------
 
@@ -452,3 +437,16 @@ def library_version():
 
 def version_string():
     return _lib.as_str(lib()('npgpe_version_string')())
+
+
+# The options whose setter only converts its value: set_<name>(value) calls
+# npgpe_set_<name>(handle, convert(value)).
+_OPTION_SETTERS = dict(
+    step_size=float, gradient_baseline=Baseline, hessian_baseline=Baseline, double_sampling=_on,
+    antithetic=_on, max_pending=int, eigen_floor=float, estimator=Estimator,
+    step_control=StepControl, candidate_evaluations=int, sigma_adaptation=_on,
+    safeguard=Safeguard, baseline_split=_on, adaptive_sampling=_on,
+    sample_reuse=lambda m: _integer(m, 'sample_reuse'))
+for _name, _convert in _OPTION_SETTERS.items():
+    setattr(Optimizer, 'set_' + _name, _setter('npgpe_set_' + _name, _convert))
+del _name, _convert
