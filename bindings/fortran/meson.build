@@ -43,6 +43,13 @@ test('fortran-interface-checker-catches-mistakes', bindings_python,
   args : [files('check_interfaces.py'), '--selftest'] + fortran_check_args,
   env : {'PYTHONDONTWRITEBYTECODE' : '1'}, suite : ['bindings', 'fortran'])
 
+# A function and an enum added to a copy of the header reach the module
+# (compiled too when gfortran is there).
+test('fortran-module-follows-a-new-header-function', bindings_python,
+  args : [files('test_generation.py', 'npgpe.f90'), meson.project_source_root() / 'include'] +
+         (have_fortran ? meson.get_compiler('fortran').cmd_array() : []),
+  env : {'PYTHONDONTWRITEBYTECODE' : '1'}, suite : ['bindings', 'fortran'])
+
 if have_fortran
   fortran_quadratic = executable('test_fortran_quadratic',
     'npgpe.f90', npgpe_generated, 'tests/test_quadratic.f90',
