@@ -10,8 +10,9 @@ included by npgpe.f90 before `contains`) holds
   - the public statement of the module: every c_npgpe_* and npgpe_* name;
 and CONTAINS_OUT (npgpe_f.inc, included after `contains`) the Fortran-terms
 function npgpe_<name> of every function that npgpe.f90 does not define itself
-and whose parameters the rules of fortran_terms() cover (scalars, one-value
-outputs, strings; arrays, whose sizes need checking, are written by hand).
+and whose parameters the rules of term_param() cover (scalars, one-value
+outputs, strings, the dim-long arrays of ARRAYS; other arrays and buffers
+are written by hand).
 A function added to the header is in the module at the next build.
 
 How a C parameter is passed (what check_interfaces.py then verifies):
