@@ -1,6 +1,7 @@
 /* The C API contract of include/npgpe.h: reproducibility, the documented
  * generator, out-of-order telling, batch calls. Every misuse and its status
- * is tests/reliability/test_misuse.c's. */
+ * is tests/reliability/test_misuse.c's, returns of any magnitude
+ * tests/reliability/test_return_magnitudes.c's. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -126,32 +127,6 @@ static void test_every_status_has_its_own_description(void **state)
     assert_string_equal(npgpe_status_string((npgpe_status)-42), "unknown status");
 }
 
-/* Huge and tiny returns in one batch: the running sums rescale and the step stays finite. */
-static void test_returns_of_any_magnitude(void **state)
-{
-    (void)state;
-    const double values[] = {1e-300, -1e300, 1e308, -1e308, 3.0, 1e150, -2.5e-200, 7e307};
-    for (npgpe_method m = NPGPE_PGPE; m <= NPGPE_NEWTON; ++m) {
-        const double mu0[2] = {0, 0}, sigma[2] = {1, 1};
-        npgpe *h;
-        assert_int_equal(npgpe_create(&h, m, 2, mu0, sigma, 8, 6), NPGPE_OK);
-        if (m != NPGPE_NEWTON)
-            npgpe_set_step_size(h, 1e-310);
-        for (int k = 0; k < 8; ++k) {
-            double theta[2];
-            uint64_t id;
-            assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
-            assert_int_equal(npgpe_report_return(h, id, values[k]), NPGPE_OK);
-        }
-        const npgpe_status s = npgpe_step(h);
-        double mu[2];
-        npgpe_get_mean(h, mu);
-        assert_true(isfinite(mu[0]) && isfinite(mu[1]));
-        assert_true(s == NPGPE_OK || s == NPGPE_ENUMERIC);
-        npgpe_destroy(h);
-    }
-}
-
 /* The batch calls draw what single calls draw and either fully succeed or
  * change nothing. */
 static void test_batch_calls_are_all_or_nothing(void **state)
@@ -195,7 +170,6 @@ int main(void)
         cmocka_unit_test(test_draws_are_gsl_mt19937_ziggurat),
         cmocka_unit_test(test_out_of_order_tell),
         cmocka_unit_test(test_every_status_has_its_own_description),
-        cmocka_unit_test(test_returns_of_any_magnitude),
         cmocka_unit_test(test_batch_calls_are_all_or_nothing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
