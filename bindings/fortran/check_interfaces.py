@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
 """Checks the bind(c) interfaces of the Fortran module against the C header.
 
-  check_interfaces.py [--selftest] npgpe.f90 npgpe_c.inc INCLUDE_DIR
+  check_interfaces.py [--selftest] npgpe_module.f90 INCLUDE_DIR
 
-The module is npgpe.f90 with the file it includes (npgpe_c.inc, which
-gen_interfaces.py writes from the header): the generator and this checker
-map C types to Fortran each by its own rules, and gfortran compiles the
-result, so a mapping mistake in either shows here or there.
+The module is the one compiled: npgpe.f90 with the text gen_interfaces.py
+writes from the header in place of its include lines. The generator and
+this checker map C types to Fortran each by its own rules, and gfortran
+compiles the result, so a mapping mistake in either shows here or there.
 
 For every `function|subroutine X(...) bind(c, name='npgpe_...')`:
   - the C function is declared NPGPE_API in include/*.h;

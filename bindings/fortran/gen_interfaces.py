@@ -1,14 +1,17 @@
 #!/usr/bin/env python3
-"""Writes the parts of the Fortran module that follow from include/npgpe.h.
+"""Writes the Fortran module: npgpe.f90 with what follows from include/npgpe.h.
 
-  gen_interfaces.py INCLUDE_DIR HEADER_API_DIR npgpe.f90 SPEC_OUT CONTAINS_OUT
+  gen_interfaces.py INCLUDE_DIR HEADER_API_DIR npgpe.f90 OUTPUT
 
-From npgpe.h as tests/abi/header_api.py reads it, SPEC_OUT (npgpe_c.inc,
-included by npgpe.f90 before `contains`) holds
+OUTPUT (npgpe_module.f90, the source that is compiled) is npgpe.f90 with its
+two include lines replaced by the generated text, so that the build
+recompiles it whenever the header changes. From npgpe.h as
+tests/abi/header_api.py reads it, the first (npgpe_c.inc, before `contains`)
+holds
   - a named constant for every enumerator and integer macro, with its value;
   - a bind(c) interface c_npgpe_<name> for every function (the raw layer);
   - the public statement of the module: every c_npgpe_* and npgpe_* name;
-and CONTAINS_OUT (npgpe_f.inc, included after `contains`) the Fortran-terms
+and the second (npgpe_f.inc, after `contains`) the Fortran-terms
 function npgpe_<name> of every function that npgpe.f90 does not define itself
 and whose parameters the rules of term_param() cover (scalars, one-value
 outputs, strings, the dim-long arrays of ARRAYS; other arrays and buffers
@@ -314,21 +317,31 @@ def generate(include_dir, header_api, module_text):
     return '\n'.join(lines) + '\n', '\n'.join(contains) + '\n'
 
 
+def inline(module_text, spec, contains):
+    """module_text with its include lines of npgpe_c.inc and npgpe_f.inc
+    replaced by spec and contains."""
+    for name, text in (('npgpe_c.inc', spec), ('npgpe_f.inc', contains)):
+        line = re.compile(r"^[ \t]*include[ \t]+'%s'[ \t]*$" % re.escape(name), re.M | re.I)
+        if len(line.findall(module_text)) != 1:
+            raise GenError("npgpe.f90 must have one line include '%s'" % name)
+        module_text = line.sub(lambda m: text.rstrip('\n'), module_text)
+    return module_text
+
+
 def main(argv):
-    if len(argv) != 6:
+    if len(argv) != 5:
         sys.exit(__doc__)
-    include_dir, header_api_dir, module, spec_out, contains_out = argv[1:]
+    include_dir, header_api_dir, module, output = argv[1:]
     sys.path.insert(0, header_api_dir)
     import header_api
     with open(module, encoding='utf-8') as f:
         module_text = f.read()
     try:
-        texts = generate(include_dir, header_api, module_text)
+        text = inline(module_text, *generate(include_dir, header_api, module_text))
     except (GenError, header_api.HeaderError) as e:
         sys.exit('gen_interfaces.py: %s' % e)
-    for path, text in zip((spec_out, contains_out), texts):
-        with open(path, 'w', encoding='utf-8') as out:
-            out.write(text)
+    with open(output, 'w', encoding='utf-8') as out:
+        out.write(text)
     return 0
 
 

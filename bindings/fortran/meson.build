@@ -2,20 +2,21 @@
 # `gfortran $(pkg-config --variable=fflags npgpe) prog.f90
 # $(pkg-config --variable=flibs npgpe)`) and the compiled module procedures in
 # libnpgpe_fortran.a. A .mod file belongs to the compiler that wrote it.
-# The raw layer (constants and bind(c) interfaces) and the Fortran-terms
-# functions that only translate scalar types, both included by npgpe.f90, are
-# written from include/npgpe.h at build time, so every function of the header
-# is bound without editing the module.
+# The module compiled is npgpe_module.f90: npgpe.f90 with, in place of its
+# two include lines, the raw layer (constants and bind(c) interfaces) and the
+# Fortran-terms functions that only translate scalar types, written from
+# include/npgpe.h at build time, so every function of the header is bound
+# without editing the module (and a header change recompiles it).
 header_api_dir = meson.project_source_root() / 'tests' / 'abi'
-npgpe_generated = custom_target('npgpe_c.inc',
-  output : ['npgpe_c.inc', 'npgpe_f.inc'],
+npgpe_generated = custom_target('npgpe_module.f90',
+  output : 'npgpe_module.f90',
   input : ['gen_interfaces.py', meson.project_source_root() / 'include' / 'npgpe.h',
            header_api_dir / 'header_api.py', 'npgpe.f90'],
   command : [bindings_python, '@INPUT0@', meson.project_source_root() / 'include', header_api_dir,
-             '@INPUT3@', '@OUTPUT0@', '@OUTPUT1@'],
+             '@INPUT3@', '@OUTPUT@'],
   env : {'PYTHONDONTWRITEBYTECODE' : '1'})
 if have_fortran
-  libnpgpe_fortran = static_library('npgpe_fortran', 'npgpe.f90', npgpe_generated,
+  libnpgpe_fortran = static_library('npgpe_fortran', npgpe_generated,
     fortran_args : ['-std=f2018'],
     pic : true,
     install : true)
@@ -32,10 +33,10 @@ if not build_tests
   subdir_done()
 endif
 
-# The Fortran module with its generated raw layer is checked against the
-# header without a compiler (check_interfaces.py), then built with gfortran and run on an objective
+# The generated module is checked against the header without a compiler
+# (check_interfaces.py), then built with gfortran and run on an objective
 # written in Fortran. Without gfortran only the second part is skipped.
-fortran_check_args = [files('npgpe.f90'), npgpe_generated, meson.project_source_root() / 'include']
+fortran_check_args = [npgpe_generated, meson.project_source_root() / 'include']
 test('fortran-interfaces-match-header', bindings_python,
   args : [files('check_interfaces.py')] + fortran_check_args,
   env : {'PYTHONDONTWRITEBYTECODE' : '1'}, suite : ['bindings', 'fortran'])
@@ -52,7 +53,7 @@ test('fortran-module-follows-a-new-header-function', bindings_python,
 
 if have_fortran
   fortran_quadratic = executable('test_fortran_quadratic',
-    'npgpe.f90', npgpe_generated, 'tests/test_quadratic.f90',
+    npgpe_generated, 'tests/test_quadratic.f90',
     fortran_args : ['-std=f2018'],
     link_with : libnpgpe.get_shared_lib(),
     link_language : 'fortran')

@@ -3,14 +3,16 @@
 ! Two layers, both public:
 !  - c_npgpe_<name>: bind(c) interfaces of every function of npgpe.h, with the
 !    C types (type(c_ptr) handles, integer(c_size_t) sizes, ...), and the
-!    header's constants: npgpe_c.inc, which gen_interfaces.py writes from the
-!    header at build time; check_interfaces.py checks them (meson test).
+!    header's constants: written from the header at build time by
+!    gen_interfaces.py in place of the include line of npgpe_c.inc below (the
+!    build compiles the result, npgpe_module.f90); check_interfaces.py checks
+!    them (meson test).
 !  - npgpe_<name>: the same calls in Fortran terms: assumed-shape arrays whose
 !    size gives the dimension, default integers, logicals for on/off, and
 !    deferred-length character results for the C strings. Functions return
 !    the npgpe_status code (NPGPE_OK = 0); npgpe_last_error(h) has the message.
-!    Those that only translate scalar types are generated too (npgpe_f.inc);
-!    this file holds the ones with arrays, buffers and messages.
+!    Those that only translate types are generated too (npgpe_f.inc); this
+!    file holds the ones with other arrays, buffers and messages.
 !
 ! The handle is a type(c_ptr), c_null_ptr when there is none:
 !     type(c_ptr) :: h
@@ -22,8 +24,8 @@ module npgpe
     implicit none
     private
 
-    ! The constants and the bind(c) interfaces of npgpe.h, generated from the
-    ! header at build time (gen_interfaces.py): c_npgpe_<name> for every function.
+    ! The constants and the bind(c) interfaces of npgpe.h, c_npgpe_<name> for
+    ! every function, and the public statement (gen_interfaces.py, at build time).
     include 'npgpe_c.inc'
 
     interface

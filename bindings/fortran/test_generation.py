@@ -86,9 +86,10 @@ def main(argv):
         print(summary)
 
         if fc:
-            for name, body in (('npgpe_c.inc', spec), ('npgpe_f.inc', contains)):
-                open(os.path.join(tmp, name), 'w', encoding='utf-8').write(body)
-            r = subprocess.run(fc + ['-std=f2018', '-c', module, '-I' + tmp, '-J' + tmp,
+            source = os.path.join(tmp, 'npgpe_module.f90')
+            open(source, 'w', encoding='utf-8').write(
+                gen_interfaces.inline(module_text, spec, contains))
+            r = subprocess.run(fc + ['-std=f2018', '-c', source, '-J' + tmp,
                                      '-o', os.path.join(tmp, 'npgpe.o')],
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
             if r.returncode:
