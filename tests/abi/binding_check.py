@@ -7,8 +7,8 @@ A checker is check(text, api, *extra) -> (problems, summary line), where text
 is its binding's source and extra the checker's own arguments (the built
 library for Julia). The command line of every checker is
     CHECKER [--selftest] SOURCE... INCLUDE_DIR EXTRA...
-with the SOURCEs read as one text (a module and the file it includes). A
-checker imports this module from tests/abi, beside its own folder's parent.
+with the SOURCEs read as one text. Each checker finds this module (and
+header_api) in tests/abi, two folders up from its own.
 """
 
 import sys
