@@ -89,3 +89,54 @@ void welford_add(welford *w, double x)
 
 double welford_variance(const welford *w) { return w->n > 1 ? w->m2 / (double)(w->n - 1) : 0.0; }
 double welford_standard_error(const welford *w) { return sqrt(welford_variance(w) / (double)w->n); }
+
+void assert_same_mean(const npgpe *a, const npgpe *b)
+{
+    double ma[64], mb[64];
+    const size_t d = npgpe_dim(a);
+    assert_true(d <= 64 && d == npgpe_dim(b));
+    assert_int_equal(npgpe_get_mean(a, ma), NPGPE_OK);
+    assert_int_equal(npgpe_get_mean(b, mb), NPGPE_OK);
+    assert_memory_equal(ma, mb, d * sizeof *ma);
+}
+
+void assert_same_run(npgpe *a, npgpe *b, objective f, const void *ctx, int iterations)
+{
+    const size_t n = npgpe_dim(a) * npgpe_batch_size(a);
+    assert_int_equal(npgpe_batch_size(b), npgpe_batch_size(a));
+    double *ta = malloc(n * sizeof *ta), *tb = malloc(n * sizeof *tb);
+    assert_true(ta && tb);
+    for (int it = 0; it < iterations; ++it) {
+        assert_int_equal(run_batch(a, f, ctx, ta, NULL), NPGPE_OK);
+        assert_int_equal(run_batch(b, f, ctx, tb, NULL), NPGPE_OK);
+        assert_memory_equal(ta, tb, n * sizeof *ta);
+    }
+    free(ta);
+    free(tb);
+    assert_same_mean(a, b);
+}
+
+npgpe_status run_phase(npgpe *h, objective f, const void *ctx, size_t *told)
+{
+    double theta[64];
+    assert_true(npgpe_dim(h) <= 64);
+    while (npgpe_asks_left(h) > 0) {
+        uint64_t id;
+        assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
+        assert_int_equal(npgpe_report_return(h, id, f(ctx, theta)), NPGPE_OK);
+        if (told)
+            ++*told;
+    }
+    return npgpe_step(h);
+}
+
+size_t run_iteration(npgpe *h, objective f, const void *ctx)
+{
+    const size_t it = npgpe_iteration(h);
+    size_t told = 0;
+    for (int phases = 0; npgpe_iteration(h) == it; ++phases) {
+        assert_true(phases < 1000);
+        assert_int_equal(run_phase(h, f, ctx, &told), NPGPE_OK);
+    }
+    return told;
+}

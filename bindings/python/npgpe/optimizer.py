@@ -1,64 +1,28 @@
 """The optimizer handle (npgpe *) as a Python object."""
 
 import ctypes
-import enum
 
 import numpy as np
 
 from . import _lib
-from ._lib import Handle, NPGPEError, P, Status, c_double, c_int, c_size_t, c_uint, c_uint64, call, lib
+from ._lib import (Handle, NPGPEError, P, Status, c_double, c_enum, c_int, c_size_t, c_uint,
+                   c_uint64, call, lib, query)
 
 
-class Method(enum.IntEnum):
-    """npgpe_method."""
-    PGPE = 0
-    NATURAL = 1
-    NEWTON = 2
-
-
-class Baseline(enum.IntEnum):
-    """npgpe_baseline."""
-    NONE = 0
-    OPTIMAL = 1
-
-
-class Estimator(enum.IntEnum):
-    """npgpe_estimator (Newton only)."""
-    SCORE = 0
-    REGRESSION = 1
-
-
-class StepControl(enum.IntEnum):
-    """npgpe_step_control (Newton only)."""
-    UNIT = 0
-    LINE_SEARCH = 1
-    TRUST_REGION = 2
-
-
-class Safeguard(enum.IntEnum):
-    """npgpe_safeguard (Newton only)."""
-    NOISE = 0
-    PAPER = 1
-
-
-class StopReason(enum.IntEnum):
-    """npgpe_stop_reason: why Optimizer.should_stop() says a run is over."""
-    NONE = 0
-    MAX_EVALUATIONS = 1
-    TARGET = 2
-    XTOL = 3
-    NO_PROGRESS = 4
-
-
-class StepFlags(enum.IntFlag):
-    """NPGPE_FLAG_* bits of Optimizer.step_flags."""
-    HESSIAN_MODIFIED = 1
-    SCORE_FALLBACK = 2
-    STEP_SHORTENED = 4
-    STEP_EXTENDED = 8
-    STEP_REJECTED = 16
-    NOISE_LIMITED = 32
-    NO_INFORMATION = 64
+# The enums of npgpe.h (values are the ABI's).
+Method = c_enum('Method', 'npgpe_method.', __name__, PGPE=0, NATURAL=1, NEWTON=2)
+Baseline = c_enum('Baseline', 'npgpe_baseline.', __name__, NONE=0, OPTIMAL=1)
+Estimator = c_enum('Estimator', 'npgpe_estimator (Newton only).', __name__,
+                   SCORE=0, REGRESSION=1)
+StepControl = c_enum('StepControl', 'npgpe_step_control (Newton only).', __name__,
+                     UNIT=0, LINE_SEARCH=1, TRUST_REGION=2)
+Safeguard = c_enum('Safeguard', 'npgpe_safeguard (Newton only).', __name__, NOISE=0, PAPER=1)
+StopReason = c_enum('StopReason',
+                    'npgpe_stop_reason: why Optimizer.should_stop() says a run is over.',
+                    __name__, NONE=0, MAX_EVALUATIONS=1, TARGET=2, XTOL=3, NO_PROGRESS=4)
+StepFlags = c_enum('StepFlags', 'NPGPE_FLAG_* bits of Optimizer.step_flags.', __name__,
+                   flag=True, HESSIAN_MODIFIED=1, SCORE_FALLBACK=2, STEP_SHORTENED=4,
+                   STEP_EXTENDED=8, STEP_REJECTED=16, NOISE_LIMITED=32, NO_INFORMATION=64)
 
 
 def _vector(x, n, name, scalar_ok=False):
@@ -100,6 +64,29 @@ def _integer(x, name, lo=0, hi=2**64):
 
 def _dptr(a):
     return a.ctypes.data_as(P(c_double))
+
+
+def _on(on):
+    return int(bool(on))
+
+
+def _setter(function, convert):
+    """The method set_<option>(value): function(handle, convert(value))."""
+    def set_option(self, value):
+        self._call(function, convert(value))
+    set_option.__name__ = function[len('npgpe_'):]
+    set_option.__qualname__ = 'Optimizer.' + set_option.__name__
+    set_option.__doc__ = 'Calls %s.' % function
+    return set_option
+
+
+def _array_property(function, doc, matrix=False):
+    """A read-only property: the dim doubles (dim x dim, row-major) function writes."""
+    def get(self):
+        out = np.empty((self._dim, self._dim) if matrix else self._dim)
+        self._call(function, _dptr(out))
+        return out
+    return property(get, doc=doc)
 
 
 class Optimizer(Handle):
@@ -199,51 +186,6 @@ class Optimizer(Handle):
                 raise TypeError('unknown option %r' % k)
             setter(v)
 
-    def set_step_size(self, alpha):
-        self._call('npgpe_set_step_size', float(alpha))
-
-    def set_gradient_baseline(self, b):
-        self._call('npgpe_set_gradient_baseline', int(Baseline(b)))
-
-    def set_hessian_baseline(self, b):
-        self._call('npgpe_set_hessian_baseline', int(Baseline(b)))
-
-    def set_double_sampling(self, on):
-        self._call('npgpe_set_double_sampling', int(bool(on)))
-
-    def set_antithetic(self, on):
-        self._call('npgpe_set_antithetic', int(bool(on)))
-
-    def set_max_pending(self, n):
-        self._call('npgpe_set_max_pending', int(n))
-
-    def set_eigen_floor(self, delta_rel):
-        self._call('npgpe_set_eigen_floor', float(delta_rel))
-
-    def set_estimator(self, e):
-        self._call('npgpe_set_estimator', int(Estimator(e)))
-
-    def set_step_control(self, c):
-        self._call('npgpe_set_step_control', int(StepControl(c)))
-
-    def set_candidate_evaluations(self, m):
-        self._call('npgpe_set_candidate_evaluations', int(m))
-
-    def set_sigma_adaptation(self, on):
-        self._call('npgpe_set_sigma_adaptation', int(bool(on)))
-
-    def set_safeguard(self, s):
-        self._call('npgpe_set_safeguard', int(Safeguard(s)))
-
-    def set_baseline_split(self, on):
-        self._call('npgpe_set_baseline_split', int(bool(on)))
-
-    def set_sample_reuse(self, m):
-        self._call('npgpe_set_sample_reuse', _integer(m, 'sample_reuse'))
-
-    def set_adaptive_sampling(self, on):
-        self._call('npgpe_set_adaptive_sampling', int(bool(on)))
-
     # ---- stop criteria, best so far, bounds ----------------------------------
 
     def set_max_evaluations(self, n):
@@ -305,10 +247,8 @@ class Optimizer(Handle):
         """The StopReason that ends the run, NONE to go on; valid between asks too."""
         return StopReason(lib()('npgpe_should_stop')(self._handle()))
 
-    @property
-    def evaluations(self):
-        """Returns told over the optimizer's life (what max_evaluations counts)."""
-        return lib()('npgpe_evaluations')(self._handle())
+    evaluations = query('npgpe_evaluations',
+                        "Returns told over the optimizer's life (what max_evaluations counts).")
 
     @property
     def best(self):
@@ -355,9 +295,7 @@ class Optimizer(Handle):
     def discard_batch(self):
         self._call('npgpe_discard_batch')
 
-    @property
-    def asks_left(self):
-        return lib()('npgpe_asks_left')(self._handle())
+    asks_left = query('npgpe_asks_left')
 
     def optimize(self, objective, iterations=None):
         """Runs the ask/tell/step loop on objective(theta) -> float (a cost under
@@ -378,40 +316,18 @@ class Optimizer(Handle):
 
     # ---- getters -----------------------------------------------------------
 
-    def _vector_getter(self, name, n):
-        out = np.empty(n)
-        self._call(name, _dptr(out))
-        return out
-
-    @property
-    def mean(self):
-        return self._vector_getter('npgpe_get_mean', self._dim)
-
-    @property
-    def sigma(self):
-        return self._vector_getter('npgpe_get_sigma', self._dim)
-
-    @property
-    def gradient(self):
-        """The last step's gradient estimate."""
-        return self._vector_getter('npgpe_get_gradient', self._dim)
-
-    @property
-    def hessian(self):
-        """The last step's raw Hessian estimate, (dim, dim). Newton only."""
-        return self._vector_getter('npgpe_get_hessian', self._dim * self._dim).reshape(
-            self._dim, self._dim)
-
-    @property
-    def gradient_stderr(self):
-        """Standard errors of the last gradient estimate (inf where unknown)."""
-        return self._vector_getter('npgpe_get_gradient_stderr', self._dim)
-
-    @property
-    def hessian_stderr(self):
-        """Standard errors of the last Hessian estimate, (dim, dim). Newton only."""
-        return self._vector_getter('npgpe_get_hessian_stderr', self._dim * self._dim).reshape(
-            self._dim, self._dim)
+    mean = _array_property('npgpe_get_mean', 'The search mean (with bounds, its image in the box).')
+    sigma = _array_property('npgpe_get_sigma', 'The search standard deviations.')
+    gradient = _array_property('npgpe_get_gradient', "The last step's gradient estimate.")
+    hessian = _array_property('npgpe_get_hessian',
+                              "The last step's raw Hessian estimate, (dim, dim). Newton only.",
+                              matrix=True)
+    gradient_stderr = _array_property(
+        'npgpe_get_gradient_stderr',
+        'Standard errors of the last gradient estimate (inf where unknown).')
+    hessian_stderr = _array_property(
+        'npgpe_get_hessian_stderr',
+        'Standard errors of the last Hessian estimate, (dim, dim). Newton only.', matrix=True)
 
     @property
     def noise_estimate(self):
@@ -445,21 +361,15 @@ class Optimizer(Handle):
         self._call('npgpe_get_step_length', ctypes.byref(t))
         return t.value
 
-    @property
-    def iteration(self):
-        return lib()('npgpe_iteration')(self._handle())
+    iteration = query('npgpe_iteration')
 
     @property
     def dim(self):
         return self._dim
 
-    @property
-    def batch_size(self):
-        return lib()('npgpe_batch_size')(self._handle())
+    batch_size = query('npgpe_batch_size')
 
-    @property
-    def pending(self):
-        return lib()('npgpe_pending')(self._handle())
+    pending = query('npgpe_pending')
 
     # ---- checkpoint --------------------------------------------------------
 
@@ -527,3 +437,16 @@ def library_version():
 
 def version_string():
     return _lib.as_str(lib()('npgpe_version_string')())
+
+
+# The options whose setter only converts its value: set_<name>(value) calls
+# npgpe_set_<name>(handle, convert(value)).
+_OPTION_SETTERS = dict(
+    step_size=float, gradient_baseline=Baseline, hessian_baseline=Baseline, double_sampling=_on,
+    antithetic=_on, max_pending=int, eigen_floor=float, estimator=Estimator,
+    step_control=StepControl, candidate_evaluations=int, sigma_adaptation=_on,
+    safeguard=Safeguard, baseline_split=_on, adaptive_sampling=_on,
+    sample_reuse=lambda m: _integer(m, 'sample_reuse'))
+for _name, _convert in _OPTION_SETTERS.items():
+    setattr(Optimizer, 'set_' + _name, _setter('npgpe_set_' + _name, _convert))
+del _name, _convert
