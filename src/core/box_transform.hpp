@@ -14,8 +14,6 @@
 namespace libnpgpe {
 
 class BoxTransform {
-    friend class Checkpoint; // serializes the bounds (core/checkpoint.hpp)
-
 public:
     // Whether any bound is finite; without, T is the identity and costs nothing.
     bool active() const noexcept { return active_; }
@@ -41,6 +39,30 @@ public:
 
     // The margins of coordinate i: al below, au above (0 for an infinite bound).
     static double margin(double lo, double hi, double bound) noexcept;
+
+    // A flag, then the bounds if they were ever set (core/checkpoint_io.hpp);
+    // a reader refuses invalid bounds. Reading allocates.
+    template <class Io>
+    void fields(Io &io, std::size_t d)
+    {
+        bool stored = dim() == d;
+        io.flag("set", stored);
+        if (io.when("set", stored)) {
+            if constexpr (Io::reading) {
+                lower_.resize(static_cast<Eigen::Index>(d)); // may throw std::bad_alloc
+                upper_.resize(static_cast<Eigen::Index>(d));
+            }
+            io.f64s("lower", lower_, "dim");
+            io.f64s("upper", upper_, "dim");
+            if constexpr (Io::reading) {
+                if (io.ok() && first_invalid(d, lower_.data(), upper_.data()) >= 0)
+                    return io.fail("checkpoint holds invalid bounds");
+                if (io.ok())
+                    set(d, lower_.data(), upper_.data()); // recomputes active_
+            }
+        }
+        io.end();
+    }
 
 private:
     static double map1(double u, double lo, double hi) noexcept;

@@ -2,23 +2,24 @@
 // state in an explicit little-endian encoding, from which a loaded engine
 // continues bit-identically (same samples, same ids, same steps).
 //
-// Layout (every integer little-endian, every double its IEEE-754 bits as a u64):
-//   magic "NPGPE\r\n\x1a" (8) | format version u32 | payload length u64 |
-//   payload | CRC-32 (IEEE 802.3, reflected) of all bytes before it, u32
-// The payload is the shape (what the engine is constructed with) followed by
-// the state; both are listed, field by field and in order, in one place:
-// shape_fields() and state_fields() in checkpoint.cpp, used by the writer, the
-// size counter and the reader alike.
+// The format is specified in docs/checkpoint-format.md, whose field listings
+// are printed by describe() from the same field lists that write and read a
+// blob: shape_fields() and state_fields() in checkpoint.cpp, which call each
+// component's fields() (the ends they run on: core/checkpoint_io.hpp).
+// After a read, check_state() (checkpoint_check.cpp) runs each component's
+// check() and the checks that tie components to one another.
 //
-// To add a field: bump format_version, append the field where it belongs in
-// state_fields() as `if (io.version() >= N) io.f64(e.new_field_);`, and give
-// it, in the engine's constructor, the value an older blob must load with.
+// To add a field: bump format_version, append the field where it belongs as
+// `if (io.since(N)) io.f64("name", new_field_);`, give it, in the engine's
+// constructor, the value an older blob must load with, and regenerate the
+// document (checkpoint_format --update docs/checkpoint-format.md).
 // Blobs of every version from 1 to format_version stay readable.
 #pragma once
 
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/engine.hpp"
@@ -41,8 +42,8 @@ public:
     // Bytes of the blob of `e`.
     static std::size_t size(const Engine &e) noexcept;
 
-    // Writes the blob of `e`, size(e) bytes, to `out`. Allocates nothing.
-    // NPGPE_EINTERNAL if the linked GSL's mt19937 state is not laid out as expected.
+    // Writes the blob of `e`, size(e) bytes, to `out`. Allocates nothing;
+    // always NPGPE_OK.
     static npgpe_status save(const Engine &e, unsigned char *out, Error &err) noexcept;
 
     // Validates a blob and builds the engine it describes with
@@ -65,6 +66,11 @@ public:
         return restore(in, len, shape, e, err);
     }
 
+    // The field listing of format `version` (1 to format_version), as
+    // docs/checkpoint-format.md shows it, or "" with a message in err if a
+    // field list and its description disagree. Allocates.
+    static std::string describe(std::uint32_t version, Error &err);
+
 private:
     static Shape shape_of(const Engine &e) noexcept;
     static npgpe_status read_shape(const unsigned char *in, std::size_t len, Shape &shape,
@@ -72,17 +78,13 @@ private:
     static npgpe_status restore(const unsigned char *in, std::size_t len, const Shape &shape,
                                 Engine &e, Error &err);
     static npgpe_status check_state(const Engine &e, Error &err);
+    static const char *check_options(const Engine &e, Error &err);
+    static const char *check_step_control(const Engine &e) noexcept;
 
     template <class Io, class S> static void shape_fields(Io &io, S &shape);
-    template <class Io, class E> static void state_fields(Io &io, E &e);
-    template <class Io, class P> static void pending_fields(Io &io, P &p);
-    template <class Io, class S> static void estimator_fields(Io &io, S &est);
-    template <class Io, class S> static void variance_fields(Io &io, S &est);
-    template <class Io, class G> static void generator_fields(Io &io, G &gen);
-    template <class Io, class E> static void regression_fields(Io &io, E &e);
-    template <class Io, class B> static void bounds_fields(Io &io, B &box, std::size_t dim);
-    template <class Io, class S> static void stop_fields(Io &io, S &stop);
-    template <class Io, class E> static void reuse_fields(Io &io, E &e); // version 2
+    template <class Io> static void state_fields(Io &io, Engine &e);
+    template <class Io> static void regression_fields(Io &io, Engine &e);
+    template <class Io> static void reuse_fields(Io &io, Engine &e); // version 2
 };
 
 } // namespace libnpgpe

@@ -18,6 +18,14 @@ struct Gaussian {
 
     Eigen::Index dim() const noexcept { return mu.size(); }
 
+    // (core/checkpoint_io.hpp; Engine::validate checks what is loaded)
+    template <class Io>
+    void fields(Io &io)
+    {
+        io.f64s("mu", mu, "dim");
+        io.f64s("sigma", sigma, "dim");
+    }
+
     // theta = mu + sign * sigma .* z
     void theta(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double *out) const noexcept;
 

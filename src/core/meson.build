@@ -1,6 +1,8 @@
 core_sources = files(
   'engine.cpp',
   'checkpoint.cpp',
+  'checkpoint_check.cpp',
+  'checkpoint_format.cpp',
   'generator.cpp',
   'gaussian.cpp',
   'line_search.cpp',

@@ -32,8 +32,22 @@ public:
         return rep_dof_ > 0.0 ? std::sqrt(rep_sum_ / rep_dof_) : dof_ > 0.0 ? std::sqrt(sum_ / dof_) : 0.0;
     }
 
+    template <class Io>
+    void fields(Io &io)
+    {
+        io.f64("sum", sum_);
+        io.f64("dof", dof_);
+        io.f64("rep_sum", rep_sum_);
+        io.f64("rep_dof", rep_dof_);
+    }
+    const char *check() const noexcept
+    {
+        const bool ok = sum_ >= 0.0 && dof_ >= 0.0 && std::isfinite(dof_) && rep_sum_ >= 0.0 &&
+                        rep_dof_ >= 0.0 && std::isfinite(rep_dof_);
+        return ok ? nullptr : "noise estimate out of range";
+    }
+
 private:
-    friend class Checkpoint;
     static void pool(double &sum, double &dof, double w, double sd, std::size_t n) noexcept
     {
         if (n == 0 || !std::isfinite(sd))

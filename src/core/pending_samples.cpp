@@ -1,5 +1,8 @@
 #include "core/pending_samples.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace libnpgpe {
 
 PendingSamples::PendingSamples(Eigen::Index dim, std::size_t capacity)
@@ -52,6 +55,37 @@ std::int32_t PendingSamples::first_untold() const noexcept
         if (ids_[s] != 0 && !told_[s] && (best == none || index_[s] < index_[best]))
             best = static_cast<std::int32_t>(s);
     return best;
+}
+
+const char *PendingSamples::check(std::uint64_t first_seq, std::uint64_t next_seq, bool pairs) const
+{
+    const std::size_t cap = capacity();
+    std::vector<unsigned char> free_seen(cap, 0);
+    for (std::int32_t s : free_) {
+        if (ids_[static_cast<std::size_t>(s)] != 0 || free_seen[static_cast<std::size_t>(s)])
+            return "free list repeats a slot or lists an occupied one";
+        free_seen[static_cast<std::size_t>(s)] = 1;
+    }
+    std::vector<std::size_t> places;
+    places.reserve(in_use());
+    for (std::size_t s = 0; s < cap; ++s) {
+        if (ids_[s] == 0)
+            continue;
+        const std::uint64_t id = ids_[s], seq = id >> slot_bits;
+        if ((id & (max_capacity - 1)) != s || seq < first_seq || seq >= next_seq || index_[s] != seq - first_seq)
+            return "a pending id does not match its slot or its place in the batch";
+        if (!z_.col(static_cast<Eigen::Index>(s)).allFinite())
+            return "a pending perturbation is not finite";
+        if (told_[s] && (!pairs || !std::isfinite(ret_[s])))
+            return "a told sample still pending outside an antithetic pair, or its return is not finite";
+        if (!pairs && partner_[s] != none)
+            return "a sample has a partner outside antithetic sampling";
+        places.push_back(index_[s]);
+    }
+    std::sort(places.begin(), places.end());
+    if (std::adjacent_find(places.begin(), places.end()) != places.end())
+        return "two pending samples share a place in the batch";
+    return nullptr;
 }
 
 } // namespace libnpgpe

@@ -13,8 +13,6 @@
 namespace libnpgpe {
 
 class PendingSamples {
-    friend class Checkpoint; // serializes the table (core/checkpoint.hpp)
-
 public:
     static constexpr int slot_bits = 24;
     static constexpr std::size_t max_capacity = std::size_t(1) << slot_bits;
@@ -59,6 +57,19 @@ public:
         return (seq << slot_bits) | static_cast<std::uint64_t>(slot);
     }
 
+    // Only occupied slots are stored, in increasing order, then the stack of
+    // free slots, whose bottom is usually the run capacity-1, capacity-2, ...
+    // left by release_all() and is stored as its length (core/checkpoint_io.hpp).
+    // The table is sized by its owner before a read.
+    template <class Io>
+    void fields(Io &io);
+
+    // After a load: nullptr if every occupied slot holds a sample with a
+    // sequence number in [first_seq, next_seq) at its place seq - first_seq,
+    // told and linked only within antithetic pairs (`pairs`), and the free
+    // stack lists each free slot once; else what is wrong. Allocates.
+    const char *check(std::uint64_t first_seq, std::uint64_t next_seq, bool pairs) const;
+
 private:
     std::vector<std::uint64_t> ids_; // 0 marks a free slot
     std::vector<std::size_t> index_;
@@ -69,5 +80,80 @@ private:
     std::vector<std::int32_t> free_; // stack of free slots; capacity reserved once
     Eigen::MatrixXd z_;              // standardized perturbation, one column per slot
 };
+
+template <class Io>
+void PendingSamples::fields(Io &io)
+{
+    const std::size_t cap = capacity();
+    std::uint64_t used = in_use();
+    io.u64("in_use", used);
+    if constexpr (Io::reading) {
+        if (used > cap)
+            return io.fail("checkpoint holds %llu pending samples in a table of %zu",
+                           static_cast<unsigned long long>(used), cap);
+    }
+    std::size_t cursor = 0, previous = 0;
+    for (std::uint64_t k = 0, n = io.repeat("in_use", used); k < n; ++k) {
+        std::uint32_t slot = 0;
+        if constexpr (!Io::reading) {
+            while (ids_[cursor] == 0)
+                ++cursor;
+            slot = static_cast<std::uint32_t>(cursor++);
+        }
+        io.u32("slot", slot);
+        if constexpr (Io::reading) {
+            if (!io.ok())
+                return;
+            if (slot >= cap || (k > 0 && slot <= previous))
+                return io.fail("checkpoint's pending table lists slot %u out of order or beyond its "
+                               "capacity %zu", static_cast<unsigned>(slot), cap);
+            previous = slot;
+        }
+        io.u64("id", ids_[slot]);
+        io.count("index", index_[slot]);
+        io.byte_flag("told", told_[slot]);
+        io.f64("ret", ret_[slot]);
+        io.slot("partner", partner_[slot]);
+        io.f64s("z", z_.col(static_cast<Eigen::Index>(slot)), "dim");
+        if constexpr (Io::reading) {
+            if (ids_[slot] == 0)
+                return io.fail("checkpoint's pending slot %u has id 0", static_cast<unsigned>(slot));
+        }
+    }
+    io.end();
+
+    std::uint64_t run = 0;
+    if constexpr (!Io::reading)
+        while (run < free_.size() && free_[run] == static_cast<std::int32_t>(cap - 1 - run))
+            ++run;
+    std::uint64_t rest = free_.size() - run;
+    io.u64("free_run", run);
+    io.u64("free_rest", rest);
+    if constexpr (Io::reading) {
+        if (!io.ok())
+            return;
+        if (run > cap || rest > cap || run + rest != cap - used)
+            return io.fail("checkpoint's free list (%llu + %llu slots) does not complement %llu "
+                           "pending in %zu", static_cast<unsigned long long>(run),
+                           static_cast<unsigned long long>(rest), static_cast<unsigned long long>(used), cap);
+        free_.clear(); // its capacity stays reserved
+        for (std::uint64_t i = 0; i < run; ++i)
+            free_.push_back(static_cast<std::int32_t>(cap - 1 - i));
+    }
+    for (std::uint64_t i = 0, n = io.repeat("free_rest", rest); i < n; ++i) {
+        std::uint32_t s = 0;
+        if constexpr (!Io::reading)
+            s = static_cast<std::uint32_t>(free_[run + i]);
+        io.u32("free_slot", s);
+        if constexpr (Io::reading) {
+            if (!io.ok())
+                return;
+            if (s >= cap)
+                return io.fail("checkpoint's free list holds slot %u beyond %zu", static_cast<unsigned>(s), cap);
+            free_.push_back(static_cast<std::int32_t>(s));
+        }
+    }
+    io.end();
+}
 
 } // namespace libnpgpe

@@ -154,4 +154,15 @@ void RegressionEstimator::standard_errors(const Gaussian &dist, Eigen::VectorXd 
     }
 }
 
+const char *RegressionEstimator::check(std::size_t n_min, std::size_t n_max) const noexcept
+{
+    if (!std::isfinite(rr_) || rr_ < 0.0)
+        return "noise estimate out of range";
+    bool ok = n_ >= n_min && n_ <= n_max && scale_.valid(n_) && rhs_.allFinite() && (n_ > 0 || rhs_.isZero(0.0));
+    for (Eigen::Index j = 0; ok && j < gram_.cols(); ++j)
+        for (Eigen::Index i = 0; ok && i <= j; ++i)
+            ok = std::isfinite(gram_(i, j)) && (n_ > 0 || gram_(i, j) == 0.0);
+    return ok ? nullptr : "regression sums do not match the returns told";
+}
+
 } // namespace libnpgpe

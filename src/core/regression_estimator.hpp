@@ -64,8 +64,28 @@ public:
     double noise_sd() const noexcept;
     std::size_t residual_dof() const noexcept;
 
+    // The normal equations (core/checkpoint_io.hpp): only the upper triangle
+    // of the Gram matrix is state (estimate() mirrors it before each solve).
+    // The estimator is allocated by its owner before a read.
+    template <class Io>
+    void fields(Io &io)
+    {
+        io.count("n", n_);
+        scale_.fields(io, ReturnScale::reference_first);
+        io.f64_upper("gram", gram_, "gram");
+        io.f64s("rhs", rhs_, "p");
+    }
+    // The sum of squared returns, stored apart since format version 2.
+    template <class Io>
+    void residual_fields(Io &io)
+    {
+        io.f64("rr", rr_);
+    }
+    // After a load: nullptr if the sums are those of n_min <= n <= n_max
+    // samples, else what is wrong.
+    const char *check(std::size_t n_min, std::size_t n_max) const noexcept;
+
 private:
-    friend class Checkpoint;
     void basis(const Eigen::Ref<const Eigen::VectorXd> &z, double sign) noexcept;
     bool near(const SampleRing &ring, std::size_t k, const Gaussian &dist, double radius) noexcept;
 

@@ -51,8 +51,27 @@ public:
     double reference() const noexcept { return ref_; }
     int exponent() const noexcept { return exponent_; }
 
+    // The reference and exponent (core/checkpoint_io.hpp), in either of the
+    // two orders the format has them.
+    enum Order { exponent_first, reference_first };
+    template <class Io>
+    void fields(Io &io, Order order)
+    {
+        if (order == exponent_first)
+            io.i32("exponent", exponent_);
+        io.f64("reference", ref_);
+        if (order == reference_first)
+            io.i32("exponent", exponent_);
+    }
+    // Whether this is a scale sums of n samples can have: nothing before the
+    // first, and an exponent no finite return can push beyond 4096.
+    bool valid(std::size_t n) const noexcept
+    {
+        return std::isfinite(ref_) && exponent_ >= 0 && exponent_ <= 4096 &&
+               (n > 0 || (ref_ == 0.0 && exponent_ == 0));
+    }
+
 private:
-    friend class Checkpoint;
     double ref_ = 0.0;
     int exponent_ = 0;
 };

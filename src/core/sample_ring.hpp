@@ -4,7 +4,9 @@
 // distribution, as the points of BOBYQA's interpolation set do.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 #include <Eigen/Core>
 
@@ -28,8 +30,35 @@ public:
     Eigen::MatrixXd::ConstColXpr theta(std::size_t k) const noexcept { return theta_.col(slot(k)); }
     double ret(std::size_t k) const noexcept { return ret_[slot(k)]; }
 
+    // The filled slots 0 .. count - 1 (core/checkpoint_io.hpp): the ring is
+    // sized by its owner before a read.
+    template <class Io>
+    void fields(Io &io)
+    {
+        io.count("head", head_);
+        io.count("count", count_);
+        if constexpr (Io::reading) {
+            if (count_ > capacity() || (count_ < capacity() && head_ != count_) ||
+                (capacity() > 0 && head_ >= capacity()))
+                return io.fail("checkpoint's sample ring holds %zu samples at %zu in %zu slots", count_,
+                               head_, capacity());
+        }
+        for (std::uint64_t k = 0, n = io.repeat("count", count_); k < n; ++k) {
+            io.f64s("theta", theta_.col(static_cast<Eigen::Index>(k)), "dim");
+            io.f64("ret", ret_[static_cast<Eigen::Index>(k)]);
+        }
+        io.end();
+    }
+    // After a load: nullptr, or what makes a sample unusable.
+    const char *check() const noexcept
+    {
+        for (std::size_t k = 0; k < count_; ++k)
+            if (!theta(k).allFinite() || !std::isfinite(ret(k)))
+                return "a reused sample is not finite";
+        return nullptr;
+    }
+
 private:
-    friend class Checkpoint;
     Eigen::Index slot(std::size_t k) const noexcept
     {
         const std::size_t c = capacity();

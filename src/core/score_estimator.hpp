@@ -28,8 +28,6 @@ namespace libnpgpe {
 
 template <class Block> // Eigen::VectorXd or Eigen::MatrixXd
 class ScoreEstimator {
-    friend class Checkpoint; // serializes the running sums (core/checkpoint.hpp)
-
 public:
     template <class... Size>
     explicit ScoreEstimator(Size... size)
@@ -117,6 +115,46 @@ public:
             const double var = (sq - s * (s / n)) / (n - 1.0);
             se.data()[i] = var > 0.0 ? std::sqrt(var / n) : 0.0;
         }
+    }
+
+    // The running sums (core/checkpoint_io.hpp), `extent` naming the size of
+    // the score term; the variance and baseline-split sums are listed apart
+    // since format version 2 stores them later in the blob.
+    template <class Io>
+    void fields(Io &io, const char *extent)
+    {
+        io.count("n", n_);
+        scale_.fields(io, ReturnScale::exponent_first);
+        io.f64("sum_Rww", sum_Rww_);
+        io.f64("sum_ww", sum_ww_);
+        io.f64s("sum_wR", sum_wR_, extent);
+        io.f64s("sum_w", sum_w_, extent);
+    }
+    template <class Io>
+    void variance_fields(Io &io, const char *extent)
+    {
+        io.count("n_other", n_other_);
+        io.f64("sum_Rww_other", sum_Rww_other_);
+        io.f64("sum_ww_other", sum_ww_other_);
+        io.f64s("sum_w2", sum_w2_, extent);
+        io.f64s("sum_w2R", sum_w2R_, extent);
+        io.f64s("sum_w2RR", sum_w2RR_, extent);
+    }
+
+    // After a load: nullptr if the sums are those of n samples of the
+    // estimate and n_other of the baseline only, else what is wrong.
+    const char *check(std::size_t n, std::size_t n_other) const noexcept
+    {
+        if (n_ != n || !scale_.valid(n + n_other_) || !std::isfinite(sum_Rww_) || !(sum_ww_ >= 0.0) ||
+            !std::isfinite(sum_ww_) || !sum_wR_.allFinite() || !sum_w_.allFinite() ||
+            (n == 0 && !(sum_Rww_ == 0.0 && sum_ww_ == 0.0 && sum_wR_.isZero(0.0) && sum_w_.isZero(0.0))))
+            return "running sums do not match the returns told";
+        if (n_other_ != n_other || !std::isfinite(sum_Rww_other_) || !(sum_ww_other_ >= 0.0) ||
+            !std::isfinite(sum_ww_other_) || !sum_w2R_.allFinite() || !sum_w2RR_.allFinite() ||
+            !sum_w2_.allFinite() || (sum_w2_.array() < 0.0).any() || (sum_w2RR_.array() < 0.0).any() ||
+            (n_other == 0 && !(sum_Rww_other_ == 0.0 && sum_ww_other_ == 0.0)))
+            return "variance or baseline sums do not match the returns told";
+        return nullptr;
     }
 
 private:

@@ -79,4 +79,15 @@ npgpe_stop_reason StopCriteria::reason(bool step_due) const noexcept
     return NPGPE_STOP_NONE;
 }
 
+const char *StopCriteria::check() const noexcept
+{
+    if (std::isnan(target) || target == -INFINITY || !(std::isfinite(xtol) && xtol >= 0.0))
+        return "stop settings out of their domain";
+    if (std::isnan(last_step_) || last_step_ < 0.0 || !best_theta_.allFinite() ||
+        (has_best_ ? !std::isfinite(best_) || evaluations_ == 0
+                   : (best_ != -INFINITY || improved_ || !best_theta_.isZero(0.0))))
+        return "best so far inconsistent";
+    return nullptr;
+}
+
 } // namespace libnpgpe

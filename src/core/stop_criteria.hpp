@@ -16,8 +16,6 @@
 namespace libnpgpe {
 
 class StopCriteria {
-    friend class Checkpoint; // serializes settings and state (core/checkpoint.hpp)
-
 public:
     static constexpr std::size_t default_patience = 20;
 
@@ -59,6 +57,26 @@ public:
     // step_due: every return of the current phase is told, so that a step
     // needs no more evaluations (the budget then lets it be taken).
     npgpe_stop_reason reason(bool step_due) const noexcept;
+
+    // Settings and state (core/checkpoint_io.hpp).
+    template <class Io>
+    void fields(Io &io)
+    {
+        io.u64("max_evaluations", max_evaluations);
+        io.f64("target", target);
+        io.f64("xtol", xtol);
+        io.count("patience", patience);
+        io.u64("evaluations", evaluations_);
+        io.flag("has_best", has_best_);
+        io.f64("best", best_);
+        io.f64s("best_theta", best_theta_, "dim");
+        io.f64("last_step", last_step_);
+        io.count("stale", stale_);
+        io.flag("improved", improved_);
+    }
+    // After a load: nullptr, or what no sequence of calls could have made.
+    // (Whether the best theta lies in the bounds is the engine's to check.)
+    const char *check() const noexcept;
 
 private:
     std::uint64_t evaluations_ = 0;

@@ -12,6 +12,14 @@ test('test_create_enomem',
     dependencies : [npgpe_dep, cmocka, gsl]),
   suite : ['reliability', 'c'], timeout : 300)
 
+# docs/checkpoint-format.md's field listings, printed by the code that reads
+# and writes blobs: the document must hold exactly what it prints.
+checkpoint_format = executable('checkpoint_format', 'checkpoint_format.cpp',
+  dependencies : [npgpe_internal_dep])
+format_doc = meson.project_source_root() / 'docs' / 'checkpoint-format.md'
+test('checkpoint_format_document', checkpoint_format, args : ['--check', format_doc],
+  suite : ['reliability', 'docs'])
+
 test('test_checkpoint',
   executable('test_checkpoint', 'test_checkpoint.c',
     dependencies : [npgpe_dep, cmocka, m_dep]),
