@@ -20,6 +20,12 @@ format_doc = meson.project_source_root() / 'docs' / 'checkpoint-format.md'
 test('checkpoint_format_document', checkpoint_format, args : ['--check', format_doc],
   suite : ['reliability', 'docs'])
 
+# The generator against GSL's gsl_rng_mt19937, which wrote the old blobs.
+test('test_generator',
+  executable('test_generator', 'test_generator.cpp',
+    dependencies : [npgpe_internal_dep, gsl, cmocka]),
+  suite : ['reliability', 'c'], timeout : 300)
+
 test('test_checkpoint',
   executable('test_checkpoint', 'test_checkpoint.c',
     dependencies : [npgpe_dep, cmocka, m_dep]),
