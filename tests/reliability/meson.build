@@ -28,6 +28,7 @@ test('test_generator',
 
 test('test_checkpoint',
   executable('test_checkpoint', 'test_checkpoint.c',
+    c_args : ['-DNPGPE_FORMAT_DOC="' + format_doc + '"'],
     dependencies : [npgpe_dep, cmocka, m_dep]),
   suite : ['reliability', 'c'], timeout : 600)
 

@@ -23,7 +23,7 @@
 
 #include <npgpe.h>
 
-#include "blob_layout.h"
+#include "blob_format.h"
 #include "data/v1_blobs.h"
 
 #define MAXD 3
@@ -405,6 +405,72 @@ static void test_load_then_save_gives_the_same_blob(void **state)
 }
 
 
+/* ---- the format document -------------------------------------------------- */
+
+/* Where docs/checkpoint-format.md puts the k-th field called `name` in the
+ * blob F was parsed from. */
+static size_t field_at(const blob_format *F, const char *name, size_t k)
+{
+    const size_t at = blob_at(F, name, k);
+    if (at < BLOB_HEADER)
+        fail_msg("the format document has no field %s (occurrence %zu) in this blob", name, k);
+    return at;
+}
+#define AT(name) field_at(&F, (name), 0)
+#define AT_K(name, k) field_at(&F, (name), (k))
+
+/* The fields the document lists for a blob's version cover its payload
+ * exactly, and hold what the handle reports through the API. */
+static void expect_document_describes(const unsigned char *blob, size_t len, const char *what, const npgpe *h)
+{
+    blob_format F;
+    if (blob_format_parse(blob, len, &F) != 0)
+        fail_msg("%s: the format document's listing of version %u does not cover the blob's %zu bytes "
+                 "(it stops at %zu)", what, (unsigned)get_u32(blob + BLOB_VERSION), len, F.end);
+    if (h) {
+        assert_int_equal(blob_value(&F, "shape.dim"), npgpe_dim(h));
+        assert_int_equal(blob_value(&F, "pending.in_use"), npgpe_pending(h));
+        assert_int_equal(blob_value(&F, "iteration"), npgpe_iteration(h));
+        double mu[MAXD];
+        assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
+        for (size_t i = 0; i < npgpe_dim(h); ++i)
+            assert_true(get_f64(blob + AT("distribution.mu") + 8 * i) == mu[i]);
+    }
+    blob_format_free(&F);
+}
+
+static void test_the_format_document_describes_every_blob(void **state)
+{
+    (void)state;
+    for (size_t i = 0; i < N_CONFIGS; ++i) {
+        in_flight fl;
+        npgpe *h = make(&configs[i]);
+        run_to_save_point(h, &configs[i], &fl);
+        size_t len = 0;
+        unsigned char *blob = save(h, &len);
+        expect_document_describes(blob, len, configs[i].name, h);
+        free(blob);
+        npgpe_destroy(h);
+    }
+    /* Bounds, whose fields are present only once set. */
+    npgpe *h = make(&configs[0]);
+    const double lo[3] = {-2.0, -3.0, -4.0}, hi[3] = {2.0, 3.0, 4.0};
+    assert_int_equal(npgpe_set_bounds(h, lo, hi), NPGPE_OK);
+    size_t len = 0;
+    unsigned char *blob = save(h, &len);
+    expect_document_describes(blob, len, "bounds", NULL);
+    blob_format F;
+    assert_int_equal(blob_format_parse(blob, len, &F), 0);
+    assert_true(get_f64(blob + AT("box.lower") + 8) == -3.0 && get_f64(blob + AT("box.upper") + 16) == 4.0);
+    blob_format_free(&F);
+    free(blob);
+    npgpe_destroy(h);
+    /* Version 1, with its own listing. */
+    expect_document_describes(v1_blob_newton, sizeof v1_blob_newton, "version 1", NULL);
+    expect_document_describes(v1_blob_newton_antithetic_regression,
+                              sizeof v1_blob_newton_antithetic_regression, "version 1 regression", NULL);
+}
+
 /* ---- refusals ------------------------------------------------------------ */
 
 /* A blob mid-batch, with a told half of an antithetic pair and an open pair. */
@@ -577,10 +643,10 @@ static void test_consistent_checksum_but_inconsistent_fields_are_corrupt(void **
     unsigned char *orig = rich_blob(&len, 6); /* Newton, antithetic, dim 3, batch 12 */
     unsigned char *b = malloc(len);
     assert_non_null(b);
-    blob_layout L;
-    assert_int_equal(blob_layout_parse(orig, len, &L), 0);
-    assert_int_equal(L.dim, 3);
-    assert_true(L.in_use >= 3);
+    blob_format F;
+    assert_int_equal(blob_format_parse(orig, len, &F), 0);
+    assert_int_equal(blob_value(&F, "shape.dim"), 3);
+    assert_true(blob_value(&F, "pending.in_use") >= 3);
 
 #define MUTATE(what, needle, stmt)                                                                 \
     do {                                                                                           \
@@ -590,68 +656,69 @@ static void test_consistent_checksum_but_inconsistent_fields_are_corrupt(void **
         expect_corrupt(b, len, what, needle);                                                      \
     } while (0)
 
-    MUTATE("method 3", "method", put_u32(b + L.method, 3));
-    MUTATE("method PGPE with Newton options", NULL, put_u32(b + L.method, NPGPE_PGPE));
-    MUTATE("dim 0", "dim", put_u64(b + L.dim_at, 0));
-    MUTATE("dim 2^40", "dim", put_u64(b + L.dim_at, (uint64_t)1 << 40));
-    MUTATE("dim 4", NULL, put_u64(b + L.dim_at, 4));
-    MUTATE("batch 1", NULL, put_u64(b + L.batch_at, 1));
-    MUTATE("batch 13 (odd, antithetic)", "even", put_u64(b + L.batch_at, 13));
-    MUTATE("batch 6 (fewer than asked)", NULL, put_u64(b + L.batch_at, 6));
-    MUTATE("max_pending 0", "max_pending", put_u64(b + L.max_pending_at, 0));
-    MUTATE("max_pending 2^25", "max_pending", put_u64(b + L.max_pending_at, (uint64_t)1 << 25));
-    MUTATE("Newton step size 2", "step size", put_f64(b + L.step_size, 2.0));
-    MUTATE("step size NaN", "step size", put_f64(b + L.step_size, NAN));
-    MUTATE("baseline 2", "baseline", b[L.grad_baseline] = 2);
-    MUTATE("flag 2", "flag", b[L.double_sampling] = 2);
-    MUTATE("eigen floor 0", "floor", put_f64(b + L.eigen_floor, 0.0));
-    MUTATE("eigen floor 2", "floor", put_f64(b + L.eigen_floor, 2.0));
-    MUTATE("estimator 2", NULL, b[L.estimator] = 2);
-    MUTATE("step control 3", NULL, b[L.step_control] = 3);
-    MUTATE("candidate evaluations 0", "candidate", put_u64(b + L.candidate_evaluations, 0));
-    MUTATE("mu NaN", "mean0", put_f64(b + L.mu, NAN));
-    MUTATE("mu inf", "mean0", put_f64(b + L.mu + 8, INFINITY));
-    MUTATE("mu 1e301", "mean0", put_f64(b + L.mu, 1e301));
-    MUTATE("sigma 0", "sigma", put_f64(b + L.sigma, 0.0));
-    MUTATE("sigma -1", "sigma", put_f64(b + L.sigma + 16, -1.0));
-    MUTATE("sigma0 NaN", "sigma", put_f64(b + L.sigma0, NAN));
-    MUTATE("asked beyond batch", NULL, put_u64(b + L.asked, 13));
-    MUTATE("asked one more", NULL, put_u64(b + L.asked, get_u64(orig + L.asked) + 1));
-    MUTATE("told one more", "told", put_u64(b + L.told, get_u64(orig + L.told) + 1));
-    MUTATE("told one less", "told", put_u64(b + L.told, get_u64(orig + L.told) - 1));
-    MUTATE("seq 0", "sequence", put_u64(b + L.seq, 0));
-    MUTATE("seq one more", NULL, put_u64(b + L.seq, get_u64(orig + L.seq) + 1));
-    MUTATE("seq 2^41", "sequence", put_u64(b + L.seq, (uint64_t)1 << 41));
-    MUTATE("open pair beyond the table", NULL, put_u32(b + L.open_pair, 5000));
-    MUTATE("open pair none with an open sample", "open", put_u32(b + L.open_pair, 0xffffffffu));
-    MUTATE("phase 2", NULL, b[L.phase] = 2);
-    MUTATE("phase 1 without step control", "step-length", b[L.phase] = 1);
-    MUTATE("generator position 625", "generator", put_u32(b + L.mti, 625));
-    MUTATE("generator state zero", "generator", memset(b + L.mt, 0, 624 * 4));
-    MUTATE("in_use one more", NULL, put_u64(b + L.in_use_at, L.in_use + 1));
-    MUTATE("in_use one less", NULL, put_u64(b + L.in_use_at, L.in_use - 1));
-    MUTATE("pending slot out of order", "order", put_u32(b + L.entry[1], get_u32(orig + L.entry[0])));
-    MUTATE("pending slot beyond capacity", NULL, put_u32(b + L.entry[0], 12));
-    MUTATE("pending id 0", "id", put_u64(b + L.entry[0] + 4, 0));
-    MUTATE("pending id of another slot", "id", put_u64(b + L.entry[0] + 4, get_u64(orig + L.entry[1] + 4)));
+    MUTATE("method 3", "method", put_u32(b + AT("shape.method"), 3));
+    MUTATE("method PGPE with Newton options", NULL, put_u32(b + AT("shape.method"), NPGPE_PGPE));
+    MUTATE("dim 0", "dim", put_u64(b + AT("shape.dim"), 0));
+    MUTATE("dim 2^40", "dim", put_u64(b + AT("shape.dim"), (uint64_t)1 << 40));
+    MUTATE("dim 4", NULL, put_u64(b + AT("shape.dim"), 4));
+    MUTATE("batch 1", NULL, put_u64(b + AT("shape.batch_size"), 1));
+    MUTATE("batch 13 (odd, antithetic)", "even", put_u64(b + AT("shape.batch_size"), 13));
+    MUTATE("batch 6 (fewer than asked)", NULL, put_u64(b + AT("shape.batch_size"), 6));
+    MUTATE("max_pending 0", "max_pending", put_u64(b + AT("shape.max_pending"), 0));
+    MUTATE("max_pending 2^25", "max_pending", put_u64(b + AT("shape.max_pending"), (uint64_t)1 << 25));
+    MUTATE("Newton step size 2", "step size", put_f64(b + AT("options.step_size"), 2.0));
+    MUTATE("step size NaN", "step size", put_f64(b + AT("options.step_size"), NAN));
+    MUTATE("baseline 2", "baseline", b[AT("options.gradient_baseline")] = 2);
+    MUTATE("flag 2", "flag", b[AT("options.double_sampling")] = 2);
+    MUTATE("eigen floor 0", "floor", put_f64(b + AT("options.eigen_floor"), 0.0));
+    MUTATE("eigen floor 2", "floor", put_f64(b + AT("options.eigen_floor"), 2.0));
+    MUTATE("estimator 2", NULL, b[AT("options.estimator")] = 2);
+    MUTATE("step control 3", NULL, b[AT("options.step_control")] = 3);
+    MUTATE("candidate evaluations 0", "candidate", put_u64(b + AT("options.candidate_evaluations"), 0));
+    MUTATE("mu NaN", "mean0", put_f64(b + AT("distribution.mu"), NAN));
+    MUTATE("mu inf", "mean0", put_f64(b + AT("distribution.mu") + 8, INFINITY));
+    MUTATE("mu 1e301", "mean0", put_f64(b + AT("distribution.mu"), 1e301));
+    MUTATE("sigma 0", "sigma", put_f64(b + AT("distribution.sigma"), 0.0));
+    MUTATE("sigma -1", "sigma", put_f64(b + AT("distribution.sigma") + 16, -1.0));
+    MUTATE("sigma0 NaN", "sigma", put_f64(b + AT("sigma0"), NAN));
+    MUTATE("asked beyond batch", NULL, put_u64(b + AT("asked"), 13));
+    MUTATE("asked one more", NULL, put_u64(b + AT("asked"), get_u64(orig + AT("asked")) + 1));
+    MUTATE("told one more", "told", put_u64(b + AT("told"), get_u64(orig + AT("told")) + 1));
+    MUTATE("told one less", "told", put_u64(b + AT("told"), get_u64(orig + AT("told")) - 1));
+    MUTATE("seq 0", "sequence", put_u64(b + AT("seq"), 0));
+    MUTATE("seq one more", NULL, put_u64(b + AT("seq"), get_u64(orig + AT("seq")) + 1));
+    MUTATE("seq 2^41", "sequence", put_u64(b + AT("seq"), (uint64_t)1 << 41));
+    MUTATE("open pair beyond the table", NULL, put_u32(b + AT("open_pair"), 5000));
+    MUTATE("open pair none with an open sample", "open", put_u32(b + AT("open_pair"), 0xffffffffu));
+    MUTATE("phase 2", NULL, b[AT("phase")] = 2);
+    MUTATE("phase 1 without step control", "step-length", b[AT("phase")] = 1);
+    MUTATE("generator position 625", "generator", put_u32(b + AT("generator.mti"), 625));
+    MUTATE("generator state zero", "generator", memset(b + AT("generator.mt"), 0, 624 * 4));
+    MUTATE("in_use one more", NULL, put_u64(b + AT("pending.in_use"), blob_value(&F, "pending.in_use") + 1));
+    MUTATE("in_use one less", NULL, put_u64(b + AT("pending.in_use"), blob_value(&F, "pending.in_use") - 1));
+    MUTATE("pending slot out of order", "order", put_u32(b + AT_K("pending.slot", 1), get_u32(orig + AT_K("pending.slot", 0))));
+    MUTATE("pending slot beyond capacity", NULL, put_u32(b + AT_K("pending.slot", 0), 12));
+    MUTATE("pending id 0", "id", put_u64(b + AT_K("pending.id", 0), 0));
+    MUTATE("pending id of another slot", "id", put_u64(b + AT_K("pending.id", 0), get_u64(orig + AT_K("pending.id", 1))));
     MUTATE("pending id of a later sample", "id",
-           put_u64(b + L.entry[0] + 4, get_u64(orig + L.entry[0] + 4) + ((uint64_t)100 << 24)));
-    MUTATE("pending index changed", NULL, put_u64(b + L.entry[0] + 12, get_u64(orig + L.entry[0] + 12) ^ 1));
-    MUTATE("told flag flipped", NULL, b[L.entry[0] + 20] ^= 1);
+           put_u64(b + AT_K("pending.id", 0), get_u64(orig + AT_K("pending.id", 0)) + ((uint64_t)100 << 24)));
+    MUTATE("pending index changed", NULL, put_u64(b + AT_K("pending.index", 0), get_u64(orig + AT_K("pending.index", 0)) ^ 1));
+    MUTATE("told flag flipped", NULL, b[AT_K("pending.told", 0)] ^= 1);
     MUTATE("told return NaN", NULL, {
-        for (size_t k = 0; k < L.in_use; ++k)
-            if (b[L.entry[k] + 20])
-                put_f64(b + L.entry[k] + 21, NAN);
+        for (size_t k = 0; k < blob_value(&F, "pending.in_use"); ++k)
+            if (b[AT_K("pending.told", k)])
+                put_f64(b + AT_K("pending.ret", k), NAN);
     });
-    MUTATE("partner changed", "partner", put_u32(b + L.entry[0] + 29, get_u32(orig + L.entry[0] + 29) ^ 1));
-    MUTATE("perturbation NaN", "perturbation", put_f64(b + L.entry[0] + 33, NAN));
-    MUTATE("mirror not mirrored", NULL, put_f64(b + L.entry[1] + 33, get_f64(orig + L.entry[1] + 33) * 0.5));
-    MUTATE("free list run too long", "free", put_u64(b + L.free_run, get_u64(orig + L.free_run) + 1));
-    MUTATE("gradient count changed", "sums", put_u64(b + L.grad_n, get_u64(orig + L.grad_n) + 1));
-    MUTATE("gradient exponent negative", "sums", put_u32(b + L.grad_n + 8, 0xffffffffu));
-    MUTATE("Hessian count changed", "sums", put_u64(b + L.hess_n, get_u64(orig + L.hess_n) ^ 1));
-    MUTATE("Hessian sum inf", "sums", put_f64(b + L.hess_n + 36, INFINITY));
+    MUTATE("partner changed", "partner", put_u32(b + AT_K("pending.partner", 0), get_u32(orig + AT_K("pending.partner", 0)) ^ 1));
+    MUTATE("perturbation NaN", "perturbation", put_f64(b + AT_K("pending.z", 0), NAN));
+    MUTATE("mirror not mirrored", NULL, put_f64(b + AT_K("pending.z", 1), get_f64(orig + AT_K("pending.z", 1)) * 0.5));
+    MUTATE("free list run too long", "free", put_u64(b + AT("pending.free_run"), get_u64(orig + AT("pending.free_run")) + 1));
+    MUTATE("gradient count changed", "sums", put_u64(b + AT("gradient.n"), get_u64(orig + AT("gradient.n")) + 1));
+    MUTATE("gradient exponent negative", "sums", put_u32(b + AT("gradient.exponent"), 0xffffffffu));
+    MUTATE("Hessian count changed", "sums", put_u64(b + AT("hessian.n"), get_u64(orig + AT("hessian.n")) ^ 1));
+    MUTATE("Hessian sum inf", "sums", put_f64(b + AT("hessian.sum_wR"), INFINITY));
 #undef MUTATE
+    blob_format_free(&F);
     free(b);
     free(orig);
 }
@@ -667,10 +734,12 @@ static void test_mutated_blobs_with_valid_checksums_never_break_a_handle(void **
         unsigned char *orig = rich_blob(&len, picks[k]);
         unsigned char *b = malloc(len);
         assert_non_null(b);
-        blob_layout L;
-        assert_int_equal(blob_layout_parse(orig, len, &L), 0);
+        blob_format F;
+        assert_int_equal(blob_format_parse(orig, len, &F), 0);
+        const size_t mt = AT("generator.mt"), mt_end = mt + 624 * 4;
+        blob_format_free(&F);
         for (size_t i = BLOB_HEADER; i + 4 < len; ++i) {
-            if (i >= L.mt && i < L.mt + 624 * 4 && i % 29 != 0)
+            if (i >= mt && i < mt_end && i % 29 != 0)
                 continue; /* the generator words: a sample of them */
             for (int m = 0; m < 3; ++m) {
                 memcpy(b, orig, len);
@@ -752,6 +821,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_every_single_bit_flip_is_corrupt),
         cmocka_unit_test(test_every_truncation_and_extension_is_corrupt),
         cmocka_unit_test(test_version_1_blobs_load_and_continue_as_written),
+        cmocka_unit_test(test_the_format_document_describes_every_blob),
         cmocka_unit_test(test_wrong_version_is_corrupt),
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
         cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),
