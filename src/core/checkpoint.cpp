@@ -6,7 +6,7 @@
 #include <iterator>
 #include <limits>
 
-#include "core/checkpoint_io.hpp"
+#include "core/checkpoint_describe.hpp"
 
 namespace libnpgpe {
 

@@ -6,7 +6,7 @@
 #include <iterator>
 
 #include "core/checkpoint.hpp"
-#include "core/checkpoint_io.hpp"
+#include "core/checkpoint_describe.hpp"
 
 namespace libnpgpe {
 
