@@ -78,7 +78,7 @@ private:
     static npgpe_status restore(const unsigned char *in, std::size_t len, const Shape &shape,
                                 Engine &e, Error &err);
     static npgpe_status check_state(const Engine &e, Error &err);
-    static const char *check_options(const Engine &e, Error &err);
+    static const char *check_options(const Engine &e, Error &scratch);
     static const char *check_step_control(const Engine &e) noexcept;
 
     template <class Io, class S> static void shape_fields(Io &io, S &shape);

@@ -32,10 +32,9 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
     const auto bad = [&err](const char *what) {
         return err.fail(NPGPE_ECORRUPT, "checkpoint is inconsistent: %s", what);
     };
-    const char *what = check_options(e, err);
-    if (!what)
-        return NPGPE_ECORRUPT; // the message is set
-    if (*what)
+    Error scratch;
+    const char *what = check_options(e, scratch);
+    if (what)
         return bad(what);
 
     // Counters. Samples of the current phase have sequence numbers
@@ -129,22 +128,17 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
 }
 
 // The options and the distribution by the rules of create and the setters:
-// "" if they hold, a reason if not, nullptr with the message in err.
-const char *Checkpoint::check_options(const Engine &e, Error &err)
+// nullptr, or a reason (which may be the text of `scratch`).
+const char *Checkpoint::check_options(const Engine &e, Error &scratch)
 {
     const Options &o = e.opt_;
     const Options defaults;
     const bool newton = o.method == NPGPE_NEWTON;
     const std::size_t dim = e.dim(), cap = e.pending_.capacity();
-    {
-        Error inner;
-        if (Engine::validate(o.method, dim, e.dist_.mu.data(), e.dist_.sigma.data(), e.batch_, inner) ||
-            Engine::validate(o.method, dim, e.dist_.mu.data(), e.sigma0_.data(), e.batch_, inner) ||
-            e.check_sampling_layout(o.double_sampling, o.antithetic, cap, inner)) {
-            err.fail(NPGPE_ECORRUPT, "checkpoint is inconsistent: %s", inner.text());
-            return nullptr;
-        }
-    }
+    if (Engine::validate(o.method, dim, e.dist_.mu.data(), e.dist_.sigma.data(), e.batch_, scratch) ||
+        Engine::validate(o.method, dim, e.dist_.mu.data(), e.sigma0_.data(), e.batch_, scratch) ||
+        e.check_sampling_layout(o.double_sampling, o.antithetic, cap, scratch))
+        return scratch.text();
     if (!(std::isfinite(o.step_size) && o.step_size > 0.0) || (newton && o.step_size != 1.0))
         return "step size out of its domain";
     if (!(o.eigen_floor > 0.0 && o.eigen_floor <= 1.0))
@@ -170,7 +164,7 @@ const char *Checkpoint::check_options(const Engine &e, Error &err)
         return "Newton-only options changed on a method without a Hessian";
     if (e.phase_ == Engine::candidates && o.step_control == NPGPE_STEP_UNIT)
         return "a step-length phase without step-length control";
-    return "";
+    return nullptr;
 }
 
 // Step-length control and what the last step used: nullptr, or a reason.

@@ -32,36 +32,35 @@ gsl_rng *ours()
     return r;
 }
 
-void test_words_match_gsl_mt19937_for_a_million_draws(void **)
+// Mismatches between a million draws of ours and of GSL's from each seed.
+template <class Draws>
+long mismatches_over_the_seeds(Draws differ)
 {
+    long mismatches = 0;
     for (unsigned long seed : seeds) {
         gsl_rng *a = ours(), *b = gsl_rng_alloc(gsl_rng_mt19937);
         gsl_rng_set(a, seed);
         gsl_rng_set(b, seed);
-        long mismatches = 0;
         for (long i = 0; i < 1000000; ++i)
-            mismatches += gsl_rng_get(a) != gsl_rng_get(b);
-        assert_int_equal(mismatches, 0);
+            mismatches += differ(a, b);
         gsl_rng_free(a);
         gsl_rng_free(b);
     }
+    return mismatches;
+}
+
+void test_words_match_gsl_mt19937_for_a_million_draws(void **)
+{
+    assert_int_equal(mismatches_over_the_seeds([](gsl_rng *a, gsl_rng *b) { return gsl_rng_get(a) != gsl_rng_get(b); }), 0);
 }
 
 void test_uniforms_and_gaussians_match_gsl_mt19937(void **)
 {
-    for (unsigned long seed : seeds) {
-        gsl_rng *a = ours(), *b = gsl_rng_alloc(gsl_rng_mt19937);
-        gsl_rng_set(a, seed);
-        gsl_rng_set(b, seed);
-        long mismatches = 0;
-        for (long i = 0; i < 1000000; ++i) {
-            mismatches += gsl_rng_uniform(a) != gsl_rng_uniform(b);
-            mismatches += gsl_ran_gaussian_ziggurat(a, 1.0) != gsl_ran_gaussian_ziggurat(b, 1.0);
-        }
-        assert_int_equal(mismatches, 0);
-        gsl_rng_free(a);
-        gsl_rng_free(b);
-    }
+    assert_int_equal(mismatches_over_the_seeds([](gsl_rng *a, gsl_rng *b) {
+                         return (gsl_rng_uniform(a) != gsl_rng_uniform(b)) +
+                                (gsl_ran_gaussian_ziggurat(a, 1.0) != gsl_ran_gaussian_ziggurat(b, 1.0));
+                     }),
+                     0);
 }
 
 // The handle's generator folds its 64-bit seed and draws standard normals.
