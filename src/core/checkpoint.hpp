@@ -68,7 +68,7 @@ public:
 
     // The field listing of format `version` (1 to format_version), as
     // docs/checkpoint-format.md shows it, or "" with a message in err if a
-    // field list and its description disagree. Allocates.
+    // field list and its description disagree. Allocates (may throw std::bad_alloc).
     static std::string describe(std::uint32_t version, Error &err);
 
 private:
