@@ -12,8 +12,9 @@ version_script = meson.current_source_dir() / 'npgpe.map'
 # multiply-add (g++ contracts a*b+c on AArch64 and s390x) and no explicit SIMD in
 # Eigen (SSE2 packets on x86-64, NEON fused multiply-adds on AArch64, scalar code
 # on s390x sum in different orders).
-npgpe_cpp_args = ['-DNPGPE_BUILDING', '-DEIGEN_NO_DEBUG', '-DEIGEN_MPL2_ONLY', '-ffp-contract=off',
-                  '-DEIGEN_DONT_VECTORIZE']
+# The core's Eigen configuration, also that of the benchmarks' floors.
+npgpe_eigen_args = ['-DEIGEN_NO_DEBUG', '-DEIGEN_MPL2_ONLY', '-ffp-contract=off', '-DEIGEN_DONT_VECTORIZE']
+npgpe_cpp_args = ['-DNPGPE_BUILDING'] + npgpe_eigen_args
 
 # The C API translation units are compiled with -g whatever the build type:
 # abidiff (tests/abi) reads the exported functions' signatures from their

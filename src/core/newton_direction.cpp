@@ -5,12 +5,21 @@
 
 namespace libnpgpe {
 
-double NewtonDirection::eigenvalue_stderr(Eigen::Index i) noexcept
+void NewtonDirection::eigenvalue_stderrs() noexcept
 {
-    q_ = eig_.eigenvectors().col(i).cwiseAbs2();
-    t_.noalias() = s2_ * q_;
-    const double var = 2.0 * q_.dot(t_) - q_.cwiseAbs2().dot(s2_.diagonal());
-    return var > 0.0 ? std::sqrt(var) : 0.0;
+    const Eigen::MatrixXd &V = eig_.eigenvectors();
+    const Eigen::Index d = V.cols();
+    for (Eigen::Index first = 0; first < d; first += panel) {
+        const Eigen::Index w = std::min(panel, d - first);
+        auto q = q_.leftCols(w);
+        auto t = t_.leftCols(w);
+        q = V.middleCols(first, w).cwiseAbs2();
+        t.noalias() = s2_ * q;
+        for (Eigen::Index k = 0; k < w; ++k) {
+            const double var = 2.0 * q.col(k).dot(t.col(k)) - q.col(k).cwiseAbs2().dot(s2_.diagonal());
+            stderr_[first + k] = var > 0.0 ? std::sqrt(var) : 0.0;
+        }
+    }
 }
 
 NewtonDirection::Outcome NewtonDirection::compute(const Eigen::MatrixXd &H, const Eigen::VectorXd &g,
@@ -26,6 +35,7 @@ NewtonDirection::Outcome NewtonDirection::compute(const Eigen::MatrixXd &H, cons
         if (!floor.stderr->allFinite())
             return Outcome::not_finite;
         s2_ = floor.stderr->cwiseAbs2();
+        eigenvalue_stderrs();
     }
     const double largest = lambda.cwiseAbs().maxCoeff();
     const double relative = floor.delta_rel * largest;
@@ -33,7 +43,7 @@ NewtonDirection::Outcome NewtonDirection::compute(const Eigen::MatrixXd &H, cons
     coeff_.noalias() = V.transpose() * g;
     bool any = largest > 0.0;
     for (Eigen::Index i = 0; i < lambda.size(); ++i) {
-        const double noisy = noise ? floor.multiple * eigenvalue_stderr(i) : 0.0;
+        const double noisy = noise ? floor.multiple * stderr_[i] : 0.0;
         const double curvature = std::max({std::fabs(lambda[i]), relative, noisy}); // -lambda'_i
         any = any || curvature > 0.0;
         modified = modified || lambda[i] > -std::max(relative, noisy);

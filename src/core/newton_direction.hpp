@@ -15,6 +15,8 @@
 // the estimate's own uncertainty).
 #pragma once
 
+#include <algorithm>
+
 #include <Eigen/Core>
 
 #include "core/symmetric_eigen.hpp"
@@ -23,7 +25,11 @@ namespace libnpgpe {
 
 class NewtonDirection {
 public:
-    explicit NewtonDirection(Eigen::Index dim) : eig_(dim), coeff_(dim), q_(dim), t_(dim), s2_(dim, dim) {}
+    explicit NewtonDirection(Eigen::Index dim)
+        : eig_(dim), coeff_(dim), q_(dim, std::min<Eigen::Index>(dim, panel)),
+          t_(dim, std::min<Eigen::Index>(dim, panel)), s2_(dim, dim), stderr_(dim)
+    {
+    }
 
     enum class Outcome { ok, zero_hessian, not_finite };
 
@@ -39,11 +45,17 @@ public:
                     Eigen::VectorXd &delta, bool &modified, bool &noise_limited) noexcept;
 
 private:
-    double eigenvalue_stderr(Eigen::Index i) noexcept;
+    // Eigenvectors per matrix product in eigenvalue_stderrs(): S (d x d)
+    // times a panel of their squares, one pass over S per panel.
+    static constexpr Eigen::Index panel = 16;
+
+    void eigenvalue_stderrs() noexcept; // into stderr_
 
     SymmetricEigen eig_;
-    Eigen::VectorXd coeff_, q_, t_;
+    Eigen::VectorXd coeff_;
+    Eigen::MatrixXd q_, t_; // a panel of q = v_i .* v_i, and S q
     Eigen::MatrixXd s2_;
+    Eigen::VectorXd stderr_;
 };
 
 } // namespace libnpgpe

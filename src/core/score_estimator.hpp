@@ -48,25 +48,18 @@ public:
         n_ = n_other_ = 0;
     }
 
-    // A sample of the estimate: its score term w and its return.
+    // A sample of the estimate: its score term w and its return. Of a
+    // Hessian term (symmetric) only the upper triangle enters the sums; the
+    // estimate and its errors mirror it.
     void add(const Block &w, double ret) noexcept
     {
         const double ww = w.squaredNorm();
         const double r = admit(ret, ww);
-        // All sums in one pass over w, with one read of w and no expression
-        // set-up, which is most of a tell at small d.
-        double *__restrict wr = sum_wR_.data(), *__restrict s = sum_w_.data();
-        double *__restrict s2 = sum_w2_.data(), *__restrict s2r = sum_w2R_.data(),
-                           *__restrict s2rr = sum_w2RR_.data();
-        const double *__restrict x = w.data();
-        const double rr = r * r;
-        for (Eigen::Index i = 0, m = w.size(); i < m; ++i) {
-            const double xi = x[i], x2 = xi * xi;
-            wr[i] += r * xi;
-            s[i] += xi;
-            s2[i] += x2;
-            s2r[i] += r * x2;
-            s2rr[i] += rr * x2;
+        if constexpr (symmetric) {
+            for (Eigen::Index j = 0, d = w.cols(); j < d; ++j)
+                accumulate(w.data(), j * d, j * d + j + 1, r);
+        } else {
+            accumulate(w.data(), 0, w.size(), r);
         }
         sum_Rww_ += r * ww;
         sum_ww_ += ww;
@@ -94,7 +87,8 @@ public:
     {
         const double b = scaled_baseline(baseline, split);
         const double inv_n = n_ ? 1.0 / static_cast<double>(n_) : 0.0;
-        out = (sum_wR_ - b * sum_w_) * inv_n;
+        for_each_entry([&](Eigen::Index i) { out.data()[i] = (sum_wR_.data()[i] - b * sum_w_.data()[i]) * inv_n; });
+        mirror(out);
         return optimal(baseline, split) ? std::ldexp(b, scale_.exponent()) + scale_.reference() : 0.0;
     }
 
@@ -108,13 +102,14 @@ public:
             return;
         }
         const double b = scaled_baseline(baseline, split), n = static_cast<double>(n_);
-        for (Eigen::Index i = 0, m = se.size(); i < m; ++i) {
+        for_each_entry([&](Eigen::Index i) {
             // sum (w (r - b))^2 and sum w (r - b), then the sample variance.
             const double sq = sum_w2RR_.data()[i] - 2.0 * b * sum_w2R_.data()[i] + b * b * sum_w2_.data()[i];
             const double s = sum_wR_.data()[i] - b * sum_w_.data()[i];
             const double var = (sq - s * (s / n)) / (n - 1.0);
             se.data()[i] = var > 0.0 ? std::sqrt(var / n) : 0.0;
-        }
+        });
+        mirror(se);
     }
 
     // The running sums (core/checkpoint_io.hpp), `extent` naming the size of
@@ -158,6 +153,49 @@ public:
     }
 
 private:
+    static constexpr bool symmetric = Block::ColsAtCompileTime != 1;
+
+    // All sums over entries [begin, end) of w in one pass, with one read of
+    // w and no expression set-up, which is most of a tell at small d.
+    void accumulate(const double *__restrict x, Eigen::Index begin, Eigen::Index end, double r) noexcept
+    {
+        double *__restrict wr = sum_wR_.data(), *__restrict s = sum_w_.data();
+        double *__restrict s2 = sum_w2_.data(), *__restrict s2r = sum_w2R_.data(),
+                           *__restrict s2rr = sum_w2RR_.data();
+        const double rr = r * r;
+        for (Eigen::Index i = begin; i < end; ++i) {
+            const double xi = x[i], x2 = xi * xi;
+            wr[i] += r * xi;
+            s[i] += xi;
+            s2[i] += x2;
+            s2r[i] += r * x2;
+            s2rr[i] += rr * x2;
+        }
+    }
+
+    // f(i) for the index i of every entry the sums hold (the upper triangle
+    // of a Hessian, column-major).
+    template <class F>
+    void for_each_entry(F &&f) const noexcept
+    {
+        if constexpr (symmetric) {
+            for (Eigen::Index j = 0, d = sum_wR_.cols(); j < d; ++j)
+                for (Eigen::Index i = j * d, end = j * d + j + 1; i < end; ++i)
+                    f(i);
+        } else {
+            for (Eigen::Index i = 0, m = sum_wR_.size(); i < m; ++i)
+                f(i);
+        }
+    }
+
+    static void mirror(Block &a) noexcept
+    {
+        if constexpr (symmetric)
+            for (Eigen::Index j = 0, d = a.cols(); j < d; ++j)
+                for (Eigen::Index i = j + 1; i < d; ++i)
+                    a(i, j) = a(j, i);
+    }
+
     // Admits a return with the largest factor `ww` it is multiplied by in a
     // sum and returns it scaled; rescales the sums first if it must.
     double admit(double ret, double ww) noexcept

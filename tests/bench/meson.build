@@ -2,12 +2,13 @@
 bench_models = executable('bench_models', 'bench_models.c', dependencies : npgpe_dep)
 
 # The optimizer against its floors (tests/bench/RESULTS.md; run.sh runs it
-# with the Python alternative). The floors use the library's eigensolver,
-# compiled here with the library's flags.
+# with the Python alternative). The floors, Eigen's solver among them, and
+# the library's eigensolver are compiled here with the library's flags (no
+# SIMD, no contraction), so that a ratio compares algorithms, not flags.
 bench_optimizer = executable('bench_optimizer', 'bench_optimizer.c', 'bench_floors.cpp',
   '../../src/core/symmetric_eigen.cpp',
   include_directories : include_directories('../../src'),
-  cpp_args : ['-DEIGEN_NO_DEBUG', '-DEIGEN_MPL2_ONLY'],
+  cpp_args : npgpe_eigen_args,
   dependencies : [npgpe_dep, eigen, gsl, m_dep])
 
 # Episodes to a target: libnpgpe's Newton options against CMA-ES
