@@ -182,6 +182,64 @@ NPGPE_API void npgpe_destroy(npgpe *h);
 
 /* ---- options: valid before the first sample of a batch, else NPGPE_ESTATE -- */
 
+/**
+ * The options, one number each (part of the ABI: never renumbered). Every
+ * option can be set and read as a double with npgpe_set_option and
+ * npgpe_get_option, and described with npgpe_option_info; the typed setters
+ * below set the same options. A flag is 0 or 1, an enumeration its value.
+ * docs/options.md lists them with their ranges and defaults.
+ */
+typedef enum {
+    NPGPE_OPTION_STEP_SIZE = 0,              /**< npgpe_set_step_size; default 1e-3 (PGPE), 1 (natural) */
+    NPGPE_OPTION_GRADIENT_BASELINE = 1,      /**< npgpe_set_gradient_baseline; default NPGPE_BASELINE_OPTIMAL */
+    NPGPE_OPTION_HESSIAN_BASELINE = 2,       /**< npgpe_set_hessian_baseline; default NPGPE_BASELINE_OPTIMAL */
+    NPGPE_OPTION_DOUBLE_SAMPLING = 3,        /**< npgpe_set_double_sampling; default 1 */
+    NPGPE_OPTION_ANTITHETIC = 4,             /**< npgpe_set_antithetic; default 0 */
+    NPGPE_OPTION_MAX_PENDING = 5,            /**< npgpe_set_max_pending; default min(batch_size, 4096) */
+    NPGPE_OPTION_EIGEN_FLOOR = 6,            /**< npgpe_set_eigen_floor; default 1e-6 */
+    NPGPE_OPTION_ESTIMATOR = 7,              /**< npgpe_set_estimator; default NPGPE_ESTIMATOR_SCORE */
+    NPGPE_OPTION_STEP_CONTROL = 8,           /**< npgpe_set_step_control; default NPGPE_STEP_UNIT */
+    NPGPE_OPTION_SIGMA_ADAPTATION = 9,       /**< npgpe_set_sigma_adaptation; default 0 */
+    NPGPE_OPTION_CANDIDATE_EVALUATIONS = 10, /**< npgpe_set_candidate_evaluations; default 1 */
+    NPGPE_OPTION_SAFEGUARD = 11,             /**< npgpe_set_safeguard; default NPGPE_SAFEGUARD_NOISE */
+    NPGPE_OPTION_BASELINE_SPLIT = 12,        /**< npgpe_set_baseline_split; default 1 */
+    NPGPE_OPTION_SAMPLE_REUSE = 13,          /**< npgpe_set_sample_reuse; default 0 */
+    NPGPE_OPTION_ADAPTIVE_SAMPLING = 14      /**< npgpe_set_adaptive_sampling; default 0 */
+} npgpe_option;
+
+/**
+ * Sets option `o` to `value`, exactly as its typed setter does (a flag takes
+ * 0 or 1, an enumeration or a count an integral value).
+ * Returns NPGPE_OK; NPGPE_EINVAL for a NULL handle, an unknown option or a
+ * value outside its range (npgpe_option_info) or refused by the setter's
+ * rules; NPGPE_ESTATE for an option that does not apply to the handle's
+ * method, or after the first sample of a batch; NPGPE_ENOMEM. On failure
+ * nothing changes.
+ */
+NPGPE_API npgpe_status npgpe_set_option(npgpe *h, npgpe_option o, double value);
+
+/**
+ * Writes the current value of option `o` to *value (a flag 0 or 1, an
+ * enumeration its value). An option that does not apply to the handle's
+ * method reads its default. Returns NPGPE_OK; NPGPE_EINVAL for a NULL
+ * handle or value, or an unknown option, writing nothing.
+ */
+NPGPE_API npgpe_status npgpe_get_option(const npgpe *h, npgpe_option o, double *value);
+
+/**
+ * Describes option `o` for handles of method `m`, without a handle: its name
+ * (the lower-case enumerator after NPGPE_OPTION_, a static string), the
+ * closed range [*lower, *upper] its values must lie in (an open bound is
+ * given as the nearest double inside it; ranges that depend on dim or
+ * batch_size are stated by the typed setter), its default for method m
+ * (max_pending: 4096, the default for batch_size >= 4096), and whether it
+ * applies to m (*applies 1, else 0: its setter gives NPGPE_ESTATE). Any
+ * output may be NULL. Returns NPGPE_OK; NPGPE_EINVAL for an unknown option
+ * or method, writing nothing.
+ */
+NPGPE_API npgpe_status npgpe_option_info(npgpe_option o, npgpe_method m, const char **name, double *lower,
+                                         double *upper, double *default_value, int *applies);
+
 /** Step size alpha > 0, finite. PGPE and natural PGPE only (NPGPE_ESTATE for
  * Newton, whose step is 1). */
 NPGPE_API npgpe_status npgpe_set_step_size(npgpe *h, double alpha);

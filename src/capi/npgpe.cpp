@@ -24,21 +24,6 @@ using libnpgpe::with_handle;
 
 const char null_handle_message[] = "the handle is NULL";
 
-// Whether an enum argument holds one of its values lo..hi, read as the raw
-// integer the C caller passed.
-template <class E>
-bool known(const E &e, long lo, long hi) noexcept
-{
-    const long raw = raw_enum(e);
-    return raw >= lo && raw <= hi;
-}
-
-template <class E>
-npgpe_status unknown_value(libnpgpe::Error &err, const char *what, const E &e) noexcept
-{
-    return err.fail(NPGPE_EINVAL, "unknown %s %ld", what, raw_enum(e));
-}
-
 // A dim x dim matrix of the last Newton step, row-major out of the
 // column-major core; NPGPE_ESTATE for methods without a Hessian.
 template <class Get>
@@ -60,12 +45,12 @@ npgpe_status get_hessian_matrix(const npgpe *h, double *out, const char *name, G
 
 // What npgpe_create refuses, and why (npgpe_validate_create).
 // `method` by reference: the C caller may pass any int, which must not be
-// loaded as the enum type before known() has read it raw.
+// loaded as the enum type before raw_enum() has read it.
 npgpe_status check_create(libnpgpe::Error &err, const npgpe_method &method, size_t dim, const double *mean0,
                           const double *sigma, size_t batch_size) noexcept
 {
-    if (!known(method, NPGPE_PGPE, NPGPE_NEWTON))
-        return unknown_value(err, "method", method);
+    if (raw_enum(method) < NPGPE_PGPE || raw_enum(method) > NPGPE_NEWTON)
+        return err.fail(NPGPE_EINVAL, "unknown method %ld", raw_enum(method));
     if (!mean0)
         return null_argument(err, "mean0");
     if (!sigma)
@@ -83,16 +68,23 @@ npgpe_status check_create_recommended(libnpgpe::Error &err, size_t dim, const do
     return check_create(err, NPGPE_NEWTON, dim, mean0, sigma, libnpgpe::Recommended::batch_size(dim));
 }
 
-// A getter of one stop setting: *out = read(criteria), NPGPE_EINVAL for NULL.
+// A getter of one value: *out = read(engine), NPGPE_EINVAL for NULL.
 template <class T, class Read>
-npgpe_status get_stop_setting(const npgpe *h, T *out, const char *name, Read &&read)
+npgpe_status get_value(const npgpe *h, T *out, const char *name, Read &&read)
 {
     return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
         if (!out)
             return null_argument(err, name);
-        *out = read(e.stop_criteria());
+        *out = read(e);
         return NPGPE_OK;
     });
+}
+
+// Every option setter, typed or not, is this call (core/options.def).
+npgpe_status set_option(npgpe *h, long o, double value)
+{
+    return with_handle(h, &npgpe::engine,
+                       [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_option(o, value, err); });
 }
 
 } // namespace
@@ -147,100 +139,51 @@ npgpe_status npgpe_validate_create_recommended(size_t dim, const double *mean0, 
 
 void npgpe_destroy(npgpe *h) { delete h; }
 
-npgpe_status npgpe_set_step_size(npgpe *h, double alpha)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_step_size(alpha, err); });
-}
+npgpe_status npgpe_set_option(npgpe *h, npgpe_option o, double value) { return set_option(h, raw_enum(o), value); }
 
-npgpe_status npgpe_set_gradient_baseline(npgpe *h, npgpe_baseline b)
+npgpe_status npgpe_get_option(const npgpe *h, npgpe_option o, double *value)
 {
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!known(b, NPGPE_BASELINE_NONE, NPGPE_BASELINE_OPTIMAL))
-            return unknown_value(err, "baseline", b);
-        return e.set_gradient_baseline(b, err);
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!value)
+            return null_argument(err, "value");
+        return e.get_option(raw_enum(o), *value, err);
     });
 }
 
-npgpe_status npgpe_set_hessian_baseline(npgpe *h, npgpe_baseline b)
+npgpe_status npgpe_option_info(npgpe_option o, npgpe_method m, const char **name, double *lower, double *upper,
+                               double *default_value, int *applies)
 {
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!known(b, NPGPE_BASELINE_NONE, NPGPE_BASELINE_OPTIMAL))
-            return unknown_value(err, "baseline", b);
-        return e.set_hessian_baseline(b, err);
-    });
+    const libnpgpe::OptionRow *row = libnpgpe::option_row(raw_enum(o));
+    if (!row || raw_enum(m) < NPGPE_PGPE || raw_enum(m) > NPGPE_NEWTON)
+        return NPGPE_EINVAL;
+    if (name)
+        *name = row->name;
+    if (lower)
+        *lower = row->lower;
+    if (upper)
+        *upper = row->upper;
+    if (default_value)
+        *default_value = libnpgpe::option_default(row->id, m, SIZE_MAX);
+    if (applies)
+        *applies = row->applies(m) ? 1 : 0;
+    return NPGPE_OK;
 }
 
-npgpe_status npgpe_set_double_sampling(npgpe *h, int on)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_double_sampling(on != 0, err); });
-}
-
-npgpe_status npgpe_set_antithetic(npgpe *h, int on)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_antithetic(on != 0, err); });
-}
-
-npgpe_status npgpe_set_max_pending(npgpe *h, size_t max_pending)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_max_pending(max_pending, err); });
-}
-
-npgpe_status npgpe_set_eigen_floor(npgpe *h, double delta_rel)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_eigen_floor(delta_rel, err); });
-}
-
-npgpe_status npgpe_set_estimator(npgpe *h, npgpe_estimator e)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &en, libnpgpe::Error &err) {
-        if (!known(e, NPGPE_ESTIMATOR_SCORE, NPGPE_ESTIMATOR_REGRESSION))
-            return unknown_value(err, "estimator", e);
-        return en.set_estimator(e, err);
-    });
-}
-
-npgpe_status npgpe_set_step_control(npgpe *h, npgpe_step_control c)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!known(c, NPGPE_STEP_UNIT, NPGPE_STEP_TRUST_REGION))
-            return unknown_value(err, "step control", c);
-        return e.set_step_control(c, err);
-    });
-}
-
-npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_candidate_evaluations(m, err); });
-}
-
-npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_sigma_adaptation(on != 0, err); });
-}
-
-npgpe_status npgpe_set_safeguard(npgpe *h, npgpe_safeguard s)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!known(s, NPGPE_SAFEGUARD_NOISE, NPGPE_SAFEGUARD_PAPER))
-            return unknown_value(err, "safeguard", s);
-        return e.set_safeguard(s, err);
-    });
-}
-
-npgpe_status npgpe_set_baseline_split(npgpe *h, int on)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_baseline_split(on != 0, err); });
-}
-
-npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_sample_reuse(m, err); });
-}
-
-npgpe_status npgpe_set_adaptive_sampling(npgpe *h, int on)
-{
-    return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_adaptive_sampling(on != 0, err); });
-}
+npgpe_status npgpe_set_step_size(npgpe *h, double alpha) { return set_option(h, NPGPE_OPTION_STEP_SIZE, alpha); }
+npgpe_status npgpe_set_gradient_baseline(npgpe *h, npgpe_baseline b) { return set_option(h, NPGPE_OPTION_GRADIENT_BASELINE, raw_enum(b)); }
+npgpe_status npgpe_set_hessian_baseline(npgpe *h, npgpe_baseline b) { return set_option(h, NPGPE_OPTION_HESSIAN_BASELINE, raw_enum(b)); }
+npgpe_status npgpe_set_double_sampling(npgpe *h, int on) { return set_option(h, NPGPE_OPTION_DOUBLE_SAMPLING, on != 0); }
+npgpe_status npgpe_set_antithetic(npgpe *h, int on) { return set_option(h, NPGPE_OPTION_ANTITHETIC, on != 0); }
+npgpe_status npgpe_set_max_pending(npgpe *h, size_t n) { return set_option(h, NPGPE_OPTION_MAX_PENDING, double(n)); }
+npgpe_status npgpe_set_eigen_floor(npgpe *h, double delta_rel) { return set_option(h, NPGPE_OPTION_EIGEN_FLOOR, delta_rel); }
+npgpe_status npgpe_set_estimator(npgpe *h, npgpe_estimator e) { return set_option(h, NPGPE_OPTION_ESTIMATOR, raw_enum(e)); }
+npgpe_status npgpe_set_step_control(npgpe *h, npgpe_step_control c) { return set_option(h, NPGPE_OPTION_STEP_CONTROL, raw_enum(c)); }
+npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m) { return set_option(h, NPGPE_OPTION_CANDIDATE_EVALUATIONS, double(m)); }
+npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on) { return set_option(h, NPGPE_OPTION_SIGMA_ADAPTATION, on != 0); }
+npgpe_status npgpe_set_safeguard(npgpe *h, npgpe_safeguard s) { return set_option(h, NPGPE_OPTION_SAFEGUARD, raw_enum(s)); }
+npgpe_status npgpe_set_baseline_split(npgpe *h, int on) { return set_option(h, NPGPE_OPTION_BASELINE_SPLIT, on != 0); }
+npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m) { return set_option(h, NPGPE_OPTION_SAMPLE_REUSE, double(m)); }
+npgpe_status npgpe_set_adaptive_sampling(npgpe *h, int on) { return set_option(h, NPGPE_OPTION_ADAPTIVE_SAMPLING, on != 0); }
 
 npgpe_status npgpe_get_noise_estimate(const npgpe *h, double *sd)
 {
@@ -369,34 +312,20 @@ npgpe_status npgpe_get_baselines(const npgpe *h, double *b_grad, double *b_hess)
     });
 }
 
-npgpe_status npgpe_get_hessian_modified(const npgpe *h, int *modified)
-{
-    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!modified)
-            return null_argument(err, "modified");
-        *modified = e.last_hessian_modified() ? 1 : 0;
-        return NPGPE_OK;
-    });
-}
-
 npgpe_status npgpe_get_step_flags(const npgpe *h, unsigned *flags)
 {
-    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!flags)
-            return null_argument(err, "flags");
-        *flags = e.last_flags();
-        return NPGPE_OK;
-    });
+    return get_value(h, flags, "flags", [](const libnpgpe::Engine &e) { return e.last_flags(); });
+}
+
+npgpe_status npgpe_get_hessian_modified(const npgpe *h, int *modified)
+{
+    return get_value(h, modified, "modified",
+                     [](const libnpgpe::Engine &e) { return (e.last_flags() & NPGPE_FLAG_HESSIAN_MODIFIED) ? 1 : 0; });
 }
 
 npgpe_status npgpe_get_step_length(const npgpe *h, double *t)
 {
-    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!t)
-            return null_argument(err, "t");
-        *t = e.last_step_length();
-        return NPGPE_OK;
-    });
+    return get_value(h, t, "t", [](const libnpgpe::Engine &e) { return e.last_step_length(); });
 }
 
 size_t npgpe_iteration(const npgpe *h) { return h ? h->engine.iteration() : 0; }
@@ -434,22 +363,22 @@ npgpe_status npgpe_set_no_progress_iterations(npgpe *h, size_t n)
 
 npgpe_status npgpe_get_max_evaluations(const npgpe *h, uint64_t *n)
 {
-    return get_stop_setting(h, n, "n", [](const libnpgpe::StopCriteria &c) { return c.max_evaluations; });
+    return get_value(h, n, "n", [](const libnpgpe::Engine &e) { return e.stop_criteria().max_evaluations; });
 }
 
 npgpe_status npgpe_get_target_return(const npgpe *h, double *target)
 {
-    return get_stop_setting(h, target, "target", [](const libnpgpe::StopCriteria &c) { return c.target; });
+    return get_value(h, target, "target", [](const libnpgpe::Engine &e) { return e.stop_criteria().target; });
 }
 
 npgpe_status npgpe_get_xtol(const npgpe *h, double *tol)
 {
-    return get_stop_setting(h, tol, "tol", [](const libnpgpe::StopCriteria &c) { return c.xtol; });
+    return get_value(h, tol, "tol", [](const libnpgpe::Engine &e) { return e.stop_criteria().xtol; });
 }
 
 npgpe_status npgpe_get_no_progress_iterations(const npgpe *h, size_t *n)
 {
-    return get_stop_setting(h, n, "n", [](const libnpgpe::StopCriteria &c) { return c.patience; });
+    return get_value(h, n, "n", [](const libnpgpe::Engine &e) { return e.stop_criteria().patience; });
 }
 
 npgpe_stop_reason npgpe_should_stop(const npgpe *h)

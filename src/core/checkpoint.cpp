@@ -277,16 +277,7 @@ template <class Io, class E>
 void Checkpoint::state_fields(Io &io, E &e)
 {
     auto &o = e.opt_;
-    io.f64(o.step_size);
-    io.baseline(o.gradient_baseline);
-    io.baseline(o.hessian_baseline);
-    io.flag(o.double_sampling);
-    io.flag(o.antithetic);
-    io.f64(o.eigen_floor);
-    io.small_enum(o.estimator, NPGPE_ESTIMATOR_REGRESSION);
-    io.small_enum(o.step_control, NPGPE_STEP_TRUST_REGION);
-    io.flag(o.sigma_adaptation);
-    io.count(o.candidate_evaluations);
+    options_fields(io, o, OptionBlob::HEAD);
 
     io.f64s(e.dist_.mu);
     io.f64s(e.dist_.sigma);
@@ -338,9 +329,8 @@ void Checkpoint::state_fields(Io &io, E &e)
 
     // Version 2: the noise-aware Newton step and the estimates' standard
     // errors; stop criteria, best so far, bounds.
+    options_fields(io, o, OptionBlob::SAFEGUARD); // version 1: what its library did
     if (io.version() >= 2) {
-        io.small_enum(o.safeguard, NPGPE_SAFEGUARD_PAPER);
-        io.flag(o.baseline_split);
         variance_fields(io, e.grad_);
         variance_fields(io, e.hess_);
         io.f64s(e.last_gradient_se_);
@@ -348,9 +338,6 @@ void Checkpoint::state_fields(Io &io, E &e)
         stop_fields(io, e.stop_);
         bounds_fields(io, e.box_, e.dim());
         reuse_fields(io, e);
-    } else if constexpr (Io::reading) { // what a version-1 library did
-        o.safeguard = NPGPE_SAFEGUARD_PAPER;
-        o.baseline_split = false;
     }
 }
 
@@ -410,8 +397,7 @@ template <class Io, class E>
 void Checkpoint::reuse_fields(Io &io, E &e)
 {
     auto &o = e.opt_;
-    io.count(o.sample_reuse);
-    io.flag(o.adaptive_sampling);
+    options_fields(io, o, OptionBlob::REUSE);
     io.count(e.evaluations_);
     io.f64(e.noise_.sum_);
     io.f64(e.noise_.dof_);
@@ -693,7 +679,6 @@ npgpe_status Checkpoint::restore(const unsigned char *in, std::size_t len, const
 npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
 {
     const Options &o = e.opt_;
-    const Options defaults;
     const bool newton = o.method == NPGPE_NEWTON;
     const bool searching = e.phase_ == Engine::candidates;
     const bool regression = o.estimator == NPGPE_ESTIMATOR_REGRESSION;
@@ -707,15 +692,9 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
         Error inner;
         if (Engine::validate(o.method, dim, e.dist_.mu.data(), e.dist_.sigma.data(), e.batch_, inner) ||
             Engine::validate(o.method, dim, e.dist_.mu.data(), e.sigma0_.data(), e.batch_, inner) ||
-            e.check_sampling_layout(o.double_sampling, o.antithetic, cap, inner))
+            e.check_sampling_layout(o.double_sampling, o.antithetic, cap, inner) || !o.consistent(e.batch_, inner))
             return err.fail(NPGPE_ECORRUPT, "checkpoint is inconsistent: %s", inner.text());
     }
-    if (!(std::isfinite(o.step_size) && o.step_size > 0.0) || (newton && o.step_size != 1.0))
-        return bad("step size out of its domain");
-    if (!(o.eigen_floor > 0.0 && o.eigen_floor <= 1.0))
-        return bad("eigenvalue floor outside (0, 1]");
-    if (o.candidate_evaluations < 1 || o.candidate_evaluations > (std::size_t(1) << 20))
-        return bad("candidate evaluations outside [1, 2^20]");
     if (e.evaluations_ > (std::size_t(1) << 20) || (!o.adaptive_sampling && e.evaluations_ != 0))
         return bad("adaptive candidate evaluations out of range");
     if (e.ring_.capacity() != o.sample_reuse ||
@@ -731,14 +710,6 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
     for (std::size_t k = 0; k < e.ring_.size(); ++k)
         if (!e.ring_.theta(k).allFinite() || !std::isfinite(e.ring_.ret(k)))
             return bad("a reused sample is not finite");
-    if (!newton && (o.sample_reuse != 0 || o.adaptive_sampling))
-        return bad("sample reuse or adaptive sampling on a method without a Hessian");
-    if (!newton && (o.safeguard != defaults.safeguard || o.baseline_split != defaults.baseline_split ||
-                    o.hessian_baseline != defaults.hessian_baseline ||
-                    o.double_sampling != defaults.double_sampling || o.eigen_floor != defaults.eigen_floor ||
-                    o.estimator != defaults.estimator || o.step_control != defaults.step_control ||
-                    o.candidate_evaluations != defaults.candidate_evaluations))
-        return bad("Newton-only options changed on a method without a Hessian");
     if (searching && o.step_control == NPGPE_STEP_UNIT)
         return bad("a step-length phase without step-length control");
 

@@ -12,21 +12,6 @@ namespace libnpgpe {
 
 namespace {
 
-const char *method_name(npgpe_method m) noexcept
-{
-    switch (m) {
-    case NPGPE_PGPE: return "PGPE";
-    case NPGPE_NATURAL: return "natural PGPE";
-    case NPGPE_NEWTON: return "Newton PGPE";
-    }
-    return "?";
-}
-
-bool valid_baseline(npgpe_baseline b) noexcept
-{
-    return b == NPGPE_BASELINE_NONE || b == NPGPE_BASELINE_OPTIMAL;
-}
-
 template <class Dense>
 void scale_by_power_of_two(const Dense &in, int e, Dense &out) noexcept
 {
@@ -62,16 +47,14 @@ npgpe_status Engine::validate(npgpe_method method, std::size_t dim, const double
 
 Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const double *sigma,
                std::size_t batch_size, uint64_t seed)
-    : dist_(mean0, sigma, static_cast<Eigen::Index>(dim)), rng_(seed),
-      pending_(static_cast<Eigen::Index>(dim), std::min(batch_size, Options::default_max_pending)),
+    : opt_(method, batch_size), dist_(mean0, sigma, static_cast<Eigen::Index>(dim)), rng_(seed),
+      pending_(static_cast<Eigen::Index>(dim), static_cast<std::size_t>(option_default(NPGPE_OPTION_MAX_PENDING, method, batch_size))),
       grad_(static_cast<Eigen::Index>(dim)),
       hess_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0, method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
       regr_(0), newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
       stop_(static_cast<Eigen::Index>(dim)), ring_(0, 0), batch_(batch_size)
 {
     const Eigen::Index d = static_cast<Eigen::Index>(dim), dh = newton() ? d : 0;
-    opt_.method = method;
-    opt_.step_size = method == NPGPE_PGPE ? 1e-3 : 1.0;
     g_.setZero(d);
     grad_est_.setZero(d);
     grad_se_.setZero(d);
@@ -93,191 +76,7 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
     last_hessian_se_.setZero(dh, dh);
 }
 
-// ---- options ---------------------------------------------------------------
-
-npgpe_status Engine::refuse_if_started(const char *what, Error &err) const noexcept
-{
-    if (started())
-        return err.fail(NPGPE_ESTATE, "%s can only change before the first sample of a batch "
-                        "(%zu of this batch asked)", what, asked_);
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::check_sampling_layout(bool double_sampling, bool antithetic,
-                                           std::size_t max_pending, Error &err) const noexcept
-{
-    if (antithetic && batch_ % 2 != 0)
-        return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even batch_size, got %zu", batch_);
-    if (antithetic && max_pending % 2 != 0)
-        return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even max_pending, got %zu", max_pending);
-    const std::size_t u = antithetic ? batch_ / 2 : batch_;
-    if (newton() && double_sampling && u < 2)
-        return err.fail(NPGPE_EINVAL, "double sampling needs at least one %s in each half of the "
-                        "batch; batch_size %zu is too small", antithetic ? "pair" : "sample", batch_);
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_step_size(double alpha, Error &err) noexcept
-{
-    if (newton())
-        return err.fail(NPGPE_ESTATE, "Newton PGPE takes no step size (its step is 1)");
-    if (!(std::isfinite(alpha) && alpha > 0.0))
-        return err.fail(NPGPE_EINVAL, "step size must be finite and positive, got %g", alpha);
-    if (npgpe_status s = refuse_if_started("the step size", err))
-        return s;
-    opt_.step_size = alpha;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_gradient_baseline(npgpe_baseline b, Error &err) noexcept
-{
-    if (!valid_baseline(b))
-        return err.fail(NPGPE_EINVAL, "unknown baseline %d", static_cast<int>(b));
-    if (npgpe_status s = refuse_if_started("the gradient baseline", err))
-        return s;
-    opt_.gradient_baseline = b;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_hessian_baseline(npgpe_baseline b, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "%s has no Hessian baseline", method_name(opt_.method));
-    if (!valid_baseline(b))
-        return err.fail(NPGPE_EINVAL, "unknown baseline %d", static_cast<int>(b));
-    if (npgpe_status s = refuse_if_started("the Hessian baseline", err))
-        return s;
-    opt_.hessian_baseline = b;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_double_sampling(bool on, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "double sampling applies to Newton PGPE only");
-    if (npgpe_status s = refuse_if_started("double sampling", err))
-        return s;
-    if (npgpe_status s = check_sampling_layout(on, opt_.antithetic, pending_.capacity(), err))
-        return s;
-    opt_.double_sampling = on;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_antithetic(bool on, Error &err) noexcept
-{
-    if (npgpe_status s = refuse_if_started("antithetic sampling", err))
-        return s;
-    if (npgpe_status s = check_sampling_layout(opt_.double_sampling, on, pending_.capacity(), err))
-        return s;
-    opt_.antithetic = on;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_max_pending(std::size_t max_pending, Error &err)
-{
-    if (max_pending < 1 || max_pending > PendingSamples::max_capacity)
-        return err.fail(NPGPE_EINVAL, "max_pending must be in [1, %zu], got %zu",
-                        PendingSamples::max_capacity, max_pending);
-    if (npgpe_status s = refuse_if_started("max_pending", err))
-        return s;
-    if (npgpe_status s = check_sampling_layout(opt_.double_sampling, opt_.antithetic, max_pending, err))
-        return s;
-    PendingSamples fresh(dist_.dim(), max_pending); // may throw: nothing has changed yet
-    pending_ = std::move(fresh);
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_eigen_floor(double delta_rel, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "the eigenvalue floor applies to Newton PGPE only");
-    if (!(delta_rel > 0.0 && delta_rel <= 1.0))
-        return err.fail(NPGPE_EINVAL, "eigenvalue floor must be in (0, 1], got %g", delta_rel);
-    if (npgpe_status s = refuse_if_started("the eigenvalue floor", err))
-        return s;
-    opt_.eigen_floor = delta_rel;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_estimator(npgpe_estimator e, Error &err)
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "the estimator choice applies to Newton PGPE only");
-    if (e != NPGPE_ESTIMATOR_SCORE && e != NPGPE_ESTIMATOR_REGRESSION)
-        return err.fail(NPGPE_EINVAL, "unknown estimator %d", static_cast<int>(e));
-    if (npgpe_status s = refuse_if_started("the estimator", err))
-        return s;
-    if (e == NPGPE_ESTIMATOR_REGRESSION) {
-        if (dim() > RegressionEstimator::max_dim)
-            return err.fail(NPGPE_EINVAL, "the regression estimator fits (d+1)(d+2)/2 coefficients and "
-                            "accepts dim <= %zu, got %zu", RegressionEstimator::max_dim, dim());
-        const std::size_t p = RegressionEstimator::coefficients(dim());
-        if (batch_ < p && !reuse())
-            return err.fail(NPGPE_EINVAL, "the regression estimator needs batch_size >= %zu, the "
-                            "number of its coefficients, or sample reuse; got %zu", p, batch_);
-        if (!regr_.allocated()) {
-            RegressionEstimator fresh(dist_.dim()); // may throw: nothing has changed yet
-            regr_ = std::move(fresh);
-        }
-    }
-    opt_.estimator = e;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_step_control(npgpe_step_control c, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "step-length control applies to Newton PGPE only");
-    if (c != NPGPE_STEP_UNIT && c != NPGPE_STEP_LINE_SEARCH && c != NPGPE_STEP_TRUST_REGION)
-        return err.fail(NPGPE_EINVAL, "unknown step control %d", static_cast<int>(c));
-    if (npgpe_status s = refuse_if_started("the step control", err))
-        return s;
-    opt_.step_control = c;
-    f0_known_ = false;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_sigma_adaptation(bool on, Error &err) noexcept
-{
-    if (npgpe_status s = refuse_if_started("sigma adaptation", err))
-        return s;
-    opt_.sigma_adaptation = on;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_candidate_evaluations(std::size_t m, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "candidate evaluations apply to Newton PGPE only");
-    if (m < 1 || m > (std::size_t(1) << 20))
-        return err.fail(NPGPE_EINVAL, "candidate evaluations must be in [1, 2^20], got %zu", m);
-    if (npgpe_status s = refuse_if_started("the candidate evaluations", err))
-        return s;
-    opt_.candidate_evaluations = m;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_safeguard(npgpe_safeguard s, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "the safeguard of the Newton step applies to Newton PGPE only");
-    if (s != NPGPE_SAFEGUARD_NOISE && s != NPGPE_SAFEGUARD_PAPER)
-        return err.fail(NPGPE_EINVAL, "unknown safeguard %d", static_cast<int>(s));
-    if (npgpe_status st = refuse_if_started("the safeguard", err))
-        return st;
-    opt_.safeguard = s;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_baseline_split(bool on, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "split baselines apply to Newton PGPE only");
-    if (npgpe_status s = refuse_if_started("split baselines", err))
-        return s;
-    opt_.baseline_split = on;
-    return NPGPE_OK;
-}
+// ---- bounds ----------------------------------------------------------------
 
 npgpe_status Engine::set_bounds(const double *lower, const double *upper, Error &err)
 {
@@ -320,38 +119,6 @@ bool Engine::first_untold(uint64_t *id, double *theta) const noexcept
     dist_.theta(pending_.z(s), 1.0, theta);
     box_.map(theta);
     return true;
-}
-
-npgpe_status Engine::set_sample_reuse(std::size_t m, Error &err)
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "sample reuse applies to Newton PGPE only");
-    if (dim() > RegressionEstimator::max_dim)
-        return err.fail(NPGPE_EINVAL, "sample reuse feeds the regression estimator, which accepts "
-                        "dim <= %zu, got %zu", RegressionEstimator::max_dim, dim());
-    const std::size_t p = RegressionEstimator::coefficients(dim()), least = std::max(p, batch_);
-    if (m != 0 && (m < least || m > SampleRing::max_capacity))
-        return err.fail(NPGPE_EINVAL, "sample reuse keeps 0 or from max(batch_size, (d+1)(d+2)/2) = %zu "
-                        "to %zu samples, got %zu", least, SampleRing::max_capacity, m);
-    if (m == 0 && opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && batch_ < p)
-        return err.fail(NPGPE_EINVAL, "the regression estimator with batch_size %zu < %zu needs "
-                        "sample reuse", batch_, p);
-    if (npgpe_status s = refuse_if_started("sample reuse", err))
-        return s;
-    SampleRing fresh(dist_.dim(), m); // may throw: nothing has changed yet
-    ring_ = std::move(fresh);
-    opt_.sample_reuse = m;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_adaptive_sampling(bool on, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "adaptive sampling applies to Newton PGPE only");
-    if (npgpe_status s = refuse_if_started("adaptive sampling", err))
-        return s;
-    opt_.adaptive_sampling = on;
-    return NPGPE_OK;
 }
 
 // ---- ask / tell ------------------------------------------------------------

@@ -40,21 +40,11 @@ public:
     Engine(npgpe_method method, std::size_t dim, const double *mean0, const double *sigma,
            std::size_t batch_size, uint64_t seed);
 
-    npgpe_status set_step_size(double alpha, Error &err) noexcept;
-    npgpe_status set_gradient_baseline(npgpe_baseline b, Error &err) noexcept;
-    npgpe_status set_hessian_baseline(npgpe_baseline b, Error &err) noexcept;
-    npgpe_status set_double_sampling(bool on, Error &err) noexcept;
-    npgpe_status set_antithetic(bool on, Error &err) noexcept;
-    npgpe_status set_max_pending(std::size_t max_pending, Error &err); // allocates
-    npgpe_status set_eigen_floor(double delta_rel, Error &err) noexcept;
-    npgpe_status set_estimator(npgpe_estimator e, Error &err); // allocates
-    npgpe_status set_step_control(npgpe_step_control c, Error &err) noexcept;
-    npgpe_status set_sigma_adaptation(bool on, Error &err) noexcept;
-    npgpe_status set_candidate_evaluations(std::size_t m, Error &err) noexcept;
-    npgpe_status set_safeguard(npgpe_safeguard s, Error &err) noexcept;
-    npgpe_status set_baseline_split(bool on, Error &err) noexcept;
-    npgpe_status set_sample_reuse(std::size_t m, Error &err); // allocates
-    npgpe_status set_adaptive_sampling(bool on, Error &err) noexcept;
+    // The options of core/options.def (core/engine_options.cpp): the row's
+    // checks (method, range, before the first sample), then the option's
+    // own; nothing changes on failure. May throw std::bad_alloc.
+    npgpe_status set_option(long o, double value, Error &err);
+    npgpe_status get_option(long o, double &value, Error &err) const noexcept;
 
     npgpe_status sample(double *theta, uint64_t *id, Error &err) noexcept;
     npgpe_status tell(uint64_t id, double ret, Error &err) noexcept;
@@ -90,7 +80,6 @@ public:
     const Eigen::MatrixXd &last_hessian_stderr() const noexcept { return last_hessian_se_; }
     double last_gradient_baseline() const noexcept { return last_b_grad_; }
     double last_hessian_baseline() const noexcept { return last_b_hess_; }
-    bool last_hessian_modified() const noexcept { return (last_flags_ & NPGPE_FLAG_HESSIAN_MODIFIED) != 0; }
     unsigned last_flags() const noexcept { return last_flags_; }
     double last_step_length() const noexcept { return last_t_; }
     const NoiseEstimate &noise() const noexcept { return noise_; }
@@ -118,6 +107,10 @@ private:
     npgpe_status check_tell(uint64_t id, double ret, std::int32_t slot, Error &err) const noexcept;
     void tell_slot(std::int32_t slot, double ret) noexcept;
     npgpe_status refuse_if_started(const char *what, Error &err) const noexcept;
+    npgpe_status apply_option(npgpe_option o, double value, Error &err);
+    npgpe_status set_max_pending(std::size_t max_pending, Error &err);
+    npgpe_status set_estimator(npgpe_estimator e, Error &err);
+    npgpe_status set_sample_reuse(std::size_t m, Error &err);
     npgpe_status check_sampling_layout(bool double_sampling, bool antithetic, std::size_t max_pending,
                                        Error &err) const noexcept;
     std::size_t units() const noexcept { return opt_.antithetic ? batch_ / 2 : batch_; }

@@ -1,5 +1,7 @@
 core_sources = files(
   'engine.cpp',
+  'engine_options.cpp',
+  'options.cpp',
   'checkpoint.cpp',
   'generator.cpp',
   'gaussian.cpp',

@@ -19,19 +19,19 @@ npgpe_status Recommended::apply(Engine &e, Error &err)
 {
     // Room for a whole phase at once: up to two candidates of the most evaluations each.
     const std::size_t phase = 2 * Engine::max_adaptive_evaluations;
-    if (npgpe_status s = e.set_max_pending(std::max(e.batch_size(), phase), err))
+    if (npgpe_status s = e.set_option(NPGPE_OPTION_MAX_PENDING, static_cast<double>(std::max(e.batch_size(), phase)), err))
         return s;
-    if (npgpe_status s = e.set_antithetic(true, err))
+    if (npgpe_status s = e.set_option(NPGPE_OPTION_ANTITHETIC, 1, err))
         return s;
-    if (npgpe_status s = e.set_sample_reuse(ring_size(e.dim()), err))
+    if (npgpe_status s = e.set_option(NPGPE_OPTION_SAMPLE_REUSE, static_cast<double>(ring_size(e.dim())), err))
         return s;
-    if (npgpe_status s = e.set_estimator(NPGPE_ESTIMATOR_REGRESSION, err))
+    if (npgpe_status s = e.set_option(NPGPE_OPTION_ESTIMATOR, NPGPE_ESTIMATOR_REGRESSION, err))
         return s;
-    if (npgpe_status s = e.set_step_control(NPGPE_STEP_LINE_SEARCH, err))
+    if (npgpe_status s = e.set_option(NPGPE_OPTION_STEP_CONTROL, NPGPE_STEP_LINE_SEARCH, err))
         return s;
-    if (npgpe_status s = e.set_adaptive_sampling(true, err))
+    if (npgpe_status s = e.set_option(NPGPE_OPTION_ADAPTIVE_SAMPLING, 1, err))
         return s;
-    return e.set_sigma_adaptation(true, err);
+    return e.set_option(NPGPE_OPTION_SIGMA_ADAPTATION, 1, err);
 }
 
 } // namespace libnpgpe

@@ -10,6 +10,7 @@ core_tests = [
   'test_bounds',
   'test_create_messages',
   'test_sample_reuse',
+  'test_options',
 ]
 foreach t : core_tests
   exe = executable(t, t + '.c', 'helpers.c',

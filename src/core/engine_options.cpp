@@ -1,0 +1,161 @@
+// The engine's options: the checks every row of core/options.def implies,
+// then the behaviour of the options that need more than a stored value.
+#include "core/engine.hpp"
+
+#include <algorithm>
+
+namespace libnpgpe {
+
+static_assert(PendingSamples::max_capacity == (std::size_t(1) << 24), "max_pending's range in core/options.def");
+static_assert(SampleRing::max_capacity == (std::size_t(1) << 20), "sample_reuse's range in core/options.def");
+
+namespace {
+
+const char *methods_text(unsigned methods) noexcept
+{
+    switch (methods) {
+    case NEWTON_ONLY: return "Newton PGPE";
+    case NOT_NEWTON: return "PGPE and natural PGPE";
+    }
+    return "every method";
+}
+
+const char *method_name(npgpe_method m) noexcept
+{
+    switch (m) {
+    case NPGPE_PGPE: return "PGPE";
+    case NPGPE_NATURAL: return "natural PGPE";
+    case NPGPE_NEWTON: return "Newton PGPE";
+    }
+    return "?";
+}
+
+} // namespace
+
+npgpe_status Engine::set_option(long o, double value, Error &err)
+{
+    const OptionRow *row = option_row(o);
+    if (!row)
+        return err.fail(NPGPE_EINVAL, "unknown option %ld", o);
+    if (!row->applies(opt_.method))
+        return err.fail(NPGPE_ESTATE, "%s applies to %s only, not to %s", row->noun,
+                        methods_text(row->methods), method_name(opt_.method));
+    if (!row->admits(value))
+        return err.fail(NPGPE_EINVAL, "%s must be %s in [%g, %g], got %g", row->noun,
+                        row->kind == OptionKind::REAL ? "a number" : "an integer", row->lower, row->upper,
+                        value);
+    if (!row->while_sampling)
+        if (npgpe_status s = refuse_if_started(row->noun, err))
+            return s;
+    return apply_option(row->id, value, err);
+}
+
+npgpe_status Engine::get_option(long o, double &value, Error &err) const noexcept
+{
+    const OptionRow *row = option_row(o);
+    if (!row)
+        return err.fail(NPGPE_EINVAL, "unknown option %ld", o);
+    value = row->id == NPGPE_OPTION_MAX_PENDING ? static_cast<double>(pending_.capacity()) : opt_.get(row->id);
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::refuse_if_started(const char *what, Error &err) const noexcept
+{
+    if (started())
+        return err.fail(NPGPE_ESTATE, "%s can only change before the first sample of a batch "
+                        "(%zu of this batch asked)", what, asked_);
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::check_sampling_layout(bool double_sampling, bool antithetic,
+                                           std::size_t max_pending, Error &err) const noexcept
+{
+    if (antithetic && batch_ % 2 != 0)
+        return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even batch_size, got %zu", batch_);
+    if (antithetic && max_pending % 2 != 0)
+        return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even max_pending, got %zu", max_pending);
+    const std::size_t u = antithetic ? batch_ / 2 : batch_;
+    if (newton() && double_sampling && u < 2)
+        return err.fail(NPGPE_EINVAL, "double sampling needs at least one %s in each half of the "
+                        "batch; batch_size %zu is too small", antithetic ? "pair" : "sample", batch_);
+    return NPGPE_OK;
+}
+
+// The behaviour of each option beyond its row's checks.
+npgpe_status Engine::apply_option(npgpe_option o, double value, Error &err)
+{
+    const bool on = value != 0.0;
+    switch (o) {
+    case NPGPE_OPTION_DOUBLE_SAMPLING:
+        if (npgpe_status s = check_sampling_layout(on, opt_.antithetic, pending_.capacity(), err))
+            return s;
+        break;
+    case NPGPE_OPTION_ANTITHETIC:
+        if (npgpe_status s = check_sampling_layout(opt_.double_sampling, on, pending_.capacity(), err))
+            return s;
+        break;
+    case NPGPE_OPTION_MAX_PENDING:
+        return set_max_pending(static_cast<std::size_t>(value), err);
+    case NPGPE_OPTION_ESTIMATOR:
+        if (npgpe_status s = set_estimator(static_cast<npgpe_estimator>(static_cast<long>(value)), err))
+            return s;
+        break;
+    case NPGPE_OPTION_STEP_CONTROL:
+        f0_known_ = false; // a line search evaluates the mean again
+        break;
+    case NPGPE_OPTION_SAMPLE_REUSE:
+        if (npgpe_status s = set_sample_reuse(static_cast<std::size_t>(value), err))
+            return s;
+        break;
+    default:
+        break;
+    }
+    opt_.store(o, value);
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_max_pending(std::size_t max_pending, Error &err)
+{
+    if (npgpe_status s = check_sampling_layout(opt_.double_sampling, opt_.antithetic, max_pending, err))
+        return s;
+    PendingSamples fresh(dist_.dim(), max_pending); // may throw: nothing has changed yet
+    pending_ = std::move(fresh);
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_estimator(npgpe_estimator e, Error &err)
+{
+    if (e != NPGPE_ESTIMATOR_REGRESSION)
+        return NPGPE_OK;
+    if (dim() > RegressionEstimator::max_dim)
+        return err.fail(NPGPE_EINVAL, "the regression estimator fits (d+1)(d+2)/2 coefficients and "
+                        "accepts dim <= %zu, got %zu", RegressionEstimator::max_dim, dim());
+    const std::size_t p = RegressionEstimator::coefficients(dim());
+    if (batch_ < p && !reuse())
+        return err.fail(NPGPE_EINVAL, "the regression estimator needs batch_size >= %zu, the "
+                        "number of its coefficients, or sample reuse; got %zu", p, batch_);
+    if (!regr_.allocated()) {
+        RegressionEstimator fresh(dist_.dim()); // may throw: nothing has changed yet
+        regr_ = std::move(fresh);
+    }
+    return NPGPE_OK;
+}
+
+npgpe_status Engine::set_sample_reuse(std::size_t m, Error &err)
+{
+    if (dim() > RegressionEstimator::max_dim)
+        return err.fail(NPGPE_EINVAL, "sample reuse feeds the regression estimator, which accepts "
+                        "dim <= %zu, got %zu", RegressionEstimator::max_dim, dim());
+    const std::size_t p = RegressionEstimator::coefficients(dim()), least = std::max(p, batch_);
+    if (m != 0 && m < least)
+        return err.fail(NPGPE_EINVAL, "sample reuse keeps 0 or from max(batch_size, (d+1)(d+2)/2) = %zu "
+                        "to %zu samples, got %zu", least, SampleRing::max_capacity, m);
+    if (m == 0 && opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && batch_ < p)
+        return err.fail(NPGPE_EINVAL, "the regression estimator with batch_size %zu < %zu needs "
+                        "sample reuse", batch_, p);
+    SampleRing fresh(dist_.dim(), m); // may throw: nothing has changed yet
+    ring_ = std::move(fresh);
+    return NPGPE_OK;
+}
+
+} // namespace libnpgpe

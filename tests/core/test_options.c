@@ -1,0 +1,236 @@
+/* The option table behind npgpe_set_option / npgpe_get_option /
+ * npgpe_option_info: every option reads back what its setter set, new
+ * handles read the defaults npgpe.h documents, and the typed setters and
+ * npgpe_set_option refuse the same values the same way. The expected values
+ * are those the header states, written out here. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+#include "helpers.h"
+
+#define OPTIONS 15
+#define D 2
+#define BATCH 12 /* >= (D+1)(D+2)/2 = 6: the regression estimator is allowed */
+
+static const char *const names[OPTIONS] = {
+    "step_size", "gradient_baseline", "hessian_baseline", "double_sampling", "antithetic",
+    "max_pending", "eigen_floor", "estimator", "step_control", "sigma_adaptation",
+    "candidate_evaluations", "safeguard", "baseline_split", "sample_reuse", "adaptive_sampling",
+};
+
+/* The defaults of npgpe.h for a handle of batch size BATCH (an option that
+ * does not apply to a method reads its default there too). */
+static double documented_default(npgpe_method m, int o)
+{
+    switch (o) {
+    case NPGPE_OPTION_STEP_SIZE: return m == NPGPE_PGPE ? 1e-3 : 1.0;
+    case NPGPE_OPTION_GRADIENT_BASELINE: return NPGPE_BASELINE_OPTIMAL;
+    case NPGPE_OPTION_HESSIAN_BASELINE: return NPGPE_BASELINE_OPTIMAL;
+    case NPGPE_OPTION_DOUBLE_SAMPLING: return 1;
+    case NPGPE_OPTION_ANTITHETIC: return 0;
+    case NPGPE_OPTION_MAX_PENDING: return BATCH; /* min(batch_size, 4096) */
+    case NPGPE_OPTION_EIGEN_FLOOR: return 1e-6;
+    case NPGPE_OPTION_ESTIMATOR: return NPGPE_ESTIMATOR_SCORE;
+    case NPGPE_OPTION_STEP_CONTROL: return NPGPE_STEP_UNIT;
+    case NPGPE_OPTION_SIGMA_ADAPTATION: return 0;
+    case NPGPE_OPTION_CANDIDATE_EVALUATIONS: return 1;
+    case NPGPE_OPTION_SAFEGUARD: return NPGPE_SAFEGUARD_NOISE;
+    case NPGPE_OPTION_BASELINE_SPLIT: return 1;
+    case NPGPE_OPTION_SAMPLE_REUSE: return 0;
+    case NPGPE_OPTION_ADAPTIVE_SAMPLING: return 0;
+    }
+    return NAN;
+}
+
+static npgpe *make(npgpe_method m)
+{
+    const double mu[D] = {0.5, -1.0}, sigma[D] = {0.2, 0.3};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create(&h, m, D, mu, sigma, BATCH, 7), NPGPE_OK);
+    return h;
+}
+
+static double get(const npgpe *h, int o)
+{
+    double v = -12345.0;
+    assert_int_equal(npgpe_get_option(h, (npgpe_option)o, &v), NPGPE_OK);
+    return v;
+}
+
+static void test_new_handles_read_the_documented_defaults(void **state)
+{
+    (void)state;
+    const npgpe_method methods[] = {NPGPE_PGPE, NPGPE_NATURAL, NPGPE_NEWTON};
+    for (int k = 0; k < 3; ++k) {
+        npgpe *h = make(methods[k]);
+        for (int o = 0; o < OPTIONS; ++o) {
+            double info_default = 0;
+            int applies = -1;
+            assert_int_equal(npgpe_option_info((npgpe_option)o, methods[k], NULL, NULL, NULL, &info_default,
+                                               &applies), NPGPE_OK);
+            const double want = documented_default(methods[k], o);
+            if (get(h, o) != want)
+                fail_msg("method %d option %s reads %g, npgpe.h says %g", (int)methods[k], names[o], get(h, o),
+                         want);
+            /* The handle-free default is the handle's, but for max_pending (4096 for large batches). */
+            assert_true(info_default == (o == NPGPE_OPTION_MAX_PENDING ? 4096.0 : want));
+        }
+        npgpe_destroy(h);
+    }
+}
+
+static void test_getters_return_what_the_typed_setters_set(void **state)
+{
+    (void)state;
+    npgpe *h = make(NPGPE_NEWTON);
+    assert_int_equal(npgpe_set_gradient_baseline(h, NPGPE_BASELINE_NONE), NPGPE_OK);
+    assert_int_equal(npgpe_set_hessian_baseline(h, NPGPE_BASELINE_NONE), NPGPE_OK);
+    assert_int_equal(npgpe_set_double_sampling(h, 0), NPGPE_OK);
+    assert_int_equal(npgpe_set_antithetic(h, 7), NPGPE_OK); /* any nonzero int is on */
+    assert_int_equal(npgpe_set_max_pending(h, 6), NPGPE_OK);
+    assert_int_equal(npgpe_set_eigen_floor(h, 0.25), NPGPE_OK);
+    assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);
+    assert_int_equal(npgpe_set_step_control(h, NPGPE_STEP_TRUST_REGION), NPGPE_OK);
+    assert_int_equal(npgpe_set_sigma_adaptation(h, 1), NPGPE_OK);
+    assert_int_equal(npgpe_set_candidate_evaluations(h, 3), NPGPE_OK);
+    assert_int_equal(npgpe_set_safeguard(h, NPGPE_SAFEGUARD_PAPER), NPGPE_OK);
+    assert_int_equal(npgpe_set_baseline_split(h, 0), NPGPE_OK);
+    assert_int_equal(npgpe_set_sample_reuse(h, 40), NPGPE_OK);
+    assert_int_equal(npgpe_set_adaptive_sampling(h, 1), NPGPE_OK);
+    const double want[OPTIONS] = {1.0, 0, 0, 0, 1, 6, 0.25, 1, 2, 1, 3, 1, 0, 40, 1};
+    for (int o = 0; o < OPTIONS; ++o)
+        if (get(h, o) != want[o])
+            fail_msg("%s reads %g after its setter set %g", names[o], get(h, o), want[o]);
+    npgpe_destroy(h);
+
+    h = make(NPGPE_PGPE);
+    assert_int_equal(npgpe_set_step_size(h, 0.125), NPGPE_OK);
+    assert_true(get(h, NPGPE_OPTION_STEP_SIZE) == 0.125);
+    npgpe_destroy(h);
+}
+
+static void test_set_option_is_the_typed_setter(void **state)
+{
+    (void)state;
+    /* Same values through both paths give the same handle state. */
+    npgpe *a = make(NPGPE_NEWTON), *b = make(NPGPE_NEWTON);
+    assert_int_equal(npgpe_set_eigen_floor(a, 1e-3), NPGPE_OK);
+    assert_int_equal(npgpe_set_option(b, NPGPE_OPTION_EIGEN_FLOOR, 1e-3), NPGPE_OK);
+    assert_int_equal(npgpe_set_step_control(a, NPGPE_STEP_LINE_SEARCH), NPGPE_OK);
+    assert_int_equal(npgpe_set_option(b, NPGPE_OPTION_STEP_CONTROL, NPGPE_STEP_LINE_SEARCH), NPGPE_OK);
+    for (int o = 0; o < OPTIONS; ++o)
+        assert_true(get(a, o) == get(b, o));
+
+    /* Refusals: the same status, and nothing changes. */
+    struct {
+        int option;
+        double value;
+        npgpe_status want;
+    } bad[] = {
+        {NPGPE_OPTION_EIGEN_FLOOR, 0.0, NPGPE_EINVAL},
+        {NPGPE_OPTION_EIGEN_FLOOR, 1.5, NPGPE_EINVAL},
+        {NPGPE_OPTION_EIGEN_FLOOR, NAN, NPGPE_EINVAL},
+        {NPGPE_OPTION_STEP_SIZE, 0.5, NPGPE_ESTATE},          /* Newton's step is 1 */
+        {NPGPE_OPTION_CANDIDATE_EVALUATIONS, 0, NPGPE_EINVAL},
+        {NPGPE_OPTION_CANDIDATE_EVALUATIONS, 1.5, NPGPE_EINVAL}, /* a count is integral */
+        {NPGPE_OPTION_CANDIDATE_EVALUATIONS, 1048577, NPGPE_EINVAL},
+        {NPGPE_OPTION_ANTITHETIC, 2, NPGPE_EINVAL},           /* a flag is 0 or 1 */
+        {NPGPE_OPTION_ESTIMATOR, 2, NPGPE_EINVAL},
+        {NPGPE_OPTION_SAFEGUARD, -1, NPGPE_EINVAL},
+        {NPGPE_OPTION_SAMPLE_REUSE, 5, NPGPE_EINVAL},         /* fewer than the batch */
+        {NPGPE_OPTION_MAX_PENDING, 0, NPGPE_EINVAL},
+        {NPGPE_OPTION_MAX_PENDING, 16777217, NPGPE_EINVAL},
+        {OPTIONS, 0, NPGPE_EINVAL},
+        {-1, 0, NPGPE_EINVAL},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof *bad; ++k) {
+        double before[OPTIONS];
+        for (int o = 0; o < OPTIONS; ++o)
+            before[o] = get(b, o);
+        if (npgpe_set_option(b, (npgpe_option)bad[k].option, bad[k].value) != bad[k].want)
+            fail_msg("option %d = %g: expected status %d", bad[k].option, bad[k].value, (int)bad[k].want);
+        assert_true(strlen(npgpe_last_error(b)) > 0);
+        for (int o = 0; o < OPTIONS; ++o)
+            assert_true(get(b, o) == before[o]);
+    }
+    assert_int_equal(npgpe_set_eigen_floor(a, 1.5), NPGPE_EINVAL);
+    assert_int_equal(npgpe_set_step_size(a, 0.5), NPGPE_ESTATE);
+    assert_int_equal(npgpe_set_candidate_evaluations(a, 0), NPGPE_EINVAL);
+    assert_int_equal(npgpe_set_estimator(a, (npgpe_estimator)2), NPGPE_EINVAL);
+    assert_int_equal(npgpe_set_sample_reuse(a, 5), NPGPE_EINVAL);
+
+    double v = 42.0;
+    assert_int_equal(npgpe_get_option(b, (npgpe_option)OPTIONS, &v), NPGPE_EINVAL);
+    assert_true(v == 42.0);
+    assert_int_equal(npgpe_get_option(b, NPGPE_OPTION_SAFEGUARD, NULL), NPGPE_EINVAL);
+    assert_int_equal(npgpe_get_option(NULL, NPGPE_OPTION_SAFEGUARD, &v), NPGPE_EINVAL);
+    assert_int_equal(npgpe_set_option(NULL, NPGPE_OPTION_SAFEGUARD, 0), NPGPE_EINVAL);
+    npgpe_destroy(a);
+    npgpe_destroy(b);
+}
+
+static void test_options_refuse_change_after_the_first_sample(void **state)
+{
+    (void)state;
+    npgpe *h = make(NPGPE_NEWTON);
+    double theta[D];
+    uint64_t id;
+    assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
+    for (int o = 0; o < OPTIONS; ++o) {
+        const double before = get(h, o);
+        const double other = o == NPGPE_OPTION_MAX_PENDING ? 4 : o == NPGPE_OPTION_EIGEN_FLOOR ? 0.5 : before == 0 ? 1 : 0;
+        if (o == NPGPE_OPTION_SAMPLE_REUSE || o == NPGPE_OPTION_CANDIDATE_EVALUATIONS)
+            continue; /* 1 is out of range for sample_reuse; 0 for candidate_evaluations */
+        if (npgpe_set_option(h, (npgpe_option)o, other) != NPGPE_ESTATE)
+            fail_msg("%s changed after the first sample", names[o]);
+        assert_true(get(h, o) == before);
+    }
+    assert_int_equal(npgpe_set_option(h, NPGPE_OPTION_CANDIDATE_EVALUATIONS, 2), NPGPE_ESTATE);
+    assert_int_equal(npgpe_set_option(h, NPGPE_OPTION_SAMPLE_REUSE, 40), NPGPE_ESTATE);
+    npgpe_destroy(h);
+}
+
+static void test_option_info_describes_each_option(void **state)
+{
+    (void)state;
+    for (int o = 0; o < OPTIONS; ++o) {
+        const char *name = NULL;
+        double lo = NAN, hi = NAN;
+        int newton = -1, pgpe = -1;
+        assert_int_equal(npgpe_option_info((npgpe_option)o, NPGPE_NEWTON, &name, &lo, &hi, NULL, &newton), NPGPE_OK);
+        assert_int_equal(npgpe_option_info((npgpe_option)o, NPGPE_PGPE, NULL, NULL, NULL, NULL, &pgpe), NPGPE_OK);
+        assert_string_equal(name, names[o]);
+        assert_true(lo <= hi);
+        /* Which methods each applies to, as the setters' documentation says. */
+        const int any = o == NPGPE_OPTION_GRADIENT_BASELINE || o == NPGPE_OPTION_ANTITHETIC ||
+                        o == NPGPE_OPTION_MAX_PENDING || o == NPGPE_OPTION_SIGMA_ADAPTATION;
+        assert_int_equal(newton, o != NPGPE_OPTION_STEP_SIZE);
+        assert_int_equal(pgpe, any || o == NPGPE_OPTION_STEP_SIZE);
+    }
+    double lo, hi;
+    assert_int_equal(npgpe_option_info(NPGPE_OPTION_EIGEN_FLOOR, NPGPE_NEWTON, NULL, &lo, &hi, NULL, NULL), NPGPE_OK);
+    assert_true(lo > 0.0 && lo <= DBL_MIN && hi == 1.0); /* (0, 1] */
+    assert_int_equal(npgpe_option_info(NPGPE_OPTION_MAX_PENDING, NPGPE_NEWTON, NULL, &lo, &hi, NULL, NULL), NPGPE_OK);
+    assert_true(lo == 1.0 && hi == 16777216.0); /* [1, 2^24] */
+    const char *name = "untouched";
+    assert_int_equal(npgpe_option_info((npgpe_option)OPTIONS, NPGPE_NEWTON, &name, NULL, NULL, NULL, NULL), NPGPE_EINVAL);
+    assert_int_equal(npgpe_option_info(NPGPE_OPTION_SAFEGUARD, (npgpe_method)3, &name, NULL, NULL, NULL, NULL), NPGPE_EINVAL);
+    assert_string_equal(name, "untouched");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_new_handles_read_the_documented_defaults),
+        cmocka_unit_test(test_getters_return_what_the_typed_setters_set),
+        cmocka_unit_test(test_set_option_is_the_typed_setter),
+        cmocka_unit_test(test_options_refuse_change_after_the_first_sample),
+        cmocka_unit_test(test_option_info_describes_each_option),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
