@@ -38,6 +38,14 @@ module npgpe
         NPGPE_FLAG_STEP_EXTENDED = 8, NPGPE_FLAG_STEP_REJECTED = 16, &
         NPGPE_FLAG_NOISE_LIMITED = 32, NPGPE_FLAG_NO_INFORMATION = 64
     integer(c_int), parameter, public :: NPGPE_SAFEGUARD_NOISE = 0, NPGPE_SAFEGUARD_PAPER = 1
+    integer(c_int), parameter, public :: NPGPE_OPTION_STEP_SIZE = 0, &
+        NPGPE_OPTION_GRADIENT_BASELINE = 1, NPGPE_OPTION_HESSIAN_BASELINE = 2, &
+        NPGPE_OPTION_DOUBLE_SAMPLING = 3, NPGPE_OPTION_ANTITHETIC = 4, &
+        NPGPE_OPTION_MAX_PENDING = 5, NPGPE_OPTION_EIGEN_FLOOR = 6, NPGPE_OPTION_ESTIMATOR = 7, &
+        NPGPE_OPTION_STEP_CONTROL = 8, NPGPE_OPTION_SIGMA_ADAPTATION = 9, &
+        NPGPE_OPTION_CANDIDATE_EVALUATIONS = 10, NPGPE_OPTION_SAFEGUARD = 11, &
+        NPGPE_OPTION_BASELINE_SPLIT = 12, NPGPE_OPTION_SAMPLE_REUSE = 13, &
+        NPGPE_OPTION_ADAPTIVE_SAMPLING = 14
 
     ! ---- the C functions, as declared in npgpe.h ------------------------------
     interface
@@ -406,6 +414,32 @@ module npgpe
             integer(c_int) :: c_npgpe_set_adaptive_sampling
         end function
 
+        function c_npgpe_set_option(h, o, value) bind(c, name='npgpe_set_option')
+            import
+            type(c_ptr), value :: h
+            integer(c_int), value :: o
+            real(c_double), value :: value
+            integer(c_int) :: c_npgpe_set_option
+        end function
+
+        function c_npgpe_get_option(h, o, value) bind(c, name='npgpe_get_option')
+            import
+            type(c_ptr), value :: h
+            integer(c_int), value :: o
+            real(c_double), intent(out) :: value
+            integer(c_int) :: c_npgpe_get_option
+        end function
+
+        function c_npgpe_option_info(o, m, name, lower, upper, default_value, applies) &
+            bind(c, name='npgpe_option_info')
+            import
+            integer(c_int), value :: o, m
+            type(c_ptr) :: name ! const char **: written, though the checker reads const
+            real(c_double), intent(out) :: lower, upper, default_value
+            integer(c_int), intent(out) :: applies
+            integer(c_int) :: c_npgpe_option_info
+        end function
+
         function c_npgpe_get_noise_estimate(h, sd) bind(c, name='npgpe_get_noise_estimate')
             import
             type(c_ptr), value :: h
@@ -543,6 +577,7 @@ module npgpe
         c_npgpe_get_hessian_stderr, &
         c_npgpe_create_recommended, c_npgpe_validate_create_recommended, c_npgpe_set_sample_reuse, &
         c_npgpe_set_adaptive_sampling, c_npgpe_get_noise_estimate, &
+        c_npgpe_set_option, c_npgpe_get_option, c_npgpe_option_info, &
         c_npgpe_validate_create, c_npgpe_set_max_evaluations, c_npgpe_get_max_evaluations, &
         c_npgpe_set_target_return, c_npgpe_get_target_return, c_npgpe_set_xtol, &
         c_npgpe_get_xtol, c_npgpe_set_no_progress_iterations, &
@@ -563,6 +598,7 @@ module npgpe
         npgpe_hessian_sample_bound, npgpe_set_safeguard, npgpe_set_baseline_split, &
         npgpe_get_gradient_stderr, npgpe_get_hessian_stderr, npgpe_create_recommended, &
         npgpe_set_sample_reuse, npgpe_set_adaptive_sampling, npgpe_get_noise_estimate, &
+        npgpe_set_option, npgpe_get_option, npgpe_option_info, &
         npgpe_set_max_evaluations, npgpe_set_target_return, &
         npgpe_set_xtol, npgpe_set_no_progress_iterations, npgpe_should_stop, &
         npgpe_stop_reason_string, npgpe_evaluations, npgpe_get_best, npgpe_set_bounds, &
@@ -786,6 +822,40 @@ contains
         type(c_ptr), intent(in) :: h
         logical, intent(in) :: on
         status = c_npgpe_set_adaptive_sampling(h, c_bool_int(on))
+    end function
+
+    !> Sets option o (NPGPE_OPTION_*) to value: a flag 0 or 1, an enumeration its value.
+    integer function npgpe_set_option(h, o, value) result(status)
+        type(c_ptr), intent(in) :: h
+        integer, intent(in) :: o
+        real(c_double), intent(in) :: value
+        status = c_npgpe_set_option(h, int(o, c_int), value)
+    end function
+
+    !> The current value of option o.
+    integer function npgpe_get_option(h, o, value) result(status)
+        type(c_ptr), intent(in) :: h
+        integer, intent(in) :: o
+        real(c_double), intent(out) :: value
+        status = c_npgpe_get_option(h, int(o, c_int), value)
+    end function
+
+    !> Name, closed range, default for method m, and whether option o applies to m.
+    integer function npgpe_option_info(o, m, name, lower, upper, default_value, applies) result(status)
+        integer, intent(in) :: o, m
+        character(len=:), allocatable, intent(out) :: name
+        real(c_double), intent(out) :: lower, upper, default_value
+        logical, intent(out) :: applies
+        type(c_ptr) :: p
+        integer(c_int) :: a
+        p = c_null_ptr
+        a = 0
+        lower = 0
+        upper = 0
+        default_value = 0
+        status = c_npgpe_option_info(int(o, c_int), int(m, c_int), p, lower, upper, default_value, a)
+        name = c_to_f_string(p)
+        applies = a /= 0
     end function
 
     integer function npgpe_get_noise_estimate(h, sd) result(status)

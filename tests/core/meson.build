@@ -46,3 +46,15 @@ test('test_regression_stderr',
   executable('test_regression_stderr', 'test_regression_stderr.cpp',
     dependencies : [npgpe_internal_dep, cmocka]),
   suite : 'core')
+
+# The option table (src/core/options.def), the header's npgpe_option and
+# docs/options.md agree, through the library's npgpe_option_info.
+test('options-table-matches-header', find_program('python3'),
+  args : [files('check_options.py'), 'check',
+          meson.project_source_root() / 'include' / 'npgpe.h',
+          meson.project_source_root() / 'src' / 'core' / 'options.def',
+          meson.project_source_root() / 'docs' / 'options.md',
+          libnpgpe.get_shared_lib().full_path()],
+  env : {'PYTHONDONTWRITEBYTECODE' : '1'},
+  depends : libnpgpe.get_shared_lib(),
+  suite : 'core')

@@ -21,15 +21,15 @@ from ._lib import (ABI_MAJOR, CorruptCheckpointError, InternalError, InvalidArgu
                    UnknownIdError)
 from .models import (LQR, Distance, FlightOutcome, Quadrotor, QuadrotorParameter,
                      QuadrotorReference)
-from .optimizer import (Baseline, Estimator, Method, Optimizer, Safeguard, StepControl,
+from .optimizer import (Baseline, Estimator, Method, Option, Optimizer, Safeguard, StepControl,
                         StepFlags, StopReason, hessian_sample_bound, library_version,
-                        version_string)
+                        option_info, version_string)
 
 __all__ = [
     'ABI_MAJOR', 'Baseline', 'CorruptCheckpointError', 'Distance', 'Estimator',
     'FlightOutcome', 'InternalError', 'InvalidArgumentError', 'LQR', 'Method', 'NPGPEError',
-    'NumericError', 'Optimizer', 'OutOfMemoryError', 'Quadrotor', 'QuadrotorParameter',
+    'NumericError', 'Option', 'Optimizer', 'OutOfMemoryError', 'Quadrotor', 'QuadrotorParameter',
     'QuadrotorReference', 'Safeguard',
     'StateError', 'Status', 'StepControl', 'StepFlags', 'StopReason', 'UnknownIdError',
-    'hessian_sample_bound', 'library_version', 'version_string',
+    'hessian_sample_bound', 'library_version', 'option_info', 'version_string',
 ]

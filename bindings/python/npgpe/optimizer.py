@@ -41,6 +41,25 @@ class Safeguard(enum.IntEnum):
     PAPER = 1
 
 
+class Option(enum.IntEnum):
+    """npgpe_option: the options of Optimizer.set_option / get_option."""
+    STEP_SIZE = 0
+    GRADIENT_BASELINE = 1
+    HESSIAN_BASELINE = 2
+    DOUBLE_SAMPLING = 3
+    ANTITHETIC = 4
+    MAX_PENDING = 5
+    EIGEN_FLOOR = 6
+    ESTIMATOR = 7
+    STEP_CONTROL = 8
+    SIGMA_ADAPTATION = 9
+    CANDIDATE_EVALUATIONS = 10
+    SAFEGUARD = 11
+    BASELINE_SPLIT = 12
+    SAMPLE_REUSE = 13
+    ADAPTIVE_SAMPLING = 14
+
+
 class StopReason(enum.IntEnum):
     """npgpe_stop_reason: why Optimizer.should_stop() says a run is over."""
     NONE = 0
@@ -243,6 +262,16 @@ class Optimizer(Handle):
 
     def set_adaptive_sampling(self, on):
         self._call('npgpe_set_adaptive_sampling', int(bool(on)))
+
+    def set_option(self, option, value):
+        """Sets an Option to a number (a flag 0 or 1, an enumeration its value)."""
+        self._call('npgpe_set_option', int(Option(option)), _number(value, 'value'))
+
+    def get_option(self, option):
+        """The current value of an Option, as a float."""
+        v = c_double()
+        self._call('npgpe_get_option', int(Option(option)), ctypes.byref(v))
+        return v.value
 
     # ---- stop criteria, best so far, bounds ----------------------------------
 
@@ -501,6 +530,14 @@ class Optimizer(Handle):
             return '<npgpe.Optimizer (closed)>'
         return '<npgpe.Optimizer dim=%d batch_size=%d iteration=%d>' % (
             self._dim, self.batch_size, self.iteration)
+
+
+def option_info(option, method=Method.NEWTON):
+    """(name, lower, upper, default, applies) of an Option for handles of `method`."""
+    name, lo, hi, default, applies = c_char_p(), c_double(), c_double(), c_double(), c_int()
+    call('npgpe_option_info', int(Option(option)), int(Method(method)), ctypes.byref(name),
+         ctypes.byref(lo), ctypes.byref(hi), ctypes.byref(default), ctypes.byref(applies))
+    return _lib.as_str(name.value), lo.value, hi.value, default.value, bool(applies.value)
 
 
 def hessian_sample_bound(sigma, gamma, horizon, r_min, r_max, eps, delta):

@@ -34,7 +34,7 @@ export Optimizer, NPGPEError, ask!, tell!, step!, ask_batch!, tell_batch!, disca
        StopReason, STOP_NONE, STOP_MAX_EVALUATIONS, STOP_TARGET, STOP_XTOL, STOP_NO_PROGRESS,
        should_stop, evaluations, best, bounds, run!, set_max_evaluations!, set_target_return!,
        set_xtol!, set_no_progress_iterations!, set_bounds!, max_evaluations, target_return,
-       xtol, no_progress_iterations
+       xtol, no_progress_iterations, Option, set_option!, get_option, option_info
 
 const ABI_MAJOR = 1
 # The SONAME: ABI 1 whatever the release. When NPGPE_LIBRARY names a file,
@@ -60,6 +60,23 @@ end
 @enum Estimator::Cint ESTIMATOR_SCORE = 0 ESTIMATOR_REGRESSION = 1
 @enum StepControl::Cint STEP_UNIT = 0 STEP_LINE_SEARCH = 1 STEP_TRUST_REGION = 2
 @enum Safeguard::Cint SAFEGUARD_NOISE = 0 SAFEGUARD_PAPER = 1
+@enum Option::Cint begin
+    OPTION_STEP_SIZE = 0
+    OPTION_GRADIENT_BASELINE = 1
+    OPTION_HESSIAN_BASELINE = 2
+    OPTION_DOUBLE_SAMPLING = 3
+    OPTION_ANTITHETIC = 4
+    OPTION_MAX_PENDING = 5
+    OPTION_EIGEN_FLOOR = 6
+    OPTION_ESTIMATOR = 7
+    OPTION_STEP_CONTROL = 8
+    OPTION_SIGMA_ADAPTATION = 9
+    OPTION_CANDIDATE_EVALUATIONS = 10
+    OPTION_SAFEGUARD = 11
+    OPTION_BASELINE_SPLIT = 12
+    OPTION_SAMPLE_REUSE = 13
+    OPTION_ADAPTIVE_SAMPLING = 14
+end
 @enum StopReason::Cint begin
     STOP_NONE = 0
     STOP_MAX_EVALUATIONS = 1
@@ -319,6 +336,27 @@ set_sample_reuse!(opt::Optimizer, m::Integer) = check(opt,
 set_adaptive_sampling!(opt::Optimizer, on::Bool) = check(opt,
     ccall((:npgpe_set_adaptive_sampling, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, on),
     :npgpe_set_adaptive_sampling)
+"""Sets an [`Option`](@ref) to a number (a flag 0 or 1, an enumeration its value)."""
+set_option!(opt::Optimizer, o::Option, value::Real) = check(opt,
+    ccall((:npgpe_set_option, libnpgpe), Cint, (Ptr{Cvoid}, Cint, Cdouble), opt, Cint(o), value),
+    :npgpe_set_option)
+"""The current value of an [`Option`](@ref)."""
+function get_option(opt::Optimizer, o::Option)
+    v = Ref{Cdouble}(0)
+    check(opt, ccall((:npgpe_get_option, libnpgpe), Cint, (Ptr{Cvoid}, Cint, Ref{Cdouble}), opt, Cint(o), v),
+          :npgpe_get_option)
+    v[]
+end
+"""`(name, lower, upper, default, applies)` of an [`Option`](@ref) for handles of `method`."""
+function option_info(o::Option, method::PGPEMethod=NEWTON)
+    name, lo, hi, def, applies = Ref{Ptr{Cchar}}(C_NULL), Ref{Cdouble}(0), Ref{Cdouble}(0), Ref{Cdouble}(0),
+                                 Ref{Cint}(0)
+    s = ccall((:npgpe_option_info, libnpgpe), Cint,
+              (Cint, Cint, Ref{Ptr{Cchar}}, Ref{Cdouble}, Ref{Cdouble}, Ref{Cdouble}, Ref{Cint}),
+              Cint(o), Cint(method), name, lo, hi, def, applies)
+    s == 0 || throw(NPGPEError(s, "unknown option or method", :npgpe_option_info))
+    (unsafe_string(name[]), lo[], hi[], def[], applies[] != 0)
+end
 """The standard deviation of the return noise estimated so far (regression fits)."""
 function noise_estimate(opt::Optimizer)
     sd = Ref{Cdouble}(0)
