@@ -534,7 +534,7 @@ class Optimizer(Handle):
 
 def option_info(option, method=Method.NEWTON):
     """(name, lower, upper, default, applies) of an Option for handles of `method`."""
-    name, lo, hi, default, applies = c_char_p(), c_double(), c_double(), c_double(), c_int()
+    name, lo, hi, default, applies = _lib.c_char_p(), c_double(), c_double(), c_double(), c_int()
     call('npgpe_option_info', int(Option(option)), int(Method(method)), ctypes.byref(name),
          ctypes.byref(lo), ctypes.byref(hi), ctypes.byref(default), ctypes.byref(applies))
     return _lib.as_str(name.value), lo.value, hi.value, default.value, bool(applies.value)

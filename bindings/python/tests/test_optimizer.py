@@ -149,6 +149,21 @@ class Errors(unittest.TestCase):
             self.opt.set_antithetic(True)
         self.assert_carries_last_error(cm.exception)
 
+    def test_get_option_reads_what_set_option_and_the_typed_setter_set(self):
+        self.opt.set_option(npgpe.Option.EIGEN_FLOOR, 0.25)
+        self.assertEqual(self.opt.get_option(npgpe.Option.EIGEN_FLOOR), 0.25)
+        self.opt.set_safeguard(npgpe.Safeguard.PAPER)
+        self.assertEqual(self.opt.get_option(npgpe.Option.SAFEGUARD), float(npgpe.Safeguard.PAPER))
+        with self.assertRaises(npgpe.InvalidArgumentError):
+            self.opt.set_option(npgpe.Option.EIGEN_FLOOR, 2.0)  # outside (0, 1]
+        self.assertEqual(self.opt.get_option(npgpe.Option.EIGEN_FLOOR), 0.25)
+
+    def test_option_info_gives_the_documented_default(self):
+        name, lower, upper, default, applies = npgpe.option_info(npgpe.Option.CANDIDATE_EVALUATIONS)
+        self.assertEqual((name, lower, upper, default, applies),
+                         ('candidate_evaluations', 1.0, 2.0 ** 20, 1.0, True))
+        self.assertFalse(npgpe.option_info(npgpe.Option.STEP_SIZE, npgpe.Method.NEWTON)[4])
+
     def test_unknown_option_is_a_type_error(self):
         with self.assertRaises(TypeError):
             npgpe.Optimizer([0.0], [1.0], batch_size=4, no_such_option=1)
