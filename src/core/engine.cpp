@@ -1,6 +1,7 @@
 #include "core/engine.hpp"
 
 #include "core/sigma_adaptation.hpp"
+#include "core/estimator.hpp"
 
 #include <algorithm>
 #include <cfloat>
@@ -127,16 +128,7 @@ std::size_t Engine::phase_size() const noexcept
 {
     if (phase_ == sampling)
         return batch_;
-    const std::size_t n = opt_.step_control == NPGPE_STEP_LINE_SEARCH ? line_search_.candidates() : 2;
-    return n * evaluations();
-}
-
-// Step length of the k-th candidate of the current phase.
-double Engine::candidate_t(std::size_t k) const noexcept
-{
-    if (opt_.step_control == NPGPE_STEP_LINE_SEARCH)
-        return line_search_.candidate(k);
-    return k == 0 ? 0.0 : tried_fraction_; // trust region: the mean, then the step
+    return control().candidates(line_search_) * evaluations();
 }
 
 std::size_t Engine::asks_left() const noexcept
@@ -175,7 +167,7 @@ npgpe_status Engine::sample_batch(std::size_t k, double *thetas, uint64_t *ids, 
         const std::int32_t s = pending_.acquire(seq_, asked_);
         auto z = pending_.z(s);
         if (phase_ == candidates) { // a candidate mean, exactly
-            const double t = candidate_t(asked_ / evaluations());
+            const double t = control().candidate_t(line_search_, tried_fraction_, asked_ / evaluations());
             z = t * direction_.cwiseQuotient(dist_.sigma);
         } else if (opt_.antithetic && asked_ % 2 == 1) {
             // The mirror of the previous sample, which is still pending: a
@@ -330,44 +322,28 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
 {
     // Under antithetic sampling the pair difference already cancels any
     // constant baseline.
-    const npgpe_baseline gb = opt_.antithetic ? NPGPE_BASELINE_NONE : opt_.gradient_baseline;
-    const bool split = split_baselines();
-    double b_grad = grad_.estimate(gb, split, grad_est_); // grad_est_ in units of 2^e_grad
-    grad_.standard_errors(gb, split, grad_se_);
-    int e_grad = grad_.exponent(), e_hess = 0;
-    double b_hess = 0.0;
-    unsigned flags = 0;
+    EstimatorInputs in{dist_, grad_, hess_, regr_, ring_, noise_,
+                       opt_.antithetic ? NPGPE_BASELINE_NONE : opt_.gradient_baseline, opt_.hessian_baseline,
+                       newton(), split_baselines(), reuse_radius(), grad_est_, grad_se_, hess_est_, hess_se_,
+                       floor_factor_};
+    Estimate est;
+    if (estimator(newton() ? opt_.estimator : NPGPE_ESTIMATOR_SCORE).estimate(in, est) ==
+        Estimator::Result::more_samples) {
+        reset_phase(); // another batch from here
+        return NPGPE_OK;
+    }
+    unsigned flags = est.flags;
     switch (opt_.method) {
     case NPGPE_PGPE: // mu += alpha grad
-        scale_by_power_of_two(grad_est_, e_grad, delta_);
+        scale_by_power_of_two(grad_est_, est.e_grad, delta_);
         delta_ *= opt_.step_size;
         break;
     case NPGPE_NATURAL: // mu += alpha F^-1 grad, F = Sigma^-1
-        scale_by_power_of_two(grad_est_, e_grad, delta_);
+        scale_by_power_of_two(grad_est_, est.e_grad, delta_);
         delta_ = opt_.step_size * delta_.cwiseProduct(dist_.sigma.cwiseAbs2());
         break;
-    case NPGPE_NEWTON: { // mu -= H'^-1 grad (the scale 2^e of each estimate cancels but for its ratio)
-        double c = 0.0;
-        const bool regression = opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && fit_regression(c);
-        if (regression) {
-            e_grad = e_hess = regr_.exponent();
-            b_grad = b_hess = c; // fit_regression wrote the standard errors from its residuals
-        } else {
-            if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && reuse()) {
-                // Too few samples near the mean to determine the model: keep
-                // them in the ring and ask for another batch from here.
-                reset_phase();
-                return NPGPE_OK;
-            }
-            if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION) {
-                flags |= NPGPE_FLAG_SCORE_FALLBACK;
-                b_grad = grad_.estimate(gb, split, grad_est_); // the fit may have written grad_est_
-            }
-            b_hess = hess_.estimate(opt_.hessian_baseline, split, hess_est_);
-            hess_.standard_errors(opt_.hessian_baseline, split, hess_se_);
-            e_hess = hess_.exponent();
-        }
-        switch (newton_step(e_grad, e_hess, regression, flags)) {
+    case NPGPE_NEWTON: // mu -= H'^-1 grad (the scale 2^e of each estimate cancels but for its ratio)
+        switch (newton_step(est.e_grad, est.e_hess, est.regression, flags)) {
         case NewtonDirection::Outcome::ok:
             break;
         case NewtonDirection::Outcome::zero_hessian:
@@ -379,9 +355,8 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
         }
         break;
     }
-    }
     const bool stays = (flags & NPGPE_FLAG_NO_INFORMATION) != 0;
-    const bool search = newton() && opt_.step_control != NPGPE_STEP_UNIT && !stays;
+    const bool search = newton() && control().searches() && !stays;
     if (!search) {
         if (npgpe_status s = move_mean(delta_, flags, err))
             return s;
@@ -390,13 +365,13 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
                         "npgpe_discard_batch drops it");
     }
 
-    scale_by_power_of_two(grad_est_, e_grad, last_gradient_);
-    scale_by_power_of_two(grad_se_, e_grad, last_gradient_se_);
-    last_b_grad_ = b_grad;
+    scale_by_power_of_two(grad_est_, est.e_grad, last_gradient_);
+    scale_by_power_of_two(grad_se_, est.e_grad, last_gradient_se_);
+    last_b_grad_ = est.b_grad;
     if (newton()) {
-        scale_by_power_of_two(hess_est_, e_hess, last_hessian_);
-        scale_by_power_of_two(hess_se_, e_hess, last_hessian_se_);
-        last_b_hess_ = b_hess;
+        scale_by_power_of_two(hess_est_, est.e_hess, last_hessian_);
+        scale_by_power_of_two(hess_se_, est.e_hess, last_hessian_se_);
+        last_b_hess_ = est.b_hess;
     }
     last_flags_ = flags;
     if (!search) {
@@ -410,17 +385,9 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
     // The search: evaluate candidate means along the direction.
     direction_ = delta_;
     slope_ = last_gradient_.dot(direction_);
-    if (opt_.step_control == NPGPE_STEP_LINE_SEARCH) {
-        choose_evaluations(0.5 * slope_);
-        // Under noise the value kept from the last search is biased upwards
-        // (it won a comparison): measure f(0) again.
-        line_search_.start(slope_, f0_known_ && evaluations_ <= 1, f0_);
-    } else {
-        tried_fraction_ = trust_region_.start(direction_.cwiseQuotient(dist_.sigma).norm());
-        // With H' direction = -g: g^T s + 1/2 s^T H' s = slope t (1 - t/2) for s = t direction.
-        predicted_ = slope_ * tried_fraction_ * (1.0 - 0.5 * tried_fraction_);
-        choose_evaluations(predicted_);
-    }
+    SearchState st = search_state();
+    choose_evaluations(control().predict(st, slope_, direction_.cwiseQuotient(dist_.sigma).norm()));
+    control().begin(st, slope_, evaluations_ > 1);
     reset_phase();
     phase_ = candidates;
     return NPGPE_OK;
@@ -473,24 +440,6 @@ NewtonDirection::Outcome Engine::newton_step(int e_grad, int e_hess, bool regres
     return NewtonDirection::Outcome::ok;
 }
 
-// The regression fit, from the ring under sample reuse; on success it updates
-// the noise estimate and the curvature that sets the noise floor of sigma.
-bool Engine::fit_regression(double &c) noexcept
-{
-    if (reuse())
-        regr_.refit_from(ring_, dist_, reuse_radius());
-    if (regr_.estimate(dist_, grad_est_, hess_est_, c) != RegressionEstimator::Fit::ok)
-        return false;
-    if (reuse()) // exact residuals: the normal equations' RSS cancels to rounding near convergence
-        regr_.residuals_from(ring_, dist_, reuse_radius());
-    // Residuals at the rounding level of the returns are no noise.
-    const double sd = regr_.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
-    noise_.observe_residuals(sd > resolution ? sd : 0.0, regr_.residual_dof());
-    regr_.standard_errors(dist_, grad_se_, hess_se_);
-    SigmaAdaptation::floor_factor(hess_est_, hess_se_, regr_.exponent(), floor_factor_);
-    return true;
-}
-
 // Adaptive sampling (after ASTRO-DF): m returns per candidate, so that the
 // difference of two candidate means, sd s sqrt(2/m), is at most kappa times
 // the increase the model predicts.
@@ -513,30 +462,18 @@ npgpe_status Engine::step_candidates(Error &err) noexcept
     const std::size_t evaluated = phase_size() / evaluations();
     for (std::size_t k = 0; k < evaluated; ++k)
         noise_.observe_replicates(candidate_m2_[k], evaluations());
-    double t;
-    if (opt_.step_control == NPGPE_STEP_LINE_SEARCH) {
-        LineSearch next = line_search_;
-        if (!next.observe(candidate_mean_)) {
-            line_search_ = next;
-            reset_phase();
-            return NPGPE_OK;
-        }
-        t = next.accepted_t();
-        delta_ = t * direction_;
-        if (npgpe_status s = move_mean(delta_, last_flags_, err))
-            return s;
-        line_search_ = next;
-        f0_known_ = true;
-        f0_ = next.accepted_value();
-    } else {
-        TrustRegion next = trust_region_;
-        t = next.observe(predicted_, candidate_mean_[0], candidate_mean_[1]);
-        delta_ = t * direction_;
-        if (npgpe_status s = move_mean(delta_, last_flags_, err))
-            return s;
-        trust_region_ = next;
+    SearchState st = search_state();
+    const SearchOutcome next = control().observe(st, candidate_mean_);
+    if (!next.done) {
+        control().commit(st, next);
+        reset_phase();
+        return NPGPE_OK;
     }
-    finish_search(t);
+    delta_ = next.t * direction_;
+    if (npgpe_status s = move_mean(delta_, last_flags_, err))
+        return s;
+    control().commit(st, next);
+    finish_search(next.t);
     return NPGPE_OK;
 }
 

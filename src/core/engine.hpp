@@ -23,6 +23,7 @@
 #include "core/regression_estimator.hpp"
 #include "core/sample_ring.hpp"
 #include "core/score_estimator.hpp"
+#include "core/step_control.hpp"
 #include "core/stop_criteria.hpp"
 #include "core/trust_region.hpp"
 
@@ -98,7 +99,6 @@ private:
     enum Phase : int { sampling = 0, candidates = 1 }; // candidates: step-length evaluations
     bool started() const noexcept { return asked_ > 0 || phase_ != sampling; }
     std::size_t phase_size() const noexcept;
-    double candidate_t(std::size_t k) const noexcept;
     npgpe_status step_sampling(Error &err) noexcept;
     npgpe_status step_candidates(Error &err) noexcept;
     npgpe_status move_mean(const Eigen::VectorXd &move, unsigned flags, Error &err) noexcept;
@@ -118,7 +118,11 @@ private:
     std::size_t evaluations() const noexcept { return evaluations_ ? evaluations_ : opt_.candidate_evaluations; }
     bool reuse() const noexcept { return ring_.capacity() > 0; }
     void choose_evaluations(double predicted) noexcept;
-    bool fit_regression(double &c) noexcept;
+    const StepControl &control() const noexcept { return step_control(opt_.step_control); }
+    SearchState search_state() noexcept
+    {
+        return {line_search_, trust_region_, tried_fraction_, predicted_, f0_known_, f0_};
+    }
     // Past samples within this distance of the mean, in units of sigma, enter the fit.
     double reuse_radius() const noexcept { return 2.0 * std::sqrt(static_cast<double>(dim())) + 1.0; }
     void accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd> &z, double r_grad,

@@ -2,6 +2,8 @@ core_sources = files(
   'engine.cpp',
   'engine_options.cpp',
   'options.cpp',
+  'estimator.cpp',
+  'step_control.cpp',
   'checkpoint.cpp',
   'generator.cpp',
   'gaussian.cpp',

@@ -1,0 +1,79 @@
+#include "core/estimator.hpp"
+
+#include <cfloat>
+#include <cmath>
+
+#include "core/sigma_adaptation.hpp"
+
+namespace libnpgpe {
+
+namespace {
+
+class ScoreEstimate final : public Estimator {
+public:
+    Result estimate(EstimatorInputs &in, Estimate &out) const noexcept override
+    {
+        out.b_grad = in.grad.estimate(in.gradient_baseline, in.split, in.grad_est);
+        in.grad.standard_errors(in.gradient_baseline, in.split, in.grad_se);
+        out.e_grad = in.grad.exponent();
+        if (in.hessian) {
+            out.b_hess = in.hess.estimate(in.hessian_baseline, in.split, in.hess_est);
+            in.hess.standard_errors(in.hessian_baseline, in.split, in.hess_se);
+            out.e_hess = in.hess.exponent();
+        }
+        return Result::ok;
+    }
+};
+
+const ScoreEstimate score;
+
+class RegressionEstimate final : public Estimator {
+public:
+    Result estimate(EstimatorInputs &in, Estimate &out) const noexcept override
+    {
+        double c = 0.0;
+        if (fit(in, c)) {
+            out.e_grad = out.e_hess = in.regr.exponent();
+            out.b_grad = out.b_hess = c;
+            out.regression = true;
+            return Result::ok;
+        }
+        if (in.ring.capacity() > 0)
+            return Result::more_samples; // the samples stay in the ring
+        out.flags |= NPGPE_FLAG_SCORE_FALLBACK;
+        return score.estimate(in, out); // from the same samples
+    }
+
+private:
+    // The fit, from the ring under sample reuse; on success it updates the
+    // noise estimate and the curvature that sets the noise floor of sigma.
+    static bool fit(EstimatorInputs &in, double &c) noexcept
+    {
+        const bool reuse = in.ring.capacity() > 0;
+        if (reuse)
+            in.regr.refit_from(in.ring, in.dist, in.reuse_radius);
+        if (in.regr.estimate(in.dist, in.grad_est, in.hess_est, c) != RegressionEstimator::Fit::ok)
+            return false;
+        if (reuse) // exact residuals: the normal equations' RSS cancels to rounding near convergence
+            in.regr.residuals_from(in.ring, in.dist, in.reuse_radius);
+        // Residuals at the rounding level of the returns are no noise.
+        const double sd = in.regr.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
+        in.noise.observe_residuals(sd > resolution ? sd : 0.0, in.regr.residual_dof());
+        in.regr.standard_errors(in.dist, in.grad_se, in.hess_se);
+        SigmaAdaptation::floor_factor(in.hess_est, in.hess_se, in.regr.exponent(), in.floor_factor);
+        return true;
+    }
+};
+
+const RegressionEstimate regression;
+
+} // namespace
+
+const Estimator &estimator(npgpe_estimator e) noexcept
+{
+    if (e == NPGPE_ESTIMATOR_REGRESSION)
+        return regression;
+    return score;
+}
+
+} // namespace libnpgpe

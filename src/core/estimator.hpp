@@ -1,0 +1,60 @@
+// The estimates a batch gives the step (npgpe_estimator), one strategy per
+// value: the score estimator of Eq. (2) with its baselines, and the
+// least-squares quadratic fit, which falls back to the score estimator when
+// its design is degenerate. Both write the same workspaces and leave the
+// update rule (PGPE, natural, Newton) to the engine.
+#pragma once
+
+#include <cstddef>
+
+#include <Eigen/Core>
+
+#include "npgpe.h"
+#include "core/gaussian.hpp"
+#include "core/noise_estimate.hpp"
+#include "core/regression_estimator.hpp"
+#include "core/sample_ring.hpp"
+#include "core/score_estimator.hpp"
+
+namespace libnpgpe {
+
+// What a strategy reads and writes, lent by the engine for one call.
+struct EstimatorInputs {
+    const Gaussian &dist;
+    GradientEstimator &grad;
+    HessianEstimator &hess;
+    RegressionEstimator &regr;
+    const SampleRing &ring; // capacity 0: no sample reuse
+    NoiseEstimate &noise;
+    npgpe_baseline gradient_baseline, hessian_baseline;
+    bool hessian; // Newton: a Hessian is estimated
+    bool split;   // split baselines
+    double reuse_radius;
+    // Outputs: the estimates in units of 2^e_grad and 2^e_hess, their
+    // standard errors (+inf: unknown), and the fit's curvature factor of
+    // sigma's noise floor.
+    Eigen::VectorXd &grad_est, &grad_se;
+    Eigen::MatrixXd &hess_est, &hess_se;
+    Eigen::VectorXd &floor_factor;
+};
+
+struct Estimate {
+    int e_grad = 0, e_hess = 0;
+    double b_grad = 0.0, b_hess = 0.0; // the baselines used
+    bool regression = false;           // from the fit (else from Eq. (2))
+    unsigned flags = 0;                // NPGPE_FLAG_SCORE_FALLBACK
+};
+
+class Estimator {
+public:
+    enum class Result { ok, more_samples };
+    virtual ~Estimator() = default;
+    // more_samples: the ring of reused samples holds too few near the mean
+    // to determine the model; the batch should be asked again from here.
+    virtual Result estimate(EstimatorInputs &in, Estimate &out) const noexcept = 0;
+};
+
+// The strategy of an estimator value (never null).
+const Estimator &estimator(npgpe_estimator e) noexcept;
+
+} // namespace libnpgpe
