@@ -1,6 +1,7 @@
 core_sources = files(
   'engine.cpp',
   'engine_options.cpp',
+  'engine_step.cpp',
   'options.cpp',
   'estimator.cpp',
   'step_control.cpp',

@@ -1,0 +1,213 @@
+// The engine's step: the estimator's estimates, the update rule of the
+// method (PGPE, natural, the safeguarded Newton step), then the unit step or
+// the step-length search of the step control, phase by phase.
+#include "core/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/estimator.hpp"
+
+namespace libnpgpe {
+
+namespace {
+
+template <class Dense>
+void scale_by_power_of_two(const Dense &in, int e, Dense &out) noexcept
+{
+    out = in.unaryExpr([e](double x) { return std::ldexp(x, e); });
+}
+
+} // namespace
+
+npgpe_status Engine::step(Error &err) noexcept
+{
+    if (told_ < phase_size())
+        return err.fail(NPGPE_ESTATE, "a step needs all %zu returns of the %s; %zu told", phase_size(),
+                        phase_ == sampling ? "batch" : "step-length phase", told_);
+    const std::size_t before = iteration_;
+    stop_.begin_step(dist_.mu, dist_.sigma);
+    const npgpe_status s = phase_ == sampling ? step_sampling(err) : step_candidates(err);
+    if (s == NPGPE_OK && iteration_ != before)
+        // A batch without information stayed on purpose: like a rejected step it
+        // says nothing about convergence.
+        stop_.end_iteration(dist_.mu, (last_flags_ & (NPGPE_FLAG_STEP_REJECTED | NPGPE_FLAG_NO_INFORMATION)) != 0);
+    return s;
+}
+
+// The end of a batch: estimate, then move (unit step) or start the search for
+// the step length.
+npgpe_status Engine::step_sampling(Error &err) noexcept
+{
+    // Under antithetic sampling the pair difference already cancels any
+    // constant baseline.
+    EstimatorInputs in{dist_, grad_, hess_, regr_, ring_, noise_,
+                       opt_.antithetic ? NPGPE_BASELINE_NONE : opt_.gradient_baseline, opt_.hessian_baseline,
+                       newton(), split_baselines(), reuse_radius(), grad_est_, grad_se_, hess_est_, hess_se_,
+                       floor_factor_};
+    Estimate est;
+    if (estimator(newton() ? opt_.estimator : NPGPE_ESTIMATOR_SCORE).estimate(in, est) ==
+        Estimator::Result::more_samples) {
+        reset_phase(); // another batch from here
+        return NPGPE_OK;
+    }
+    unsigned flags = est.flags;
+    switch (opt_.method) {
+    case NPGPE_PGPE: // mu += alpha grad
+        scale_by_power_of_two(grad_est_, est.e_grad, delta_);
+        delta_ *= opt_.step_size;
+        break;
+    case NPGPE_NATURAL: // mu += alpha F^-1 grad, F = Sigma^-1
+        scale_by_power_of_two(grad_est_, est.e_grad, delta_);
+        delta_ = opt_.step_size * delta_.cwiseProduct(dist_.sigma.cwiseAbs2());
+        break;
+    case NPGPE_NEWTON: // mu -= H'^-1 grad (the scale 2^e of each estimate cancels but for its ratio)
+        switch (newton_step(est.e_grad, est.e_hess, est.regression, flags)) {
+        case NewtonDirection::Outcome::ok:
+            break;
+        case NewtonDirection::Outcome::zero_hessian:
+            return err.fail(NPGPE_ENUMERIC, "the Hessian estimate is zero (are all returns "
+                            "identical?); the batch is kept: npgpe_discard_batch drops it");
+        case NewtonDirection::Outcome::not_finite:
+            return err.fail(NPGPE_ENUMERIC, "the Newton direction is not finite; the batch is "
+                            "kept: npgpe_discard_batch drops it");
+        }
+        break;
+    }
+    const bool stays = (flags & NPGPE_FLAG_NO_INFORMATION) != 0;
+    const bool search = newton() && control().searches() && !stays;
+    if (!search) {
+        if (npgpe_status s = move_mean(delta_, flags, err))
+            return s;
+    } else if (!delta_.allFinite()) {
+        return err.fail(NPGPE_ENUMERIC, "the Newton direction is not finite; the batch is kept: "
+                        "npgpe_discard_batch drops it");
+    }
+
+    scale_by_power_of_two(grad_est_, est.e_grad, last_gradient_);
+    scale_by_power_of_two(grad_se_, est.e_grad, last_gradient_se_);
+    last_b_grad_ = est.b_grad;
+    if (newton()) {
+        scale_by_power_of_two(hess_est_, est.e_hess, last_hessian_);
+        scale_by_power_of_two(hess_se_, est.e_hess, last_hessian_se_);
+        last_b_hess_ = est.b_hess;
+    }
+    last_flags_ = flags;
+    if (!search) {
+        // Under the noise safeguard a batch without information moves nothing
+        // (t = 0); the paper's rule moves by its step, zero or not.
+        last_t_ = stays && opt_.safeguard == NPGPE_SAFEGUARD_NOISE ? 0.0 : 1.0;
+        ++iteration_;
+        discard_batch();
+        return NPGPE_OK;
+    }
+    // The search: evaluate candidate means along the direction.
+    direction_ = delta_;
+    slope_ = last_gradient_.dot(direction_);
+    SearchState st = search_state();
+    choose_evaluations(control().predict(st, slope_, direction_.cwiseQuotient(dist_.sigma).norm()));
+    control().begin(st, slope_, evaluations_ > 1);
+    reset_phase();
+    phase_ = candidates;
+    return NPGPE_OK;
+}
+
+// The Newton direction of the estimates in grad_est_ (units 2^e_grad) and
+// hess_est_ (2^e_hess), with their standard errors, into delta_ in theta
+// units, by the safeguard chosen. A batch that carries no information (a
+// flat batch, or a gradient within its noise under NPGPE_SAFEGUARD_NOISE)
+// gives a zero step and NPGPE_FLAG_NO_INFORMATION.
+NewtonDirection::Outcome Engine::newton_step(int e_grad, int e_hess, bool regression, unsigned &flags) noexcept
+{
+    const bool noise = opt_.safeguard == NPGPE_SAFEGUARD_NOISE;
+    const bool flat = grad_est_.isZero(0.0) && hess_est_.isZero(0.0);
+    const bool grad_se_known = grad_se_.allFinite(), hess_se_known = hess_se_.allFinite();
+    if (flat || (noise && grad_se_known && !NoiseSafeguard::informative(grad_est_, grad_se_))) {
+        delta_.setZero();
+        flags |= NPGPE_FLAG_NO_INFORMATION;
+        return NewtonDirection::Outcome::ok;
+    }
+    NewtonDirection::Floor floor;
+    floor.delta_rel = opt_.eigen_floor;
+    if (noise && hess_se_known) {
+        floor.stderr = &hess_se_;
+        // A fit's errors have n - p degrees of freedom, a score estimate's n - 1.
+        floor.multiple = noise_multiple_(regression ? regr_.residual_dof() + 1 : hess_.count(), dim());
+    }
+    bool modified = false, noise_limited = false;
+    const auto outcome = newton_.compute(hess_est_, grad_est_, floor, delta_, modified, noise_limited);
+    if (outcome == NewtonDirection::Outcome::zero_hessian && noise) {
+        // No curvature and none within the noise: nothing scales a step.
+        delta_.setZero();
+        flags |= NPGPE_FLAG_NO_INFORMATION;
+        return NewtonDirection::Outcome::ok;
+    }
+    if (outcome != NewtonDirection::Outcome::ok)
+        return outcome;
+    scale_by_power_of_two(delta_, e_grad - e_hess, delta_);
+    if (modified)
+        flags |= NPGPE_FLAG_HESSIAN_MODIFIED;
+    if (noise) {
+        const double f = NoiseSafeguard::fraction(delta_, dist_.sigma);
+        if (f < 1.0) {
+            delta_ *= f;
+            noise_limited = true;
+        }
+    }
+    if (noise_limited)
+        flags |= NPGPE_FLAG_NOISE_LIMITED;
+    return NewtonDirection::Outcome::ok;
+}
+
+// Adaptive sampling (after ASTRO-DF): m returns per candidate, so that the
+// difference of two candidate means, sd s sqrt(2/m), is at most kappa times
+// the increase the model predicts.
+void Engine::choose_evaluations(double predicted) noexcept
+{
+    evaluations_ = 0;
+    if (!opt_.adaptive_sampling || !noise_.known())
+        return;
+    constexpr double kappa = 0.5;
+    constexpr std::size_t most = max_adaptive_evaluations;
+    const double ratio = noise_.sd() / (kappa * predicted);
+    const double want = predicted > 0.0 ? std::ceil(2.0 * ratio * ratio) : static_cast<double>(most);
+    const std::size_t m = want >= static_cast<double>(most) ? most : want >= 1.0 ? static_cast<std::size_t>(want) : 1;
+    evaluations_ = std::max(opt_.candidate_evaluations, m);
+}
+
+// The end of a step-length phase: the search goes on, or the iteration ends.
+npgpe_status Engine::step_candidates(Error &err) noexcept
+{
+    const std::size_t evaluated = phase_size() / evaluations();
+    for (std::size_t k = 0; k < evaluated; ++k)
+        noise_.observe_replicates(candidate_m2_[k], evaluations());
+    SearchState st = search_state();
+    const SearchOutcome next = control().observe(st, candidate_mean_);
+    if (!next.done) {
+        control().commit(st, next);
+        reset_phase();
+        return NPGPE_OK;
+    }
+    delta_ = next.t * direction_;
+    if (npgpe_status s = move_mean(delta_, last_flags_, err))
+        return s;
+    control().commit(st, next);
+    finish_search(next.t);
+    return NPGPE_OK;
+}
+
+void Engine::finish_search(double t) noexcept
+{
+    last_t_ = t;
+    if (t == 0.0)
+        last_flags_ |= NPGPE_FLAG_STEP_REJECTED;
+    else if (t < 1.0)
+        last_flags_ |= NPGPE_FLAG_STEP_SHORTENED;
+    else if (t > 1.0)
+        last_flags_ |= NPGPE_FLAG_STEP_EXTENDED;
+    ++iteration_;
+    phase_ = sampling;
+    reset_phase();
+}
+
+} // namespace libnpgpe
