@@ -45,8 +45,7 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
 {
     const Eigen::Index d = static_cast<Eigen::Index>(dim), dh = newton() ? d : 0;
     g_.setZero(d);
-    grad_est_.setZero(d);
-    grad_se_.setZero(d);
+    est_.allocate(d, dh);
     last_gradient_se_.setZero(d);
     delta_.setZero(d);
     mu_next_.setZero(d);
@@ -56,11 +55,7 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
     theta_ws_.setZero(d);
     floor_factor_.setZero(d);
     floor_.setZero(d);
-    grad_se_.setZero(d);
-    hess_se_.setZero(dh, dh);
     G_.setZero(dh, dh);
-    hess_est_.setZero(dh, dh);
-    hess_se_.setZero(dh, dh);
     last_hessian_.setZero(dh, dh);
     last_hessian_se_.setZero(dh, dh);
 }

@@ -12,6 +12,7 @@
 
 #include "core/box_transform.hpp"
 #include "core/error.hpp"
+#include "core/estimator.hpp"
 #include "core/gaussian.hpp"
 #include "core/generator.hpp"
 #include "core/line_search.hpp"
@@ -152,8 +153,9 @@ private:
     std::size_t iteration_ = 0;
 
     // Workspace, allocated once.
-    Eigen::VectorXd g_, grad_est_, grad_se_, delta_, mu_next_;
-    Eigen::MatrixXd G_, hess_est_, hess_se_;
+    EstimateBuffers est_;
+    Eigen::VectorXd g_, delta_, mu_next_;
+    Eigen::MatrixXd G_;
     Eigen::VectorXd theta_ws_, floor_;  // a told theta; the noise floor of sigma
     Eigen::VectorXd floor_factor_;      // 2 / |H_ii| of the last fit (0: no fit yet)
 

@@ -43,7 +43,7 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
     // constant baseline.
     EstimatorInputs in{dist_, grad_, hess_, regr_, ring_, noise_,
                        opt_.antithetic ? NPGPE_BASELINE_NONE : opt_.gradient_baseline, opt_.hessian_baseline,
-                       newton(), split_baselines(), reuse_radius(), grad_est_, grad_se_, hess_est_, hess_se_,
+                       newton(), split_baselines(), reuse_radius(), est_,
                        floor_factor_};
     Estimate est;
     if (estimator(newton() ? opt_.estimator : NPGPE_ESTIMATOR_SCORE).estimate(in, est) ==
@@ -54,11 +54,11 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
     unsigned flags = est.flags;
     switch (opt_.method) {
     case NPGPE_PGPE: // mu += alpha grad
-        scale_by_power_of_two(grad_est_, est.e_grad, delta_);
+        scale_by_power_of_two(est_.grad, est.e_grad, delta_);
         delta_ *= opt_.step_size;
         break;
     case NPGPE_NATURAL: // mu += alpha F^-1 grad, F = Sigma^-1
-        scale_by_power_of_two(grad_est_, est.e_grad, delta_);
+        scale_by_power_of_two(est_.grad, est.e_grad, delta_);
         delta_ = opt_.step_size * delta_.cwiseProduct(dist_.sigma.cwiseAbs2());
         break;
     case NPGPE_NEWTON: // mu -= H'^-1 grad (the scale 2^e of each estimate cancels but for its ratio)
@@ -84,12 +84,12 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
                         "npgpe_discard_batch drops it");
     }
 
-    scale_by_power_of_two(grad_est_, est.e_grad, last_gradient_);
-    scale_by_power_of_two(grad_se_, est.e_grad, last_gradient_se_);
+    scale_by_power_of_two(est_.grad, est.e_grad, last_gradient_);
+    scale_by_power_of_two(est_.grad_se, est.e_grad, last_gradient_se_);
     last_b_grad_ = est.b_grad;
     if (newton()) {
-        scale_by_power_of_two(hess_est_, est.e_hess, last_hessian_);
-        scale_by_power_of_two(hess_se_, est.e_hess, last_hessian_se_);
+        scale_by_power_of_two(est_.hess, est.e_hess, last_hessian_);
+        scale_by_power_of_two(est_.hess_se, est.e_hess, last_hessian_se_);
         last_b_hess_ = est.b_hess;
     }
     last_flags_ = flags;
@@ -112,17 +112,17 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
     return NPGPE_OK;
 }
 
-// The Newton direction of the estimates in grad_est_ (units 2^e_grad) and
-// hess_est_ (2^e_hess), with their standard errors, into delta_ in theta
+// The Newton direction of the estimates in est_.grad (units 2^e_grad) and
+// est_.hess (2^e_hess), with their standard errors, into delta_ in theta
 // units, by the safeguard chosen. A batch that carries no information (a
 // flat batch, or a gradient within its noise under NPGPE_SAFEGUARD_NOISE)
 // gives a zero step and NPGPE_FLAG_NO_INFORMATION.
 NewtonDirection::Outcome Engine::newton_step(int e_grad, int e_hess, bool regression, unsigned &flags) noexcept
 {
     const bool noise = opt_.safeguard == NPGPE_SAFEGUARD_NOISE;
-    const bool flat = grad_est_.isZero(0.0) && hess_est_.isZero(0.0);
-    const bool grad_se_known = grad_se_.allFinite(), hess_se_known = hess_se_.allFinite();
-    if (flat || (noise && grad_se_known && !NoiseSafeguard::informative(grad_est_, grad_se_))) {
+    const bool flat = est_.grad.isZero(0.0) && est_.hess.isZero(0.0);
+    const bool grad_se_known = est_.grad_se.allFinite(), hess_se_known = est_.hess_se.allFinite();
+    if (flat || (noise && grad_se_known && !NoiseSafeguard::informative(est_.grad, est_.grad_se))) {
         delta_.setZero();
         flags |= NPGPE_FLAG_NO_INFORMATION;
         return NewtonDirection::Outcome::ok;
@@ -130,12 +130,12 @@ NewtonDirection::Outcome Engine::newton_step(int e_grad, int e_hess, bool regres
     NewtonDirection::Floor floor;
     floor.delta_rel = opt_.eigen_floor;
     if (noise && hess_se_known) {
-        floor.stderr = &hess_se_;
+        floor.stderr = &est_.hess_se;
         // A fit's errors have n - p degrees of freedom, a score estimate's n - 1.
         floor.multiple = noise_multiple_(regression ? regr_.residual_dof() + 1 : hess_.count(), dim());
     }
     bool modified = false, noise_limited = false;
-    const auto outcome = newton_.compute(hess_est_, grad_est_, floor, delta_, modified, noise_limited);
+    const auto outcome = newton_.compute(est_.hess, est_.grad, floor, delta_, modified, noise_limited);
     if (outcome == NewtonDirection::Outcome::zero_hessian && noise) {
         // No curvature and none within the noise: nothing scales a step.
         delta_.setZero();

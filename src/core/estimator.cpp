@@ -13,12 +13,12 @@ class ScoreEstimate final : public Estimator {
 public:
     Result estimate(EstimatorInputs &in, Estimate &out) const noexcept override
     {
-        out.b_grad = in.grad.estimate(in.gradient_baseline, in.split, in.grad_est);
-        in.grad.standard_errors(in.gradient_baseline, in.split, in.grad_se);
+        out.b_grad = in.grad.estimate(in.gradient_baseline, in.split, in.out.grad);
+        in.grad.standard_errors(in.gradient_baseline, in.split, in.out.grad_se);
         out.e_grad = in.grad.exponent();
         if (in.hessian) {
-            out.b_hess = in.hess.estimate(in.hessian_baseline, in.split, in.hess_est);
-            in.hess.standard_errors(in.hessian_baseline, in.split, in.hess_se);
+            out.b_hess = in.hess.estimate(in.hessian_baseline, in.split, in.out.hess);
+            in.hess.standard_errors(in.hessian_baseline, in.split, in.out.hess_se);
             out.e_hess = in.hess.exponent();
         }
         return Result::ok;
@@ -52,15 +52,15 @@ private:
         const bool reuse = in.ring.capacity() > 0;
         if (reuse)
             in.regr.refit_from(in.ring, in.dist, in.reuse_radius);
-        if (in.regr.estimate(in.dist, in.grad_est, in.hess_est, c) != RegressionEstimator::Fit::ok)
+        if (in.regr.estimate(in.dist, in.out.grad, in.out.hess, c) != RegressionEstimator::Fit::ok)
             return false;
         if (reuse) // exact residuals: the normal equations' RSS cancels to rounding near convergence
             in.regr.residuals_from(in.ring, in.dist, in.reuse_radius);
         // Residuals at the rounding level of the returns are no noise.
         const double sd = in.regr.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
         in.noise.observe_residuals(sd > resolution ? sd : 0.0, in.regr.residual_dof());
-        in.regr.standard_errors(in.dist, in.grad_se, in.hess_se);
-        SigmaAdaptation::floor_factor(in.hess_est, in.hess_se, in.regr.exponent(), in.floor_factor);
+        in.regr.standard_errors(in.dist, in.out.grad_se, in.out.hess_se);
+        SigmaAdaptation::floor_factor(in.out.hess, in.out.hess_se, in.regr.exponent(), in.floor_factor);
         return true;
     }
 };

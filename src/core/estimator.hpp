@@ -18,6 +18,22 @@
 
 namespace libnpgpe {
 
+// The estimates of a batch: the gradient and Hessian (in units of 2^e_grad
+// and 2^e_hess of Estimate) and their standard errors (+inf: unknown).
+// Allocated once, with the engine.
+struct EstimateBuffers {
+    Eigen::VectorXd grad, grad_se;
+    Eigen::MatrixXd hess, hess_se; // 0 x 0 without a Hessian
+
+    void allocate(Eigen::Index dim, Eigen::Index hessian_dim)
+    {
+        grad.setZero(dim);
+        grad_se.setZero(dim);
+        hess.setZero(hessian_dim, hessian_dim);
+        hess_se.setZero(hessian_dim, hessian_dim);
+    }
+};
+
 // What a strategy reads and writes, lent by the engine for one call.
 struct EstimatorInputs {
     const Gaussian &dist;
@@ -30,11 +46,9 @@ struct EstimatorInputs {
     bool hessian; // Newton: a Hessian is estimated
     bool split;   // split baselines
     double reuse_radius;
-    // Outputs: the estimates in units of 2^e_grad and 2^e_hess, their
-    // standard errors (+inf: unknown), and the fit's curvature factor of
-    // sigma's noise floor.
-    Eigen::VectorXd &grad_est, &grad_se;
-    Eigen::MatrixXd &hess_est, &hess_se;
+    // Outputs: the estimates, and the fit's curvature factor of sigma's
+    // noise floor.
+    EstimateBuffers &out;
     Eigen::VectorXd &floor_factor;
 };
 
