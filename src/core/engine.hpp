@@ -1,7 +1,11 @@
 // The ask/tell engine: draws samples from the search distribution, routes each
 // told return into the running estimators (one half of the batch to the
 // gradient and one to the Hessian under double sampling), and turns them into
-// a PGPE, natural PGPE or Newton step.
+// a PGPE, natural PGPE or Newton step. It sequences the phases; the methods
+// live elsewhere: the estimates in core/estimator.hpp, the step length in
+// core/step_control.hpp, the options in core/options.def.
+// Files: engine.cpp (create, ask, tell), engine_step.cpp (the step),
+// engine_options.cpp (the options' behaviour).
 #pragma once
 
 #include <cstddef>
@@ -161,7 +165,9 @@ private:
 
     // Step-length control: the direction found by the last estimate, the
     // slope g^T direction, the trust region's tried fraction and predicted
-    // increase, and the running means of the candidates' returns.
+    // increase, and the running means of the candidates' returns. The
+    // checkpoint stores these fields one by one; the step-control strategy
+    // borrows them as a SearchState.
     int phase_ = sampling;
     Eigen::VectorXd direction_, sigma0_;
     double slope_ = 0.0, tried_fraction_ = 1.0, predicted_ = 0.0;
