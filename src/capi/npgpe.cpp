@@ -43,6 +43,18 @@ npgpe_status get_hessian_matrix(const npgpe *h, double *out, const char *name, G
     });
 }
 
+// dim doubles of the engine, NPGPE_EINVAL for NULL.
+template <class Get>
+npgpe_status get_vector(const npgpe *h, double *out, const char *name, Get get)
+{
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!out)
+            return null_argument(err, name);
+        std::memcpy(out, get(e).data(), e.dim() * sizeof(double));
+        return NPGPE_OK;
+    });
+}
+
 // What npgpe_create refuses, and why (npgpe_validate_create).
 // `method` by reference: the C caller may pass any int, which must not be
 // loaded as the enum type before raw_enum() has read it.
@@ -263,32 +275,17 @@ npgpe_status npgpe_get_mean(const npgpe *h, double *mean)
 
 npgpe_status npgpe_get_sigma(const npgpe *h, double *sigma)
 {
-    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!sigma)
-            return null_argument(err, "sigma");
-        std::memcpy(sigma, e.distribution().sigma.data(), e.dim() * sizeof(double));
-        return NPGPE_OK;
-    });
+    return get_vector(h, sigma, "sigma", [](const libnpgpe::Engine &e) -> const Eigen::VectorXd & { return e.distribution().sigma; });
 }
 
 npgpe_status npgpe_get_gradient(const npgpe *h, double *g)
 {
-    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!g)
-            return null_argument(err, "g");
-        std::memcpy(g, e.last_gradient().data(), e.dim() * sizeof(double));
-        return NPGPE_OK;
-    });
+    return get_vector(h, g, "g", [](const libnpgpe::Engine &e) -> const Eigen::VectorXd & { return e.last_gradient(); });
 }
 
 npgpe_status npgpe_get_gradient_stderr(const npgpe *h, double *se)
 {
-    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!se)
-            return null_argument(err, "se");
-        std::memcpy(se, e.last_gradient_stderr().data(), e.dim() * sizeof(double));
-        return NPGPE_OK;
-    });
+    return get_vector(h, se, "se", [](const libnpgpe::Engine &e) -> const Eigen::VectorXd & { return e.last_gradient_stderr(); });
 }
 
 npgpe_status npgpe_get_hessian(const npgpe *h, double *H)
