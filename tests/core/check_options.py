@@ -35,8 +35,22 @@ def header_enums(text):
 
 
 def def_rows(text):
-    return [(m.group(1), int(m.group(2)), m.group(3))
-            for m in re.finditer(r'^NPGPE_OPTION\((\w+), (\d+), (\w+),', text, re.M)]
+    """(ID, number, name, columns) of each row of the table."""
+    rows = []
+    for m in re.finditer(r'^NPGPE_OPTION\(', text, re.M):
+        depth, i, cols, start = 1, m.end(), [], m.end()
+        while depth:
+            c = text[i]
+            if c == '(':
+                depth += 1
+            elif c == ')':
+                depth -= 1
+            if (c == ',' and depth == 1) or depth == 0:
+                cols.append(' '.join(text[start:i].split()))
+                start = i + 1
+            i += 1
+        rows.append((cols[0], int(cols[1]), cols[2], cols))
+    return rows
 
 
 def documented_defaults(comment, values):
@@ -67,7 +81,7 @@ def number(x):
     return repr(x)
 
 
-def generate(lib, options, values):
+def generate(lib, options, values, rows):
     lines = [
         '# Options',
         '',
@@ -79,12 +93,13 @@ def generate(lib, options, values):
         '',
         'Ranges are closed; `(0` is an open lower bound (the smallest positive double).',
         'An option that does not apply to a method reads its default there and its',
-        'setter gives NPGPE_ESTATE (—). Every option may only change before the first',
-        'sample of a batch.',
+        'setter gives NPGPE_ESTATE (—). "While sampling": whether it may change after',
+        'the first sample of a batch (else NPGPE_ESTATE until the next step).',
         '',
-        '| # | option | range | PGPE | natural | Newton | set by |',
-        '|---|---|---|---|---|---|---|',
+        '| # | option | range | PGPE | natural | Newton | while sampling | set by |',
+        '|---|---|---|---|---|---|---|---|',
     ]
+    while_sampling = {r[1]: r[3][9] != '0' for r in rows}
     for enumerator, num, comment in options:
         cells = []
         rng = ''
@@ -100,7 +115,8 @@ def generate(lib, options, values):
                 default_text = enum_name(values, enumerator, default)
             cells.append(default_text if applies else '—')
         setter = comment.split(';')[0]
-        lines.append('| %d | `%s` | %s | %s | `%s` |' % (num, name, rng, ' | '.join(cells), setter))
+        lines.append('| %d | `%s` | %s | %s | %s | `%s` |' % (num, name, rng, ' | '.join(cells),
+                                                       'yes' if while_sampling.get(num) else 'no', setter))
     return '\n'.join(lines) + '\n'
 
 
@@ -138,6 +154,9 @@ def main(argv):
     bad = []
     in_header = {n[len('NPGPE_OPTION_'):]: num for n, num, _ in options}
     in_table = {r[0]: r[1] for r in rows}
+    for r in rows:
+        if len(r[3]) != 14:
+            bad.append('row %s of %s has %d columns, not 14' % (r[0], table, len(r[3])))
     for ident in sorted(set(in_header) | set(in_table)):
         if ident not in in_table:
             bad.append('NPGPE_OPTION_%s has no row in %s' % (ident, table))
@@ -146,7 +165,7 @@ def main(argv):
         elif in_header[ident] != in_table[ident]:
             bad.append('NPGPE_OPTION_%s is %d in the header, %d in the table' % (ident, in_header[ident],
                                                                                in_table[ident]))
-    for ident, _, name in rows:
+    for ident, _, name, _ in rows:
         if name != ident.lower():
             bad.append('row %s is named %s, not %s' % (ident, name, ident.lower()))
     if option_info(lib, len(rows), 2) is not None:
@@ -170,7 +189,7 @@ def main(argv):
                            % (enumerator, stated, method, default))
             if applies and stated is None:
                 bad.append('%s: the header states no default for %s' % (enumerator, method))
-    text = generate(lib, options, values)
+    text = generate(lib, options, values, rows)
     if text is None:
         bad.append('npgpe_option_info refuses an option of the header')
     elif mode == 'fix':
