@@ -4,6 +4,11 @@
 
 namespace libnpgpe {
 
+#define NPGPE_OPTION(ID, num, ...) \
+    static_assert(NPGPE_OPTION_##ID == num, "npgpe.h numbers NPGPE_OPTION_" #ID " as core/options.def does");
+#include "core/options.def"
+#undef NPGPE_OPTION
+
 namespace {
 
 constexpr OptionRow rows[] = {

@@ -49,7 +49,7 @@ test('test_regression_stderr',
 
 # The option table (src/core/options.def), the header's npgpe_option and
 # docs/options.md agree, through the library's npgpe_option_info.
-test('options-table-matches-header', find_program('python3'),
+test('options-table-matches-header', find_program('/usr/bin/python3', 'python3'),
   args : [files('check_options.py'), 'check',
           meson.project_source_root() / 'include' / 'npgpe.h',
           meson.project_source_root() / 'src' / 'core' / 'options.def',
