@@ -34,7 +34,11 @@ export Optimizer, NPGPEError, ask!, tell!, step!, ask_batch!, tell_batch!, disca
        StopReason, STOP_NONE, STOP_MAX_EVALUATIONS, STOP_TARGET, STOP_XTOL, STOP_NO_PROGRESS,
        should_stop, evaluations, best, bounds, run!, set_max_evaluations!, set_target_return!,
        set_xtol!, set_no_progress_iterations!, set_bounds!, max_evaluations, target_return,
-       xtol, no_progress_iterations, Option, set_option!, get_option, option_info
+       xtol, no_progress_iterations, Option, set_option!, get_option, option_info,
+       OPTION_STEP_SIZE, OPTION_GRADIENT_BASELINE, OPTION_HESSIAN_BASELINE, OPTION_DOUBLE_SAMPLING,
+       OPTION_ANTITHETIC, OPTION_MAX_PENDING, OPTION_EIGEN_FLOOR, OPTION_ESTIMATOR, OPTION_STEP_CONTROL,
+       OPTION_SIGMA_ADAPTATION, OPTION_CANDIDATE_EVALUATIONS, OPTION_SAFEGUARD, OPTION_BASELINE_SPLIT,
+       OPTION_SAMPLE_REUSE, OPTION_ADAPTIVE_SAMPLING
 
 const ABI_MAJOR = 1
 # The SONAME: ABI 1 whatever the release. When NPGPE_LIBRARY names a file,
@@ -349,8 +353,9 @@ function get_option(opt::Optimizer, o::Option)
 end
 """`(name, lower, upper, default, applies)` of an [`Option`](@ref) for handles of `method`."""
 function option_info(o::Option, method::PGPEMethod=NEWTON)
-    name, lo, hi, def, applies = Ref{Ptr{Cchar}}(C_NULL), Ref{Cdouble}(0), Ref{Cdouble}(0), Ref{Cdouble}(0),
-                                 Ref{Cint}(0)
+    name = Ref{Ptr{Cchar}}(C_NULL)
+    lo, hi, def = Ref{Cdouble}(0), Ref{Cdouble}(0), Ref{Cdouble}(0)
+    applies = Ref{Cint}(0)
     s = ccall((:npgpe_option_info, libnpgpe), Cint,
               (Cint, Cint, Ref{Ptr{Cchar}}, Ref{Cdouble}, Ref{Cdouble}, Ref{Cdouble}, Ref{Cint}),
               Cint(o), Cint(method), name, lo, hi, def, applies)
