@@ -48,7 +48,9 @@ test('test_regression_stderr',
   suite : 'core')
 
 # The option table (src/core/options.def), the header's npgpe_option and
-# docs/options.md agree, through the library's npgpe_option_info.
+# docs/options.md agree, through the library's npgpe_option_info. A Python
+# program loads the library: the docs suite, which the sanitizer runs leave
+# to the plain build.
 test('options-table-matches-header', find_program('/usr/bin/python3', 'python3'),
   args : [files('check_options.py'), 'check',
           meson.project_source_root() / 'include' / 'npgpe.h',
@@ -57,4 +59,4 @@ test('options-table-matches-header', find_program('/usr/bin/python3', 'python3')
           libnpgpe.get_shared_lib().full_path()],
   env : {'PYTHONDONTWRITEBYTECODE' : '1'},
   depends : libnpgpe.get_shared_lib(),
-  suite : 'core')
+  suite : 'docs')
