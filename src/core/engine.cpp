@@ -43,7 +43,9 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
       regr_(0), newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
       stop_(static_cast<Eigen::Index>(dim)), ring_(0, 0), batch_(batch_size)
 {
-    const Eigen::Index d = static_cast<Eigen::Index>(dim), dh = newton() ? d : 0;
+    // Every method sizes the Hessian's arrays dim x dim (the constructor read
+    // the method before setting it): the checkpoint format stores them so.
+    const Eigen::Index d = static_cast<Eigen::Index>(dim), dh = d;
     g_.setZero(d);
     est_.allocate(d, dh);
     last_gradient_se_.setZero(d);
@@ -55,6 +57,7 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
     theta_ws_.setZero(d);
     floor_factor_.setZero(d);
     floor_.setZero(d);
+    narrowest_.setZero(d);
     G_.setZero(dh, dh);
     last_hessian_.setZero(dh, dh);
     last_hessian_se_.setZero(dh, dh);
@@ -282,9 +285,11 @@ void Engine::accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd
     }
 }
 
-// mu += move, then sigma adaptation; nothing changes if the new mean would
-// leave the representable range.
-npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, Error &err) noexcept
+// mu += move, then sigma adaptation, bounded by the curvature estimate behind
+// the move and its standard errors (same units; empty for PGPE); nothing
+// changes if the new mean would leave the representable range.
+npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, const Eigen::MatrixXd &hess,
+                               const Eigen::MatrixXd &hess_se, Error &err) noexcept
 {
     mu_next_ = dist_.mu + move;
     if (!mu_next_.allFinite() || mu_next_.cwiseAbs().maxCoeff() > max_abs_mean)
@@ -297,7 +302,9 @@ npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, Erro
     // the optimum, does narrow it.)
     if (opt_.sigma_adaptation && !(flags & NPGPE_FLAG_NOISE_LIMITED)) {
         SigmaAdaptation::noise_floor(noise_.sd(), floor_factor_, sigma0_, floor_);
-        SigmaAdaptation::update(move, sigma0_, floor_, min_sigma, max_sigma, dist_.sigma);
+        if (hess.rows() == dist_.mu.size())
+            SigmaAdaptation::shrink_limit(hess, hess_se, narrowest_);
+        SigmaAdaptation::update(move, sigma0_, floor_, narrowest_, min_sigma, max_sigma, dist_.sigma);
     }
     return NPGPE_OK;
 }

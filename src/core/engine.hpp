@@ -106,16 +106,17 @@ private:
     std::size_t phase_size() const noexcept;
     npgpe_status step_sampling(Error &err) noexcept;
     npgpe_status step_candidates(Error &err) noexcept;
-    npgpe_status move_mean(const Eigen::VectorXd &move, unsigned flags, Error &err) noexcept;
+    npgpe_status move_mean(const Eigen::VectorXd &move, unsigned flags, const Eigen::MatrixXd &hess,
+                           const Eigen::MatrixXd &hess_se, Error &err) noexcept;
     void finish_search(double t) noexcept;
     npgpe_status check_can_sample(std::size_t k, Error &err) const noexcept;
     npgpe_status check_tell(uint64_t id, double ret, std::int32_t slot, Error &err) const noexcept;
     void tell_slot(std::int32_t slot, double ret) noexcept;
     npgpe_status refuse_if_started(const char *what, Error &err) const noexcept;
     npgpe_status apply_option(npgpe_option o, double value, Error &err);
-    npgpe_status set_max_pending(std::size_t max_pending, Error &err);
-    npgpe_status set_estimator(npgpe_estimator e, Error &err);
-    npgpe_status set_sample_reuse(std::size_t m, Error &err);
+    npgpe_status resize_pending(std::size_t max_pending, Error &err);
+    npgpe_status prepare_estimator(npgpe_estimator e, Error &err);
+    npgpe_status resize_ring(std::size_t m, Error &err);
     npgpe_status check_sampling_layout(bool double_sampling, bool antithetic, std::size_t max_pending,
                                        Error &err) const noexcept;
     std::size_t units() const noexcept { return opt_.antithetic ? batch_ / 2 : batch_; }
@@ -161,6 +162,7 @@ private:
     Eigen::VectorXd g_, delta_, mu_next_;
     Eigen::MatrixXd G_;
     Eigen::VectorXd theta_ws_, floor_;  // a told theta; the noise floor of sigma
+    Eigen::VectorXd narrowest_;         // the smallest factor each sigma_i may take
     Eigen::VectorXd floor_factor_;      // 2 / |H_ii| of the last fit (0: no fit yet)
 
     // Step-length control: the direction found by the last estimate, the

@@ -95,16 +95,16 @@ npgpe_status Engine::apply_option(npgpe_option o, double value, Error &err)
             return s;
         break;
     case NPGPE_OPTION_MAX_PENDING:
-        return set_max_pending(static_cast<std::size_t>(value), err);
+        return resize_pending(static_cast<std::size_t>(value), err);
     case NPGPE_OPTION_ESTIMATOR:
-        if (npgpe_status s = set_estimator(static_cast<npgpe_estimator>(static_cast<long>(value)), err))
+        if (npgpe_status s = prepare_estimator(static_cast<npgpe_estimator>(static_cast<long>(value)), err))
             return s;
         break;
     case NPGPE_OPTION_STEP_CONTROL:
         f0_known_ = false; // a line search evaluates the mean again
         break;
     case NPGPE_OPTION_SAMPLE_REUSE:
-        if (npgpe_status s = set_sample_reuse(static_cast<std::size_t>(value), err))
+        if (npgpe_status s = resize_ring(static_cast<std::size_t>(value), err))
             return s;
         break;
     default:
@@ -114,7 +114,7 @@ npgpe_status Engine::apply_option(npgpe_option o, double value, Error &err)
     return NPGPE_OK;
 }
 
-npgpe_status Engine::set_max_pending(std::size_t max_pending, Error &err)
+npgpe_status Engine::resize_pending(std::size_t max_pending, Error &err)
 {
     if (npgpe_status s = check_sampling_layout(opt_.double_sampling, opt_.antithetic, max_pending, err))
         return s;
@@ -123,7 +123,7 @@ npgpe_status Engine::set_max_pending(std::size_t max_pending, Error &err)
     return NPGPE_OK;
 }
 
-npgpe_status Engine::set_estimator(npgpe_estimator e, Error &err)
+npgpe_status Engine::prepare_estimator(npgpe_estimator e, Error &err)
 {
     if (e != NPGPE_ESTIMATOR_REGRESSION)
         return NPGPE_OK;
@@ -141,7 +141,7 @@ npgpe_status Engine::set_estimator(npgpe_estimator e, Error &err)
     return NPGPE_OK;
 }
 
-npgpe_status Engine::set_sample_reuse(std::size_t m, Error &err)
+npgpe_status Engine::resize_ring(std::size_t m, Error &err)
 {
     if (dim() > RegressionEstimator::max_dim)
         return err.fail(NPGPE_EINVAL, "sample reuse feeds the regression estimator, which accepts "

@@ -77,7 +77,7 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
     const bool stays = (flags & NPGPE_FLAG_NO_INFORMATION) != 0;
     const bool search = newton() && control().searches() && !stays;
     if (!search) {
-        if (npgpe_status s = move_mean(delta_, flags, err))
+        if (npgpe_status s = move_mean(delta_, flags, est_.hess, est_.hess_se, err))
             return s;
     } else if (!delta_.allFinite()) {
         return err.fail(NPGPE_ENUMERIC, "the Newton direction is not finite; the batch is kept: "
@@ -189,7 +189,7 @@ npgpe_status Engine::step_candidates(Error &err) noexcept
         return NPGPE_OK;
     }
     delta_ = next.t * direction_;
-    if (npgpe_status s = move_mean(delta_, last_flags_, err))
+    if (npgpe_status s = move_mean(delta_, last_flags_, last_hessian_, last_hessian_se_, err))
         return s;
     control().commit(st, next);
     finish_search(next.t);

@@ -6,6 +6,8 @@ core_sources = files(
   'estimator.cpp',
   'step_control.cpp',
   'checkpoint.cpp',
+  'checkpoint_check.cpp',
+  'checkpoint_format.cpp',
   'generator.cpp',
   'gaussian.cpp',
   'line_search.cpp',

@@ -66,20 +66,20 @@ struct Options {
 namespace option_detail {
 
 template <OptionKind K, class Io, class T>
-void field(Io &io, T &x, double upper) noexcept
+void field(Io &io, const char *name, T &x, double upper)
 {
     if constexpr (std::is_same_v<std::remove_const_t<T>, Absent>) {
-        (void)io, (void)x, (void)upper;
+        (void)io, (void)name, (void)x, (void)upper;
     } else if constexpr (K == OptionKind::REAL) {
-        io.f64(x);
+        io.f64(name, x);
     } else if constexpr (K == OptionKind::FLAG) {
-        io.flag(x);
+        io.flag(name, x);
     } else if constexpr (K == OptionKind::COUNT) {
-        io.count(x);
+        io.count(name, x);
     } else if constexpr (K == OptionKind::BASELINE) {
-        io.baseline(x);
+        io.baseline(name, x);
     } else {
-        io.small_enum(x, static_cast<unsigned>(upper));
+        io.small_enum(name, x, static_cast<unsigned>(upper));
     }
 }
 
@@ -109,12 +109,12 @@ void set_legacy(T &x, double v) noexcept
 // value (its default on a method it does not apply to). `Io` is one of the
 // ends of core/checkpoint.cpp.
 template <class Io, class O>
-void options_fields(Io &io, O &o, OptionBlob place) noexcept
+void options_fields(Io &io, O &o, OptionBlob place)
 {
 #define NPGPE_OPTION(ID, num, name, kind, type, def, lo, hi, methods, while_sampling, blob, since, legacy, noun) \
     if (place == OptionBlob::blob) {                                                                          \
         if (io.version() >= since)                                                                            \
-            option_detail::field<OptionKind::kind>(io, o.name, hi);                                           \
+            option_detail::field<OptionKind::kind>(io, "options." #name, o.name, hi);                         \
         else if constexpr (Io::reading)                                                                       \
             option_detail::set_legacy(o.name, (methods & method_bit(o.method))                                \
                                                   ? double(legacy)                                            \

@@ -20,31 +20,22 @@ typedef struct {
     double sd; /* additive Gaussian noise */
 } noisy_quadratic;
 
+/* q plus Gaussian noise of standard deviation sd, from GSL's mt19937 seeded
+ * with seed; noisy_free releases the generator. */
+static noisy_quadratic noisy_make(const quadratic *q, unsigned long seed, double sd)
+{
+    noisy_quadratic n = {q, gsl_rng_alloc(gsl_rng_mt19937), sd};
+    assert_non_null(n.rng);
+    gsl_rng_set(n.rng, seed);
+    return n;
+}
+
+static void noisy_free(const noisy_quadratic *n) { gsl_rng_free(n->rng); }
+
 static double noisy_objective(const void *ctx, const double *theta)
 {
     const noisy_quadratic *n = ctx;
     return quadratic_value(n->q, theta) + (n->sd > 0 ? gsl_ran_gaussian_ziggurat(n->rng, n->sd) : 0.0);
-}
-
-/* Runs phases (asks_left, tell, step) until the iteration count moves;
- * returns the returns told. */
-static size_t one_iteration(npgpe *h, objective f, const void *ctx)
-{
-    const size_t before = npgpe_iteration(h), d = npgpe_dim(h);
-    size_t told = 0;
-    double theta[MAX_DIM];
-    while (npgpe_iteration(h) == before) {
-        while (npgpe_asks_left(h) > 0) {
-            uint64_t id;
-            assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
-            assert_int_equal(npgpe_report_return(h, id, f(ctx, theta)), NPGPE_OK);
-            ++told;
-        }
-        assert_int_equal(npgpe_step(h), NPGPE_OK);
-        assert_true(told < 100000);
-    }
-    (void)d;
-    return told;
 }
 
 static double relative_error(const double *a, const double *b, size_t n)
@@ -79,7 +70,7 @@ static void test_reuse_fits_a_quadratic_exactly_from_fewer_new_samples(void **st
     assert_int_equal(npgpe_set_sample_reuse(h, 3 * p), NPGPE_OK);
     assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);
 
-    const size_t first = one_iteration(h, quadratic_objective, &q);
+    const size_t first = run_iteration(h, quadratic_objective, &q);
     assert_int_equal(first, 12); /* three batches: the first two leave the design rank deficient */
     assert_int_equal(npgpe_get_gradient(h, g), NPGPE_OK);
     assert_int_equal(npgpe_get_hessian(h, H), NPGPE_OK);
@@ -90,7 +81,7 @@ static void test_reuse_fits_a_quadratic_exactly_from_fewer_new_samples(void **st
     assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK); /* the exact Newton step lands on theta* */
     assert_true(relative_error(mu, q.theta_star, d) < 1e-8);
 
-    const size_t second = one_iteration(h, quadratic_objective, &q);
+    const size_t second = run_iteration(h, quadratic_objective, &q);
     assert_int_equal(second, batch);
     assert_true(second < p);
     assert_int_equal(npgpe_get_gradient(h, g), NPGPE_OK);
@@ -113,9 +104,7 @@ static void test_noise_estimate_matches_the_known_noise_level(void **state)
     (void)state;
     const size_t d = 2, n = 2000, p = 6;
     const quadratic q = quadratic_make(d);
-    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(rng, 99);
-    const noisy_quadratic nq = {&q, rng, 0.7};
+    const noisy_quadratic nq = noisy_make(&q, 99, 0.7);
     const double mu0[2] = {0.5, 0.5}, sigma[2] = {0.3, 0.3};
     npgpe *h = NULL;
     assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, d, mu0, sigma, n, 11), NPGPE_OK);
@@ -128,7 +117,7 @@ static void test_noise_estimate_matches_the_known_noise_level(void **state)
     const double rse = 1.0 / sqrt(2.0 * (double)(n - p));
     assert_true(fabs(s / nq.sd - 1.0) < 4.0 * rse);
     npgpe_destroy(h);
-    gsl_rng_free(rng);
+    noisy_free(&nq);
 }
 
 /* The recommended handle on a noisy quadratic (d = 2, noise sd 2): sigma
@@ -142,16 +131,14 @@ static void test_sigma_never_falls_below_its_noise_bound(void **state)
     (void)state;
     const size_t d = 2;
     const quadratic q = quadratic_make(d);
-    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(rng, 5);
-    const noisy_quadratic nq = {&q, rng, 2.0};
+    const noisy_quadratic nq = noisy_make(&q, 5, 2.0);
     const double mu0[2] = {1.5, 1.5}, sigma0[2] = {1.0, 1.0};
     npgpe *h = NULL;
     assert_int_equal(npgpe_create_recommended(&h, d, mu0, sigma0, 3), NPGPE_OK);
     double sigma[MAX_DIM], H[MAX_DIM * MAX_DIM], s = 0.0;
     int shrunk = 0;
     for (int it = 0; it < 200; ++it) {
-        one_iteration(h, noisy_objective, &nq);
+        run_iteration(h, noisy_objective, &nq);
         assert_int_equal(npgpe_get_sigma(h, sigma), NPGPE_OK);
         assert_int_equal(npgpe_get_hessian(h, H), NPGPE_OK);
         assert_int_equal(npgpe_get_noise_estimate(h, &s), NPGPE_OK);
@@ -168,7 +155,7 @@ static void test_sigma_never_falls_below_its_noise_bound(void **state)
     }
     (void)shrunk;
     npgpe_destroy(h);
-    gsl_rng_free(rng);
+    noisy_free(&nq);
 }
 
 /* npgpe_create_recommended: its batch, its refusals, and that it reaches the
@@ -190,12 +177,12 @@ static void test_recommended_handle_converges_on_a_quadratic(void **state)
     double mu[4];
     /* Three batches of 6 determine the p = 15 coefficients; the line search
      * then accepts the exact Newton step. */
-    const size_t told = one_iteration(h, quadratic_objective, &q);
+    const size_t told = run_iteration(h, quadratic_objective, &q);
     assert_true(told < 2 * 15);
     assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
     assert_true(relative_error(mu, q.theta_star, d) < 1e-8);
     for (int it = 0; it < 20; ++it) /* and stays there */
-        one_iteration(h, quadratic_objective, &q);
+        run_iteration(h, quadratic_objective, &q);
     assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
     assert_true(relative_error(mu, q.theta_star, d) < 1e-8);
     npgpe_destroy(h);

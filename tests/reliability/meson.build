@@ -12,8 +12,23 @@ test('test_create_enomem',
     dependencies : [npgpe_dep, cmocka, gsl]),
   suite : ['reliability', 'c'], timeout : 300)
 
+# docs/checkpoint-format.md's field listings, printed by the code that reads
+# and writes blobs: the document must hold exactly what it prints.
+checkpoint_format = executable('checkpoint_format', 'checkpoint_format.cpp',
+  dependencies : [npgpe_internal_dep])
+format_doc = meson.project_source_root() / 'docs' / 'checkpoint-format.md'
+test('checkpoint_format_document', checkpoint_format, args : ['--check', format_doc],
+  suite : ['reliability', 'docs'])
+
+# The generator against GSL's gsl_rng_mt19937, which wrote the old blobs.
+test('test_generator',
+  executable('test_generator', 'test_generator.cpp',
+    dependencies : [npgpe_internal_dep, gsl, cmocka]),
+  suite : ['reliability', 'c'], timeout : 300)
+
 test('test_checkpoint',
   executable('test_checkpoint', 'test_checkpoint.c',
+    c_args : ['-DNPGPE_FORMAT_DOC="' + format_doc + '"'],
     dependencies : [npgpe_dep, cmocka, m_dep]),
   suite : ['reliability', 'c'], timeout : 600)
 
