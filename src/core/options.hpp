@@ -106,8 +106,8 @@ void set_legacy(T &x, double v) noexcept
 
 // The checkpoint fields of the options stored at `place`, in the order of
 // their rows; an option newer than the blob being read takes its legacy
-// value (its default on a method it does not apply to). `Io` is one of the
-// ends of core/checkpoint.cpp.
+// value (its default on a method it does not apply to). Each field is named
+// "options.<name>"; `Io` is one of the ends of core/checkpoint_io.hpp.
 template <class Io, class O>
 void options_fields(Io &io, O &o, OptionBlob place)
 {
