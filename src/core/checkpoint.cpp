@@ -61,13 +61,6 @@ void in(Io &io, const char *scope, F &&f)
     io.pop();
 }
 
-// The names of the first block of options, in its order.
-constexpr const char *option_names[] = {
-    "options.step_size", "options.gradient_baseline", "options.hessian_baseline",
-    "options.double_sampling", "options.antithetic", "options.eigen_floor", "options.estimator",
-    "options.step_control", "options.sigma_adaptation", "options.candidate_evaluations",
-};
-
 } // namespace
 
 // ---- the format, field by field ---------------------------------------------
@@ -85,17 +78,7 @@ template <class Io>
 void Checkpoint::state_fields(Io &io, Engine &e)
 {
     auto &o = e.opt_;
-    io.names(option_names, std::size(option_names));
-    io.f64(o.step_size);
-    io.baseline(o.gradient_baseline);
-    io.baseline(o.hessian_baseline);
-    io.flag(o.double_sampling);
-    io.flag(o.antithetic);
-    io.f64(o.eigen_floor);
-    io.small_enum(o.estimator, NPGPE_ESTIMATOR_REGRESSION);
-    io.small_enum(o.step_control, NPGPE_STEP_TRUST_REGION);
-    io.flag(o.sigma_adaptation);
-    io.count(o.candidate_evaluations);
+    options_fields(io, o, OptionBlob::HEAD);
 
     in(io, "distribution", [&] { e.dist_.fields(io); });
     io.f64s("sigma0", e.sigma0_, "dim");
@@ -154,8 +137,7 @@ void Checkpoint::state_fields(Io &io, Engine &e)
     // Version 2: the noise-aware Newton step and the estimates' standard
     // errors; stop criteria, best so far, bounds, sample reuse.
     if (io.since(2)) {
-        io.small_enum("options.safeguard", o.safeguard, NPGPE_SAFEGUARD_PAPER);
-        io.flag("options.baseline_split", o.baseline_split);
+        options_fields(io, o, OptionBlob::SAFEGUARD);
         in(io, "gradient", [&] { e.grad_.variance_fields(io, "dim"); });
         in(io, "hessian", [&] { e.hess_.variance_fields(io, "dh*dh"); });
         io.f64s("last_gradient_se", e.last_gradient_se_, "dim");
@@ -163,9 +145,8 @@ void Checkpoint::state_fields(Io &io, Engine &e)
         in(io, "stop", [&] { e.stop_.fields(io); });
         in(io, "box", [&] { e.box_.fields(io, e.dim()); });
         reuse_fields(io, e);
-    } else if constexpr (Io::reading) { // what a version-1 library did
-        o.safeguard = NPGPE_SAFEGUARD_PAPER;
-        o.baseline_split = false;
+    } else {
+        options_fields(io, o, OptionBlob::SAFEGUARD); // reading version 1: what its library did
     }
 }
 
@@ -175,8 +156,7 @@ template <class Io>
 void Checkpoint::reuse_fields(Io &io, Engine &e)
 {
     auto &o = e.opt_;
-    io.count("options.sample_reuse", o.sample_reuse);
-    io.flag("options.adaptive_sampling", o.adaptive_sampling);
+    options_fields(io, o, OptionBlob::REUSE);
     io.count("evaluations", e.evaluations_);
     in(io, "noise", [&] { e.noise_.fields(io); });
     io.f64("candidate_m2_0", e.candidate_m2_[0]);

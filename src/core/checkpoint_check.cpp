@@ -132,19 +132,11 @@ npgpe_status Checkpoint::check_state(const Engine &e, Error &err)
 const char *Checkpoint::check_options(const Engine &e, Error &scratch)
 {
     const Options &o = e.opt_;
-    const Options defaults;
-    const bool newton = o.method == NPGPE_NEWTON;
     const std::size_t dim = e.dim(), cap = e.pending_.capacity();
     if (Engine::validate(o.method, dim, e.dist_.mu.data(), e.dist_.sigma.data(), e.batch_, scratch) ||
         Engine::validate(o.method, dim, e.dist_.mu.data(), e.sigma0_.data(), e.batch_, scratch) ||
-        e.check_sampling_layout(o.double_sampling, o.antithetic, cap, scratch))
+        e.check_sampling_layout(o.double_sampling, o.antithetic, cap, scratch) || !o.consistent(e.batch_, scratch))
         return scratch.text();
-    if (!(std::isfinite(o.step_size) && o.step_size > 0.0) || (newton && o.step_size != 1.0))
-        return "step size out of its domain";
-    if (!(o.eigen_floor > 0.0 && o.eigen_floor <= 1.0))
-        return "eigenvalue floor outside (0, 1]";
-    if (o.candidate_evaluations < 1 || o.candidate_evaluations > (std::size_t(1) << 20))
-        return "candidate evaluations outside [1, 2^20]";
     if (e.evaluations_ > (std::size_t(1) << 20) || (!o.adaptive_sampling && e.evaluations_ != 0))
         return "adaptive candidate evaluations out of range";
     if (e.ring_.capacity() != o.sample_reuse ||
@@ -154,14 +146,6 @@ const char *Checkpoint::check_options(const Engine &e, Error &scratch)
         return "a regression batch smaller than the fit without sample reuse";
     if (!(e.candidate_m2_[0] >= 0.0 && e.candidate_m2_[1] >= 0.0) || !(e.floor_factor_.array() >= 0.0).all())
         return "noise estimate out of range";
-    if (!newton && (o.sample_reuse != 0 || o.adaptive_sampling))
-        return "sample reuse or adaptive sampling on a method without a Hessian";
-    if (!newton && (o.safeguard != defaults.safeguard || o.baseline_split != defaults.baseline_split ||
-                    o.hessian_baseline != defaults.hessian_baseline ||
-                    o.double_sampling != defaults.double_sampling || o.eigen_floor != defaults.eigen_floor ||
-                    o.estimator != defaults.estimator || o.step_control != defaults.step_control ||
-                    o.candidate_evaluations != defaults.candidate_evaluations))
-        return "Newton-only options changed on a method without a Hessian";
     if (e.phase_ == Engine::candidates && o.step_control == NPGPE_STEP_UNIT)
         return "a step-length phase without step-length control";
     return nullptr;

@@ -20,7 +20,8 @@ std::string Checkpoint::describe(std::uint32_t version, Error &err)
     const double mu[3] = {0.5, -0.5, 0.25}, sigma[3] = {1.0, 0.5, 2.0}, lo[3] = {-5, -5, -5}, hi[3] = {5, 5, 5};
     Engine newton(NPGPE_NEWTON, 2, mu, sigma, 8, 1), pgpe(NPGPE_PGPE, 3, mu, sigma, 4, 1);
     Error inner;
-    if (newton.set_estimator(NPGPE_ESTIMATOR_REGRESSION, inner) || newton.set_sample_reuse(8, inner) ||
+    if (newton.set_option(NPGPE_OPTION_ESTIMATOR, NPGPE_ESTIMATOR_REGRESSION, inner) ||
+        newton.set_option(NPGPE_OPTION_SAMPLE_REUSE, 8, inner) ||
         newton.set_bounds(lo, hi, inner) || pgpe.set_bounds(lo, hi, inner)) {
         err.fail(NPGPE_EINTERNAL, "reference engine: %s", inner.text());
         return "";

@@ -3,37 +3,11 @@
 #include "core/sigma_adaptation.hpp"
 
 #include <algorithm>
-#include <cfloat>
 #include <cinttypes>
 #include <cmath>
 #include <limits>
 
 namespace libnpgpe {
-
-namespace {
-
-const char *method_name(npgpe_method m) noexcept
-{
-    switch (m) {
-    case NPGPE_PGPE: return "PGPE";
-    case NPGPE_NATURAL: return "natural PGPE";
-    case NPGPE_NEWTON: return "Newton PGPE";
-    }
-    return "?";
-}
-
-bool valid_baseline(npgpe_baseline b) noexcept
-{
-    return b == NPGPE_BASELINE_NONE || b == NPGPE_BASELINE_OPTIMAL;
-}
-
-template <class Dense>
-void scale_by_power_of_two(const Dense &in, int e, Dense &out) noexcept
-{
-    out = in.unaryExpr([e](double x) { return std::ldexp(x, e); });
-}
-
-} // namespace
 
 npgpe_status Engine::validate(npgpe_method method, std::size_t dim, const double *mean0,
                               const double *sigma, std::size_t batch_size, Error &err) noexcept
@@ -62,19 +36,18 @@ npgpe_status Engine::validate(npgpe_method method, std::size_t dim, const double
 
 Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const double *sigma,
                std::size_t batch_size, uint64_t seed)
-    : dist_(mean0, sigma, static_cast<Eigen::Index>(dim)), rng_(seed),
-      pending_(static_cast<Eigen::Index>(dim), std::min(batch_size, Options::default_max_pending)),
+    : opt_(method, batch_size), dist_(mean0, sigma, static_cast<Eigen::Index>(dim)), rng_(seed),
+      pending_(static_cast<Eigen::Index>(dim), static_cast<std::size_t>(option_default(NPGPE_OPTION_MAX_PENDING, method, batch_size))),
       grad_(static_cast<Eigen::Index>(dim)),
       hess_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0, method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
       regr_(0), newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
       stop_(static_cast<Eigen::Index>(dim)), ring_(0, 0), batch_(batch_size)
 {
-    const Eigen::Index d = static_cast<Eigen::Index>(dim), dh = newton() ? d : 0;
-    opt_.method = method;
-    opt_.step_size = method == NPGPE_PGPE ? 1e-3 : 1.0;
+    // Every method sizes the Hessian's arrays dim x dim (the constructor read
+    // the method before setting it): the checkpoint format stores them so.
+    const Eigen::Index d = static_cast<Eigen::Index>(dim), dh = d;
     g_.setZero(d);
-    grad_est_.setZero(d);
-    grad_se_.setZero(d);
+    est_.allocate(d, dh);
     last_gradient_se_.setZero(d);
     delta_.setZero(d);
     mu_next_.setZero(d);
@@ -85,200 +58,12 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
     floor_factor_.setZero(d);
     floor_.setZero(d);
     narrowest_.setZero(d);
-    grad_se_.setZero(d);
-    hess_se_.setZero(dh, dh);
     G_.setZero(dh, dh);
-    hess_est_.setZero(dh, dh);
-    hess_se_.setZero(dh, dh);
     last_hessian_.setZero(dh, dh);
     last_hessian_se_.setZero(dh, dh);
 }
 
-// ---- options ---------------------------------------------------------------
-
-npgpe_status Engine::refuse_if_started(const char *what, Error &err) const noexcept
-{
-    if (started())
-        return err.fail(NPGPE_ESTATE, "%s can only change before the first sample of a batch "
-                        "(%zu of this batch asked)", what, asked_);
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::check_sampling_layout(bool double_sampling, bool antithetic,
-                                           std::size_t max_pending, Error &err) const noexcept
-{
-    if (antithetic && batch_ % 2 != 0)
-        return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even batch_size, got %zu", batch_);
-    if (antithetic && max_pending % 2 != 0)
-        return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even max_pending, got %zu", max_pending);
-    const std::size_t u = antithetic ? batch_ / 2 : batch_;
-    if (newton() && double_sampling && u < 2)
-        return err.fail(NPGPE_EINVAL, "double sampling needs at least one %s in each half of the "
-                        "batch; batch_size %zu is too small", antithetic ? "pair" : "sample", batch_);
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_step_size(double alpha, Error &err) noexcept
-{
-    if (newton())
-        return err.fail(NPGPE_ESTATE, "Newton PGPE takes no step size (its step is 1)");
-    if (!(std::isfinite(alpha) && alpha > 0.0))
-        return err.fail(NPGPE_EINVAL, "step size must be finite and positive, got %g", alpha);
-    if (npgpe_status s = refuse_if_started("the step size", err))
-        return s;
-    opt_.step_size = alpha;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_gradient_baseline(npgpe_baseline b, Error &err) noexcept
-{
-    if (!valid_baseline(b))
-        return err.fail(NPGPE_EINVAL, "unknown baseline %d", static_cast<int>(b));
-    if (npgpe_status s = refuse_if_started("the gradient baseline", err))
-        return s;
-    opt_.gradient_baseline = b;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_hessian_baseline(npgpe_baseline b, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "%s has no Hessian baseline", method_name(opt_.method));
-    if (!valid_baseline(b))
-        return err.fail(NPGPE_EINVAL, "unknown baseline %d", static_cast<int>(b));
-    if (npgpe_status s = refuse_if_started("the Hessian baseline", err))
-        return s;
-    opt_.hessian_baseline = b;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_double_sampling(bool on, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "double sampling applies to Newton PGPE only");
-    if (npgpe_status s = refuse_if_started("double sampling", err))
-        return s;
-    if (npgpe_status s = check_sampling_layout(on, opt_.antithetic, pending_.capacity(), err))
-        return s;
-    opt_.double_sampling = on;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_antithetic(bool on, Error &err) noexcept
-{
-    if (npgpe_status s = refuse_if_started("antithetic sampling", err))
-        return s;
-    if (npgpe_status s = check_sampling_layout(opt_.double_sampling, on, pending_.capacity(), err))
-        return s;
-    opt_.antithetic = on;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_max_pending(std::size_t max_pending, Error &err)
-{
-    if (max_pending < 1 || max_pending > PendingSamples::max_capacity)
-        return err.fail(NPGPE_EINVAL, "max_pending must be in [1, %zu], got %zu",
-                        PendingSamples::max_capacity, max_pending);
-    if (npgpe_status s = refuse_if_started("max_pending", err))
-        return s;
-    if (npgpe_status s = check_sampling_layout(opt_.double_sampling, opt_.antithetic, max_pending, err))
-        return s;
-    PendingSamples fresh(dist_.dim(), max_pending); // may throw: nothing has changed yet
-    pending_ = std::move(fresh);
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_eigen_floor(double delta_rel, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "the eigenvalue floor applies to Newton PGPE only");
-    if (!(delta_rel > 0.0 && delta_rel <= 1.0))
-        return err.fail(NPGPE_EINVAL, "eigenvalue floor must be in (0, 1], got %g", delta_rel);
-    if (npgpe_status s = refuse_if_started("the eigenvalue floor", err))
-        return s;
-    opt_.eigen_floor = delta_rel;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_estimator(npgpe_estimator e, Error &err)
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "the estimator choice applies to Newton PGPE only");
-    if (e != NPGPE_ESTIMATOR_SCORE && e != NPGPE_ESTIMATOR_REGRESSION)
-        return err.fail(NPGPE_EINVAL, "unknown estimator %d", static_cast<int>(e));
-    if (npgpe_status s = refuse_if_started("the estimator", err))
-        return s;
-    if (e == NPGPE_ESTIMATOR_REGRESSION) {
-        if (dim() > RegressionEstimator::max_dim)
-            return err.fail(NPGPE_EINVAL, "the regression estimator fits (d+1)(d+2)/2 coefficients and "
-                            "accepts dim <= %zu, got %zu", RegressionEstimator::max_dim, dim());
-        const std::size_t p = RegressionEstimator::coefficients(dim());
-        if (batch_ < p && !reuse())
-            return err.fail(NPGPE_EINVAL, "the regression estimator needs batch_size >= %zu, the "
-                            "number of its coefficients, or sample reuse; got %zu", p, batch_);
-        if (!regr_.allocated()) {
-            RegressionEstimator fresh(dist_.dim()); // may throw: nothing has changed yet
-            regr_ = std::move(fresh);
-        }
-    }
-    opt_.estimator = e;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_step_control(npgpe_step_control c, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "step-length control applies to Newton PGPE only");
-    if (c != NPGPE_STEP_UNIT && c != NPGPE_STEP_LINE_SEARCH && c != NPGPE_STEP_TRUST_REGION)
-        return err.fail(NPGPE_EINVAL, "unknown step control %d", static_cast<int>(c));
-    if (npgpe_status s = refuse_if_started("the step control", err))
-        return s;
-    opt_.step_control = c;
-    f0_known_ = false;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_sigma_adaptation(bool on, Error &err) noexcept
-{
-    if (npgpe_status s = refuse_if_started("sigma adaptation", err))
-        return s;
-    opt_.sigma_adaptation = on;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_candidate_evaluations(std::size_t m, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "candidate evaluations apply to Newton PGPE only");
-    if (m < 1 || m > (std::size_t(1) << 20))
-        return err.fail(NPGPE_EINVAL, "candidate evaluations must be in [1, 2^20], got %zu", m);
-    if (npgpe_status s = refuse_if_started("the candidate evaluations", err))
-        return s;
-    opt_.candidate_evaluations = m;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_safeguard(npgpe_safeguard s, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "the safeguard of the Newton step applies to Newton PGPE only");
-    if (s != NPGPE_SAFEGUARD_NOISE && s != NPGPE_SAFEGUARD_PAPER)
-        return err.fail(NPGPE_EINVAL, "unknown safeguard %d", static_cast<int>(s));
-    if (npgpe_status st = refuse_if_started("the safeguard", err))
-        return st;
-    opt_.safeguard = s;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_baseline_split(bool on, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "split baselines apply to Newton PGPE only");
-    if (npgpe_status s = refuse_if_started("split baselines", err))
-        return s;
-    opt_.baseline_split = on;
-    return NPGPE_OK;
-}
+// ---- bounds ----------------------------------------------------------------
 
 npgpe_status Engine::set_bounds(const double *lower, const double *upper, Error &err)
 {
@@ -323,54 +108,13 @@ bool Engine::first_untold(uint64_t *id, double *theta) const noexcept
     return true;
 }
 
-npgpe_status Engine::set_sample_reuse(std::size_t m, Error &err)
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "sample reuse applies to Newton PGPE only");
-    if (dim() > RegressionEstimator::max_dim)
-        return err.fail(NPGPE_EINVAL, "sample reuse feeds the regression estimator, which accepts "
-                        "dim <= %zu, got %zu", RegressionEstimator::max_dim, dim());
-    const std::size_t p = RegressionEstimator::coefficients(dim()), least = std::max(p, batch_);
-    if (m != 0 && (m < least || m > SampleRing::max_capacity))
-        return err.fail(NPGPE_EINVAL, "sample reuse keeps 0 or from max(batch_size, (d+1)(d+2)/2) = %zu "
-                        "to %zu samples, got %zu", least, SampleRing::max_capacity, m);
-    if (m == 0 && opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && batch_ < p)
-        return err.fail(NPGPE_EINVAL, "the regression estimator with batch_size %zu < %zu needs "
-                        "sample reuse", batch_, p);
-    if (npgpe_status s = refuse_if_started("sample reuse", err))
-        return s;
-    SampleRing fresh(dist_.dim(), m); // may throw: nothing has changed yet
-    ring_ = std::move(fresh);
-    opt_.sample_reuse = m;
-    return NPGPE_OK;
-}
-
-npgpe_status Engine::set_adaptive_sampling(bool on, Error &err) noexcept
-{
-    if (!newton())
-        return err.fail(NPGPE_ESTATE, "adaptive sampling applies to Newton PGPE only");
-    if (npgpe_status s = refuse_if_started("adaptive sampling", err))
-        return s;
-    opt_.adaptive_sampling = on;
-    return NPGPE_OK;
-}
-
 // ---- ask / tell ------------------------------------------------------------
 
 std::size_t Engine::phase_size() const noexcept
 {
     if (phase_ == sampling)
         return batch_;
-    const std::size_t n = opt_.step_control == NPGPE_STEP_LINE_SEARCH ? line_search_.candidates() : 2;
-    return n * evaluations();
-}
-
-// Step length of the k-th candidate of the current phase.
-double Engine::candidate_t(std::size_t k) const noexcept
-{
-    if (opt_.step_control == NPGPE_STEP_LINE_SEARCH)
-        return line_search_.candidate(k);
-    return k == 0 ? 0.0 : tried_fraction_; // trust region: the mean, then the step
+    return control().candidates(line_search_) * evaluations();
 }
 
 std::size_t Engine::asks_left() const noexcept
@@ -409,7 +153,7 @@ npgpe_status Engine::sample_batch(std::size_t k, double *thetas, uint64_t *ids, 
         const std::int32_t s = pending_.acquire(seq_, asked_);
         auto z = pending_.z(s);
         if (phase_ == candidates) { // a candidate mean, exactly
-            const double t = candidate_t(asked_ / evaluations());
+            const double t = control().candidate_t(line_search_, tried_fraction_, asked_ / evaluations());
             z = t * direction_.cwiseQuotient(dist_.sigma);
         } else if (opt_.antithetic && asked_ % 2 == 1) {
             // The mirror of the previous sample, which is still pending: a
@@ -539,253 +283,6 @@ void Engine::accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd
         else
             grad_.add_to_baseline(dist_.grad_log_density_norm2(z), r_grad);
     }
-}
-
-// ---- step ------------------------------------------------------------------
-
-npgpe_status Engine::step(Error &err) noexcept
-{
-    if (told_ < phase_size())
-        return err.fail(NPGPE_ESTATE, "a step needs all %zu returns of the %s; %zu told", phase_size(),
-                        phase_ == sampling ? "batch" : "step-length phase", told_);
-    const std::size_t before = iteration_;
-    stop_.begin_step(dist_.mu, dist_.sigma);
-    const npgpe_status s = phase_ == sampling ? step_sampling(err) : step_candidates(err);
-    if (s == NPGPE_OK && iteration_ != before)
-        // A batch without information stayed on purpose: like a rejected step it
-        // says nothing about convergence.
-        stop_.end_iteration(dist_.mu, (last_flags_ & (NPGPE_FLAG_STEP_REJECTED | NPGPE_FLAG_NO_INFORMATION)) != 0);
-    return s;
-}
-
-// The end of a batch: estimate, then move (unit step) or start the search for
-// the step length.
-npgpe_status Engine::step_sampling(Error &err) noexcept
-{
-    // Under antithetic sampling the pair difference already cancels any
-    // constant baseline.
-    const npgpe_baseline gb = opt_.antithetic ? NPGPE_BASELINE_NONE : opt_.gradient_baseline;
-    const bool split = split_baselines();
-    double b_grad = grad_.estimate(gb, split, grad_est_); // grad_est_ in units of 2^e_grad
-    grad_.standard_errors(gb, split, grad_se_);
-    int e_grad = grad_.exponent(), e_hess = 0;
-    double b_hess = 0.0;
-    unsigned flags = 0;
-    switch (opt_.method) {
-    case NPGPE_PGPE: // mu += alpha grad
-        scale_by_power_of_two(grad_est_, e_grad, delta_);
-        delta_ *= opt_.step_size;
-        break;
-    case NPGPE_NATURAL: // mu += alpha F^-1 grad, F = Sigma^-1
-        scale_by_power_of_two(grad_est_, e_grad, delta_);
-        delta_ = opt_.step_size * delta_.cwiseProduct(dist_.sigma.cwiseAbs2());
-        break;
-    case NPGPE_NEWTON: { // mu -= H'^-1 grad (the scale 2^e of each estimate cancels but for its ratio)
-        double c = 0.0;
-        const bool regression = opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && fit_regression(c);
-        if (regression) {
-            e_grad = e_hess = regr_.exponent();
-            b_grad = b_hess = c; // fit_regression wrote the standard errors from its residuals
-        } else {
-            if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && reuse()) {
-                // Too few samples near the mean to determine the model: keep
-                // them in the ring and ask for another batch from here.
-                reset_phase();
-                return NPGPE_OK;
-            }
-            if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION) {
-                flags |= NPGPE_FLAG_SCORE_FALLBACK;
-                b_grad = grad_.estimate(gb, split, grad_est_); // the fit may have written grad_est_
-            }
-            b_hess = hess_.estimate(opt_.hessian_baseline, split, hess_est_);
-            hess_.standard_errors(opt_.hessian_baseline, split, hess_se_);
-            e_hess = hess_.exponent();
-        }
-        switch (newton_step(e_grad, e_hess, regression, flags)) {
-        case NewtonDirection::Outcome::ok:
-            break;
-        case NewtonDirection::Outcome::zero_hessian:
-            return err.fail(NPGPE_ENUMERIC, "the Hessian estimate is zero (are all returns "
-                            "identical?); the batch is kept: npgpe_discard_batch drops it");
-        case NewtonDirection::Outcome::not_finite:
-            return err.fail(NPGPE_ENUMERIC, "the Newton direction is not finite; the batch is "
-                            "kept: npgpe_discard_batch drops it");
-        }
-        break;
-    }
-    }
-    const bool stays = (flags & NPGPE_FLAG_NO_INFORMATION) != 0;
-    const bool search = newton() && opt_.step_control != NPGPE_STEP_UNIT && !stays;
-    if (!search) {
-        if (npgpe_status s = move_mean(delta_, flags, hess_est_, hess_se_, err))
-            return s;
-    } else if (!delta_.allFinite()) {
-        return err.fail(NPGPE_ENUMERIC, "the Newton direction is not finite; the batch is kept: "
-                        "npgpe_discard_batch drops it");
-    }
-
-    scale_by_power_of_two(grad_est_, e_grad, last_gradient_);
-    scale_by_power_of_two(grad_se_, e_grad, last_gradient_se_);
-    last_b_grad_ = b_grad;
-    if (newton()) {
-        scale_by_power_of_two(hess_est_, e_hess, last_hessian_);
-        scale_by_power_of_two(hess_se_, e_hess, last_hessian_se_);
-        last_b_hess_ = b_hess;
-    }
-    last_flags_ = flags;
-    if (!search) {
-        // Under the noise safeguard a batch without information moves nothing
-        // (t = 0); the paper's rule moves by its step, zero or not.
-        last_t_ = stays && opt_.safeguard == NPGPE_SAFEGUARD_NOISE ? 0.0 : 1.0;
-        ++iteration_;
-        discard_batch();
-        return NPGPE_OK;
-    }
-    // The search: evaluate candidate means along the direction.
-    direction_ = delta_;
-    slope_ = last_gradient_.dot(direction_);
-    if (opt_.step_control == NPGPE_STEP_LINE_SEARCH) {
-        choose_evaluations(0.5 * slope_);
-        // Under noise the value kept from the last search is biased upwards
-        // (it won a comparison): measure f(0) again.
-        line_search_.start(slope_, f0_known_ && evaluations_ <= 1, f0_);
-    } else {
-        tried_fraction_ = trust_region_.start(direction_.cwiseQuotient(dist_.sigma).norm());
-        // With H' direction = -g: g^T s + 1/2 s^T H' s = slope t (1 - t/2) for s = t direction.
-        predicted_ = slope_ * tried_fraction_ * (1.0 - 0.5 * tried_fraction_);
-        choose_evaluations(predicted_);
-    }
-    reset_phase();
-    phase_ = candidates;
-    return NPGPE_OK;
-}
-
-// The Newton direction of the estimates in grad_est_ (units 2^e_grad) and
-// hess_est_ (2^e_hess), with their standard errors, into delta_ in theta
-// units, by the safeguard chosen. A batch that carries no information (a
-// flat batch, or a gradient within its noise under NPGPE_SAFEGUARD_NOISE)
-// gives a zero step and NPGPE_FLAG_NO_INFORMATION.
-NewtonDirection::Outcome Engine::newton_step(int e_grad, int e_hess, bool regression, unsigned &flags) noexcept
-{
-    const bool noise = opt_.safeguard == NPGPE_SAFEGUARD_NOISE;
-    const bool flat = grad_est_.isZero(0.0) && hess_est_.isZero(0.0);
-    const bool grad_se_known = grad_se_.allFinite(), hess_se_known = hess_se_.allFinite();
-    if (flat || (noise && grad_se_known && !NoiseSafeguard::informative(grad_est_, grad_se_))) {
-        delta_.setZero();
-        flags |= NPGPE_FLAG_NO_INFORMATION;
-        return NewtonDirection::Outcome::ok;
-    }
-    NewtonDirection::Floor floor;
-    floor.delta_rel = opt_.eigen_floor;
-    if (noise && hess_se_known) {
-        floor.stderr = &hess_se_;
-        // A fit's errors have n - p degrees of freedom, a score estimate's n - 1.
-        floor.multiple = noise_multiple_(regression ? regr_.residual_dof() + 1 : hess_.count(), dim());
-    }
-    bool modified = false, noise_limited = false;
-    const auto outcome = newton_.compute(hess_est_, grad_est_, floor, delta_, modified, noise_limited);
-    if (outcome == NewtonDirection::Outcome::zero_hessian && noise) {
-        // No curvature and none within the noise: nothing scales a step.
-        delta_.setZero();
-        flags |= NPGPE_FLAG_NO_INFORMATION;
-        return NewtonDirection::Outcome::ok;
-    }
-    if (outcome != NewtonDirection::Outcome::ok)
-        return outcome;
-    scale_by_power_of_two(delta_, e_grad - e_hess, delta_);
-    if (modified)
-        flags |= NPGPE_FLAG_HESSIAN_MODIFIED;
-    if (noise) {
-        const double f = NoiseSafeguard::fraction(delta_, dist_.sigma);
-        if (f < 1.0) {
-            delta_ *= f;
-            noise_limited = true;
-        }
-    }
-    if (noise_limited)
-        flags |= NPGPE_FLAG_NOISE_LIMITED;
-    return NewtonDirection::Outcome::ok;
-}
-
-// The regression fit, from the ring under sample reuse; on success it updates
-// the noise estimate and the curvature that sets the noise floor of sigma.
-bool Engine::fit_regression(double &c) noexcept
-{
-    if (reuse())
-        regr_.refit_from(ring_, dist_, reuse_radius());
-    if (regr_.estimate(dist_, grad_est_, hess_est_, c) != RegressionEstimator::Fit::ok)
-        return false;
-    if (reuse()) // exact residuals: the normal equations' RSS cancels to rounding near convergence
-        regr_.residuals_from(ring_, dist_, reuse_radius());
-    // Residuals at the rounding level of the returns are no noise.
-    const double sd = regr_.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
-    noise_.observe_residuals(sd > resolution ? sd : 0.0, regr_.residual_dof());
-    regr_.standard_errors(dist_, grad_se_, hess_se_);
-    SigmaAdaptation::floor_factor(hess_est_, hess_se_, regr_.exponent(), floor_factor_);
-    return true;
-}
-
-// Adaptive sampling (after ASTRO-DF): m returns per candidate, so that the
-// difference of two candidate means, sd s sqrt(2/m), is at most kappa times
-// the increase the model predicts.
-void Engine::choose_evaluations(double predicted) noexcept
-{
-    evaluations_ = 0;
-    if (!opt_.adaptive_sampling || !noise_.known())
-        return;
-    constexpr double kappa = 0.5;
-    constexpr std::size_t most = max_adaptive_evaluations;
-    const double ratio = noise_.sd() / (kappa * predicted);
-    const double want = predicted > 0.0 ? std::ceil(2.0 * ratio * ratio) : static_cast<double>(most);
-    const std::size_t m = want >= static_cast<double>(most) ? most : want >= 1.0 ? static_cast<std::size_t>(want) : 1;
-    evaluations_ = std::max(opt_.candidate_evaluations, m);
-}
-
-// The end of a step-length phase: the search goes on, or the iteration ends.
-npgpe_status Engine::step_candidates(Error &err) noexcept
-{
-    const std::size_t evaluated = phase_size() / evaluations();
-    for (std::size_t k = 0; k < evaluated; ++k)
-        noise_.observe_replicates(candidate_m2_[k], evaluations());
-    double t;
-    if (opt_.step_control == NPGPE_STEP_LINE_SEARCH) {
-        LineSearch next = line_search_;
-        if (!next.observe(candidate_mean_)) {
-            line_search_ = next;
-            reset_phase();
-            return NPGPE_OK;
-        }
-        t = next.accepted_t();
-        delta_ = t * direction_;
-        if (npgpe_status s = move_mean(delta_, last_flags_, last_hessian_, last_hessian_se_, err))
-            return s;
-        line_search_ = next;
-        f0_known_ = true;
-        f0_ = next.accepted_value();
-    } else {
-        TrustRegion next = trust_region_;
-        t = next.observe(predicted_, candidate_mean_[0], candidate_mean_[1]);
-        delta_ = t * direction_;
-        if (npgpe_status s = move_mean(delta_, last_flags_, last_hessian_, last_hessian_se_, err))
-            return s;
-        trust_region_ = next;
-    }
-    finish_search(t);
-    return NPGPE_OK;
-}
-
-void Engine::finish_search(double t) noexcept
-{
-    last_t_ = t;
-    if (t == 0.0)
-        last_flags_ |= NPGPE_FLAG_STEP_REJECTED;
-    else if (t < 1.0)
-        last_flags_ |= NPGPE_FLAG_STEP_SHORTENED;
-    else if (t > 1.0)
-        last_flags_ |= NPGPE_FLAG_STEP_EXTENDED;
-    ++iteration_;
-    phase_ = sampling;
-    reset_phase();
 }
 
 // mu += move, then sigma adaptation, bounded by the curvature estimate behind

@@ -1,7 +1,11 @@
 // The ask/tell engine: draws samples from the search distribution, routes each
 // told return into the running estimators (one half of the batch to the
 // gradient and one to the Hessian under double sampling), and turns them into
-// a PGPE, natural PGPE or Newton step.
+// a PGPE, natural PGPE or Newton step. It sequences the phases; the methods
+// live elsewhere: the estimates in core/estimator.hpp, the step length in
+// core/step_control.hpp, the options in core/options.def.
+// Files: engine.cpp (create, ask, tell), engine_step.cpp (the step),
+// engine_options.cpp (the options' behaviour).
 #pragma once
 
 #include <cstddef>
@@ -12,6 +16,7 @@
 
 #include "core/box_transform.hpp"
 #include "core/error.hpp"
+#include "core/estimator.hpp"
 #include "core/gaussian.hpp"
 #include "core/generator.hpp"
 #include "core/line_search.hpp"
@@ -23,6 +28,7 @@
 #include "core/regression_estimator.hpp"
 #include "core/sample_ring.hpp"
 #include "core/score_estimator.hpp"
+#include "core/step_control.hpp"
 #include "core/stop_criteria.hpp"
 #include "core/trust_region.hpp"
 
@@ -40,21 +46,11 @@ public:
     Engine(npgpe_method method, std::size_t dim, const double *mean0, const double *sigma,
            std::size_t batch_size, uint64_t seed);
 
-    npgpe_status set_step_size(double alpha, Error &err) noexcept;
-    npgpe_status set_gradient_baseline(npgpe_baseline b, Error &err) noexcept;
-    npgpe_status set_hessian_baseline(npgpe_baseline b, Error &err) noexcept;
-    npgpe_status set_double_sampling(bool on, Error &err) noexcept;
-    npgpe_status set_antithetic(bool on, Error &err) noexcept;
-    npgpe_status set_max_pending(std::size_t max_pending, Error &err); // allocates
-    npgpe_status set_eigen_floor(double delta_rel, Error &err) noexcept;
-    npgpe_status set_estimator(npgpe_estimator e, Error &err); // allocates
-    npgpe_status set_step_control(npgpe_step_control c, Error &err) noexcept;
-    npgpe_status set_sigma_adaptation(bool on, Error &err) noexcept;
-    npgpe_status set_candidate_evaluations(std::size_t m, Error &err) noexcept;
-    npgpe_status set_safeguard(npgpe_safeguard s, Error &err) noexcept;
-    npgpe_status set_baseline_split(bool on, Error &err) noexcept;
-    npgpe_status set_sample_reuse(std::size_t m, Error &err); // allocates
-    npgpe_status set_adaptive_sampling(bool on, Error &err) noexcept;
+    // The options of core/options.def (core/engine_options.cpp): the row's
+    // checks (method, range, before the first sample), then the option's
+    // own; nothing changes on failure. May throw std::bad_alloc.
+    npgpe_status set_option(long o, double value, Error &err);
+    npgpe_status get_option(long o, double &value, Error &err) const noexcept;
 
     npgpe_status sample(double *theta, uint64_t *id, Error &err) noexcept;
     npgpe_status tell(uint64_t id, double ret, Error &err) noexcept;
@@ -90,7 +86,6 @@ public:
     const Eigen::MatrixXd &last_hessian_stderr() const noexcept { return last_hessian_se_; }
     double last_gradient_baseline() const noexcept { return last_b_grad_; }
     double last_hessian_baseline() const noexcept { return last_b_hess_; }
-    bool last_hessian_modified() const noexcept { return (last_flags_ & NPGPE_FLAG_HESSIAN_MODIFIED) != 0; }
     unsigned last_flags() const noexcept { return last_flags_; }
     double last_step_length() const noexcept { return last_t_; }
     const NoiseEstimate &noise() const noexcept { return noise_; }
@@ -109,7 +104,6 @@ private:
     enum Phase : int { sampling = 0, candidates = 1 }; // candidates: step-length evaluations
     bool started() const noexcept { return asked_ > 0 || phase_ != sampling; }
     std::size_t phase_size() const noexcept;
-    double candidate_t(std::size_t k) const noexcept;
     npgpe_status step_sampling(Error &err) noexcept;
     npgpe_status step_candidates(Error &err) noexcept;
     npgpe_status move_mean(const Eigen::VectorXd &move, unsigned flags, const Eigen::MatrixXd &hess,
@@ -119,6 +113,10 @@ private:
     npgpe_status check_tell(uint64_t id, double ret, std::int32_t slot, Error &err) const noexcept;
     void tell_slot(std::int32_t slot, double ret) noexcept;
     npgpe_status refuse_if_started(const char *what, Error &err) const noexcept;
+    npgpe_status apply_option(npgpe_option o, double value, Error &err);
+    npgpe_status resize_pending(std::size_t max_pending, Error &err);
+    npgpe_status prepare_estimator(npgpe_estimator e, Error &err);
+    npgpe_status resize_ring(std::size_t m, Error &err);
     npgpe_status check_sampling_layout(bool double_sampling, bool antithetic, std::size_t max_pending,
                                        Error &err) const noexcept;
     std::size_t units() const noexcept { return opt_.antithetic ? batch_ / 2 : batch_; }
@@ -126,7 +124,11 @@ private:
     std::size_t evaluations() const noexcept { return evaluations_ ? evaluations_ : opt_.candidate_evaluations; }
     bool reuse() const noexcept { return ring_.capacity() > 0; }
     void choose_evaluations(double predicted) noexcept;
-    bool fit_regression(double &c) noexcept;
+    const StepControl &control() const noexcept { return step_control(opt_.step_control); }
+    SearchState search_state() noexcept
+    {
+        return {line_search_, trust_region_, tried_fraction_, predicted_, f0_known_, f0_};
+    }
     // Past samples within this distance of the mean, in units of sigma, enter the fit.
     double reuse_radius() const noexcept { return 2.0 * std::sqrt(static_cast<double>(dim())) + 1.0; }
     void accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd> &z, double r_grad,
@@ -156,15 +158,18 @@ private:
     std::size_t iteration_ = 0;
 
     // Workspace, allocated once.
-    Eigen::VectorXd g_, grad_est_, grad_se_, delta_, mu_next_;
-    Eigen::MatrixXd G_, hess_est_, hess_se_;
+    EstimateBuffers est_;
+    Eigen::VectorXd g_, delta_, mu_next_;
+    Eigen::MatrixXd G_;
     Eigen::VectorXd theta_ws_, floor_;  // a told theta; the noise floor of sigma
     Eigen::VectorXd narrowest_;         // the smallest factor each sigma_i may take
     Eigen::VectorXd floor_factor_;      // 2 / |H_ii| of the last fit (0: no fit yet)
 
     // Step-length control: the direction found by the last estimate, the
     // slope g^T direction, the trust region's tried fraction and predicted
-    // increase, and the running means of the candidates' returns.
+    // increase, and the running means of the candidates' returns. The
+    // checkpoint stores these fields one by one; the step-control strategy
+    // borrows them as a SearchState.
     int phase_ = sampling;
     Eigen::VectorXd direction_, sigma0_;
     double slope_ = 0.0, tried_fraction_ = 1.0, predicted_ = 0.0;

@@ -1,5 +1,10 @@
 core_sources = files(
   'engine.cpp',
+  'engine_options.cpp',
+  'engine_step.cpp',
+  'options.cpp',
+  'estimator.cpp',
+  'step_control.cpp',
   'checkpoint.cpp',
   'checkpoint_check.cpp',
   'checkpoint_format.cpp',

@@ -11,6 +11,7 @@ core_tests = [
   'test_create_messages',
   'test_sample_reuse',
   'test_sigma_adaptation',
+  'test_options',
 ]
 foreach t : core_tests
   exe = executable(t, t + '.c', 'helpers.c',
@@ -32,3 +33,17 @@ foreach t, extra : {'test_stop_checkpoint' : ['helpers.c'],
     dependencies : [npgpe_dep, cmocka, gsl, m_dep]),
     suite : 'core')
 endforeach
+
+# The option table (src/core/options.def), the header's npgpe_option and
+# docs/options.md agree, through the library's npgpe_option_info. A Python
+# program loads the library: the docs suite, which the sanitizer runs leave
+# to the plain build.
+test('options-table-matches-header', find_program('/usr/bin/python3', 'python3'),
+  args : [files('check_options.py'), 'check',
+          meson.project_source_root() / 'include' / 'npgpe.h',
+          meson.project_source_root() / 'src' / 'core' / 'options.def',
+          meson.project_source_root() / 'docs' / 'options.md',
+          libnpgpe.get_shared_lib().full_path()],
+  env : {'PYTHONDONTWRITEBYTECODE' : '1'},
+  depends : libnpgpe.get_shared_lib(),
+  suite : 'docs')
