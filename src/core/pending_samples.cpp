@@ -15,8 +15,14 @@ PendingSamples::PendingSamples(Eigen::Index dim, std::size_t capacity)
 
 std::int32_t PendingSamples::acquire(std::uint64_t seq, std::size_t index) noexcept
 {
-    const std::int32_t s = free_.back();
-    free_.pop_back();
+    std::int32_t s;
+    if (!free_.empty()) {
+        s = free_.back();
+        free_.pop_back();
+    } else {
+        s = static_cast<std::int32_t>(capacity() - run_);
+        --run_;
+    }
     ids_[s] = make_id(seq, s);
     index_[s] = index;
     told_[s] = 0;
@@ -32,12 +38,10 @@ void PendingSamples::release(std::int32_t s) noexcept
 
 void PendingSamples::release_all() noexcept
 {
+    if (in_use() > 0) // a released slot's id is already 0
+        std::fill(ids_.begin(), ids_.end(), std::uint64_t(0));
     free_.clear();
-    // Highest slot on top, so slots are handed out 0, 1, 2, ...
-    for (std::size_t s = capacity(); s-- > 0;) {
-        ids_[s] = 0;
-        free_.push_back(static_cast<std::int32_t>(s));
-    }
+    run_ = capacity();
 }
 
 std::int32_t PendingSamples::find_untold(std::uint64_t id) const noexcept
@@ -61,6 +65,11 @@ const char *PendingSamples::check(std::uint64_t first_seq, std::uint64_t next_se
 {
     const std::size_t cap = capacity();
     std::vector<unsigned char> free_seen(cap, 0);
+    for (std::size_t s = cap - run_; s < cap; ++s) {
+        if (ids_[s] != 0)
+            return "free list lists an occupied slot";
+        free_seen[s] = 1;
+    }
     for (std::int32_t s : free_) {
         if (ids_[static_cast<std::size_t>(s)] != 0 || free_seen[static_cast<std::size_t>(s)])
             return "free list repeats a slot or lists an occupied one";

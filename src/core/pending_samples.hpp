@@ -21,13 +21,15 @@ public:
     PendingSamples(Eigen::Index dim, std::size_t capacity); // throws std::bad_alloc
 
     std::size_t capacity() const noexcept { return ids_.size(); }
-    std::size_t in_use() const noexcept { return capacity() - free_.size(); }
-    bool full() const noexcept { return free_.empty(); }
+    std::size_t in_use() const noexcept { return capacity() - run_ - free_.size(); }
+    bool full() const noexcept { return run_ == 0 && free_.empty(); }
 
     // Takes a free slot for the sample with sequence number `seq` (>= 1) and
     // position `index` in its batch; returns the slot. Needs !full().
     std::int32_t acquire(std::uint64_t seq, std::size_t index) noexcept;
     void release(std::int32_t slot) noexcept;
+    // Frees every slot: O(1) when none is occupied (the usual end of a
+    // batch, every sample told), O(capacity) otherwise.
     void release_all() noexcept;
 
     // The slot of a pending, not yet told sample, or `none`.
@@ -77,7 +79,12 @@ private:
     std::vector<double> ret_;
     std::vector<std::int32_t> partner_;
     std::vector<unsigned char> claimed_;
-    std::vector<std::int32_t> free_; // stack of free slots; capacity reserved once
+    // The stack of free slots: at its bottom the run capacity-1, ...,
+    // capacity-run_ (release_all() leaves all of them, so that slots are
+    // handed out 0, 1, 2, ...), above it the slots of free_ (capacity
+    // reserved once), released since.
+    std::size_t run_ = 0;
+    std::vector<std::int32_t> free_;
     Eigen::MatrixXd z_;              // standardized perturbation, one column per slot
 };
 
@@ -122,11 +129,16 @@ void PendingSamples::fields(Io &io)
     }
     io.end();
 
+    // The stack's i-th slot from the bottom.
+    const auto stacked = [&](std::size_t i) {
+        return i < run_ ? static_cast<std::int32_t>(cap - 1 - i) : free_[i - run_];
+    };
+    const std::size_t stack_size = run_ + free_.size();
     std::uint64_t run = 0;
     if constexpr (!Io::reading)
-        while (run < free_.size() && free_[run] == static_cast<std::int32_t>(cap - 1 - run))
+        while (run < stack_size && stacked(run) == static_cast<std::int32_t>(cap - 1 - run))
             ++run;
-    std::uint64_t rest = free_.size() - run;
+    std::uint64_t rest = stack_size - run;
     io.u64("free_run", run);
     io.u64("free_rest", rest);
     if constexpr (Io::reading) {
@@ -137,13 +149,12 @@ void PendingSamples::fields(Io &io)
                            "pending in %zu", static_cast<unsigned long long>(run),
                            static_cast<unsigned long long>(rest), static_cast<unsigned long long>(used), cap);
         free_.clear(); // its capacity stays reserved
-        for (std::uint64_t i = 0; i < run; ++i)
-            free_.push_back(static_cast<std::int32_t>(cap - 1 - i));
+        run_ = run;
     }
     for (std::uint64_t i = 0, n = io.repeat("free_rest", rest); i < n; ++i) {
         std::uint32_t s = 0;
         if constexpr (!Io::reading)
-            s = static_cast<std::uint32_t>(free_[run + i]);
+            s = static_cast<std::uint32_t>(stacked(run + i));
         io.u32("free_slot", s);
         if constexpr (Io::reading) {
             if (!io.ok())
