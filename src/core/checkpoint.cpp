@@ -99,31 +99,7 @@ void Checkpoint::state_fields(Io &io, Engine &e)
     io.end();
 
     // Step-length control between the phases of an iteration.
-    io.f64s("direction", e.direction_, "dim");
-    io.f64("slope", e.slope_);
-    io.f64("tried_fraction", e.tried_fraction_);
-    io.f64("predicted", e.predicted_);
-    io.flag("f0_known", e.f0_known_);
-    io.f64("f0", e.f0_);
-    io.f64("candidate_mean_0", e.candidate_mean_[0]);
-    io.f64("candidate_mean_1", e.candidate_mean_[1]);
-    in(io, "line_search", [&] {
-        auto &ls = e.line_search_;
-        io.f64("slope", ls.slope_);
-        io.f64("f0", ls.f0_);
-        io.f64("t_0", ls.t_[0]);
-        io.f64("t_1", ls.t_[1]);
-        io.count("count", ls.count_);
-        io.small_enum("mode", ls.mode_, LineSearch::backtracking);
-        io.f64("best_t", ls.best_t_);
-        io.f64("best_f", ls.best_f_);
-    });
-    in(io, "trust_region", [&] {
-        auto &tr = e.trust_region_;
-        io.f64("radius", tr.radius_);
-        io.f64("tried", tr.tried_);
-        io.f64("length", tr.length_);
-    });
+    e.search_.fields(io);
 
     io.f64s("last_gradient", e.last_gradient_, "dim");
     // The engine sizes these dim x dim for every method (its constructor
@@ -157,10 +133,9 @@ void Checkpoint::reuse_fields(Io &io, Engine &e)
 {
     auto &o = e.opt_;
     options_fields(io, o, OptionBlob::REUSE);
-    io.count("evaluations", e.evaluations_);
+    e.search_.evaluation_fields(io);
     in(io, "noise", [&] { e.noise_.fields(io); });
-    io.f64("candidate_m2_0", e.candidate_m2_[0]);
-    io.f64("candidate_m2_1", e.candidate_m2_[1]);
+    e.search_.replicate_fields(io);
     io.f64s("floor_factor", e.floor_factor_, "dim");
     in(io, "regression", [&] { e.regr_.residual_fields(io); });
     if constexpr (Io::reading) {

@@ -137,14 +137,14 @@ const char *Checkpoint::check_options(const Engine &e, Error &scratch)
         Engine::validate(o.method, dim, e.dist_.mu.data(), e.sigma0_.data(), e.batch_, scratch) ||
         e.check_sampling_layout(o.double_sampling, o.antithetic, cap, scratch) || !o.consistent(e.batch_, scratch))
         return scratch.text();
-    if (e.evaluations_ > (std::size_t(1) << 20) || (!o.adaptive_sampling && e.evaluations_ != 0))
+    if (e.search_.evaluations > (std::size_t(1) << 20) || (!o.adaptive_sampling && e.search_.evaluations != 0))
         return "adaptive candidate evaluations out of range";
     if (e.ring_.capacity() != o.sample_reuse ||
         (o.sample_reuse && o.sample_reuse < std::max(e.batch_, RegressionEstimator::coefficients(dim))))
         return "sample ring smaller than a batch or the fit";
     if (o.estimator == NPGPE_ESTIMATOR_REGRESSION && !e.reuse() && e.batch_ < RegressionEstimator::coefficients(dim))
         return "a regression batch smaller than the fit without sample reuse";
-    if (!(e.candidate_m2_[0] >= 0.0 && e.candidate_m2_[1] >= 0.0) || !(e.floor_factor_.array() >= 0.0).all())
+    if (!(e.floor_factor_.array() >= 0.0).all())
         return "noise estimate out of range";
     if (e.phase_ == Engine::candidates && o.step_control == NPGPE_STEP_UNIT)
         return "a step-length phase without step-length control";
@@ -155,38 +155,10 @@ const char *Checkpoint::check_options(const Engine &e, Error &scratch)
 const char *Checkpoint::check_step_control(const Engine &e) noexcept
 {
     const bool newton = e.opt_.method == NPGPE_NEWTON, searching = e.phase_ == Engine::candidates;
-    const LineSearch &ls = e.line_search_;
-    const TrustRegion &tr = e.trust_region_;
-    // Step lengths: t in [0, 2 max_t] for a candidate, [0, max_t] once taken;
-    // the trust region tries a fraction in (0, 1].
-    const auto in = [](double x, double lo, double hi) { return x >= lo && x <= hi; };
-    const double t_hi = 2.0 * LineSearch::max_t;
-    if (!std::isfinite(e.slope_) || !std::isfinite(e.predicted_) || !std::isfinite(e.f0_) ||
-        !std::isfinite(e.candidate_mean_[0]) || !std::isfinite(e.candidate_mean_[1]))
-        return "step-length control values not finite";
-    // The trust region measures the step with a plain 2-norm, which
-    // overflows for |Delta ./ sigma| > ~1e154: a tried fraction of 0 and a
-    // length of +inf or NaN (0 * inf) are then reachable, and harmless (the
-    // step is rejected and the radius restarts). A zero Newton step makes a
-    // zero radius until the phase ends.
-    if (!in(e.tried_fraction_, 0.0, 1.0) || !(tr.radius_ >= 0.0) || !in(tr.tried_, 0.0, 1.0) || tr.length_ < 0.0)
-        return "trust region state out of range";
-    if (!std::isfinite(ls.slope_) || !std::isfinite(ls.f0_) || !std::isfinite(ls.best_f_) ||
-        !in(ls.t_[0], 0.0, t_hi) || !in(ls.t_[1], 0.0, t_hi) || ls.count_ > 2 ||
-        !in(ls.best_t_, 0.0, LineSearch::max_t))
-        return "line search state out of range";
-    if (!in(e.last_t_, 0.0, LineSearch::max_t))
+    if (const char *what = e.search_.check(searching, e.opt_.step_control, e.dist_.sigma))
+        return what;
+    if (!(e.last_t_ >= 0.0 && e.last_t_ <= LineSearch::max_t))
         return "last step length out of range";
-    // Every candidate mean mu + t direction, t <= 2 max_t, and its
-    // perturbation t direction ./ sigma stay finite.
-    for (Eigen::Index i = 0; i < e.direction_.size(); ++i)
-        if (!(std::fabs(e.direction_[i]) <= 1e300 && std::fabs(e.direction_[i]) <= 1e300 * e.dist_.sigma[i]))
-            return "search direction out of range";
-    if (searching && e.opt_.step_control == NPGPE_STEP_LINE_SEARCH && ls.count_ < 1)
-        return "a line-search phase with no candidate";
-    if (!searching && (e.candidate_mean_[0] != 0.0 || e.candidate_mean_[1] != 0.0 ||
-                       e.candidate_m2_[0] != 0.0 || e.candidate_m2_[1] != 0.0))
-        return "candidate returns outside a step-length phase";
 
     // What the last step used: zero before the first; overflow to +-inf is
     // possible in a reported estimate, NaN is not.

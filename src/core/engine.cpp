@@ -41,7 +41,8 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
       grad_(static_cast<Eigen::Index>(dim)),
       hess_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0, method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
       regr_(0), newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
-      stop_(static_cast<Eigen::Index>(dim)), ring_(0, 0), batch_(batch_size)
+      stop_(static_cast<Eigen::Index>(dim)), ring_(0, 0), batch_(batch_size),
+      search_(static_cast<Eigen::Index>(dim))
 {
     // Every method sizes the Hessian's arrays dim x dim (the constructor read
     // the method before setting it): the checkpoint format stores them so.
@@ -52,7 +53,6 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
     delta_.setZero(d);
     mu_next_.setZero(d);
     last_gradient_.setZero(d);
-    direction_.setZero(d);
     sigma0_ = dist_.sigma;
     theta_ws_.setZero(d);
     floor_factor_.setZero(d);
@@ -87,7 +87,7 @@ npgpe_status Engine::set_bounds(const double *lower, const double *upper, Error 
     fresh.unmap(x.data());
     box_ = std::move(fresh);
     dist_.mu = x;
-    f0_known_ = false; // a line search evaluates the mean again
+    search_.f0_known = false; // a line search evaluates the mean again
     return NPGPE_OK;
 }
 
@@ -114,7 +114,7 @@ std::size_t Engine::phase_size() const noexcept
 {
     if (phase_ == sampling)
         return batch_;
-    return control().candidates(line_search_) * evaluations();
+    return control().candidates(search_.line_search) * evaluations();
 }
 
 std::size_t Engine::asks_left() const noexcept
@@ -153,8 +153,8 @@ npgpe_status Engine::sample_batch(std::size_t k, double *thetas, uint64_t *ids, 
         const std::int32_t s = pending_.acquire(seq_, asked_);
         auto z = pending_.z(s);
         if (phase_ == candidates) { // a candidate mean, exactly
-            const double t = control().candidate_t(line_search_, tried_fraction_, asked_ / evaluations());
-            z = t * direction_.cwiseQuotient(dist_.sigma);
+            const double t = control().candidate_t(search_.line_search, search_.tried_fraction, asked_ / evaluations());
+            z = t * search_.direction.cwiseQuotient(dist_.sigma);
         } else if (opt_.antithetic && asked_ % 2 == 1) {
             // The mirror of the previous sample, which is still pending: a
             // pair completes only when both are told.
@@ -228,9 +228,7 @@ void Engine::tell_slot(std::int32_t s, double ret) noexcept
     if (phase_ == candidates) { // running mean of the candidate's returns
         const std::size_t k = pending_.index(s) / evaluations();
         const double n = static_cast<double>(pending_.index(s) % evaluations() + 1);
-        const double before = ret - candidate_mean_[k];
-        candidate_mean_[k] += before / n;
-        candidate_m2_[k] += before * (ret - candidate_mean_[k]); // Welford
+        search_.observe_candidate(k, ret, n);
         pending_.release(s);
     } else if (!opt_.antithetic) {
         accumulate(pending_.index(s), pending_.z(s), ret, ret);
@@ -317,8 +315,7 @@ void Engine::reset_phase() noexcept
     regr_.reset();
     asked_ = told_ = 0;
     open_pair_ = PendingSamples::none;
-    candidate_mean_[0] = candidate_mean_[1] = 0.0;
-    candidate_m2_[0] = candidate_m2_[1] = 0.0;
+    search_.clear_candidates();
 }
 
 void Engine::discard_batch() noexcept

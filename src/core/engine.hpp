@@ -121,14 +121,13 @@ private:
                                        Error &err) const noexcept;
     std::size_t units() const noexcept { return opt_.antithetic ? batch_ / 2 : batch_; }
     void reset_phase() noexcept;
-    std::size_t evaluations() const noexcept { return evaluations_ ? evaluations_ : opt_.candidate_evaluations; }
+    std::size_t evaluations() const noexcept
+    {
+        return search_.evaluations ? search_.evaluations : opt_.candidate_evaluations;
+    }
     bool reuse() const noexcept { return ring_.capacity() > 0; }
     void choose_evaluations(double predicted) noexcept;
     const StepControl &control() const noexcept { return step_control(opt_.step_control); }
-    SearchState search_state() noexcept
-    {
-        return {line_search_, trust_region_, tried_fraction_, predicted_, f0_known_, f0_};
-    }
     // Past samples within this distance of the mean, in units of sigma, enter the fit.
     double reuse_radius() const noexcept { return 2.0 * std::sqrt(static_cast<double>(dim())) + 1.0; }
     void accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd> &z, double r_grad,
@@ -143,8 +142,6 @@ private:
     GradientEstimator grad_;
     HessianEstimator hess_;
     RegressionEstimator regr_;
-    LineSearch line_search_;
-    TrustRegion trust_region_;
     NewtonDirection newton_;
     NoiseSafeguard::Multiple noise_multiple_; // derived, not state
     StopCriteria stop_;
@@ -165,19 +162,10 @@ private:
     Eigen::VectorXd narrowest_;         // the smallest factor each sigma_i may take
     Eigen::VectorXd floor_factor_;      // 2 / |H_ii| of the last fit (0: no fit yet)
 
-    // Step-length control: the direction found by the last estimate, the
-    // slope g^T direction, the trust region's tried fraction and predicted
-    // increase, and the running means of the candidates' returns. The
-    // checkpoint stores these fields one by one; the step-control strategy
-    // borrows them as a SearchState.
+    // Step-length control: the phase, the search it runs (core/step_control.hpp).
     int phase_ = sampling;
-    Eigen::VectorXd direction_, sigma0_;
-    double slope_ = 0.0, tried_fraction_ = 1.0, predicted_ = 0.0;
-    bool f0_known_ = false;
-    double f0_ = 0.0;
-    double candidate_mean_[2] = {0.0, 0.0};
-    double candidate_m2_[2] = {0.0, 0.0}; // their sums of squared deviations
-    std::size_t evaluations_ = 0; // per candidate in this search (0: the option's)
+    SearchState search_;
+    Eigen::VectorXd sigma0_;
 
     // What the last step used.
     Eigen::VectorXd last_gradient_;

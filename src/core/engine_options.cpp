@@ -101,7 +101,7 @@ npgpe_status Engine::apply_option(npgpe_option o, double value, Error &err)
             return s;
         break;
     case NPGPE_OPTION_STEP_CONTROL:
-        f0_known_ = false; // a line search evaluates the mean again
+        search_.f0_known = false; // a line search evaluates the mean again
         break;
     case NPGPE_OPTION_SAMPLE_REUSE:
         if (npgpe_status s = resize_ring(static_cast<std::size_t>(value), err))

@@ -102,11 +102,10 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
         return NPGPE_OK;
     }
     // The search: evaluate candidate means along the direction.
-    direction_ = delta_;
-    slope_ = last_gradient_.dot(direction_);
-    SearchState st = search_state();
-    choose_evaluations(control().predict(st, slope_, direction_.cwiseQuotient(dist_.sigma).norm()));
-    control().begin(st, slope_, evaluations_ > 1);
+    search_.direction = delta_;
+    search_.slope = last_gradient_.dot(search_.direction);
+    choose_evaluations(control().predict(search_, search_.slope, search_.direction.cwiseQuotient(dist_.sigma).norm()));
+    control().begin(search_, search_.slope, search_.evaluations > 1);
     reset_phase();
     phase_ = candidates;
     return NPGPE_OK;
@@ -164,7 +163,7 @@ NewtonDirection::Outcome Engine::newton_step(int e_grad, int e_hess, bool regres
 // the increase the model predicts.
 void Engine::choose_evaluations(double predicted) noexcept
 {
-    evaluations_ = 0;
+    search_.evaluations = 0;
     if (!opt_.adaptive_sampling || !noise_.known())
         return;
     constexpr double kappa = 0.5;
@@ -172,7 +171,7 @@ void Engine::choose_evaluations(double predicted) noexcept
     const double ratio = noise_.sd() / (kappa * predicted);
     const double want = predicted > 0.0 ? std::ceil(2.0 * ratio * ratio) : static_cast<double>(most);
     const std::size_t m = want >= static_cast<double>(most) ? most : want >= 1.0 ? static_cast<std::size_t>(want) : 1;
-    evaluations_ = std::max(opt_.candidate_evaluations, m);
+    search_.evaluations = std::max(opt_.candidate_evaluations, m);
 }
 
 // The end of a step-length phase: the search goes on, or the iteration ends.
@@ -180,18 +179,17 @@ npgpe_status Engine::step_candidates(Error &err) noexcept
 {
     const std::size_t evaluated = phase_size() / evaluations();
     for (std::size_t k = 0; k < evaluated; ++k)
-        noise_.observe_replicates(candidate_m2_[k], evaluations());
-    SearchState st = search_state();
-    const SearchOutcome next = control().observe(st, candidate_mean_);
+        noise_.observe_replicates(search_.candidate_m2[k], evaluations());
+    const SearchOutcome next = control().observe(search_, search_.candidate_mean);
     if (!next.done) {
-        control().commit(st, next);
+        control().commit(search_, next);
         reset_phase();
         return NPGPE_OK;
     }
-    delta_ = next.t * direction_;
+    delta_ = next.t * search_.direction;
     if (npgpe_status s = move_mean(delta_, last_flags_, last_hessian_, last_hessian_se_, err))
         return s;
-    control().commit(st, next);
+    control().commit(search_, next);
     finish_search(next.t);
     return NPGPE_OK;
 }

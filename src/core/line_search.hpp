@@ -8,6 +8,7 @@
 // never accepted: the mean then stays where it is.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 
 namespace libnpgpe {
@@ -30,8 +31,29 @@ public:
     double accepted_t() const noexcept { return best_t_; }
     double accepted_value() const noexcept { return best_f_; }
 
+    template <class Io>
+    void fields(Io &io)
+    {
+        io.f64("slope", slope_);
+        io.f64("f0", f0_);
+        io.f64("t_0", t_[0]);
+        io.f64("t_1", t_[1]);
+        io.count("count", count_);
+        io.small_enum("mode", mode_, backtracking);
+        io.f64("best_t", best_t_);
+        io.f64("best_f", best_f_);
+    }
+    // A candidate's t lies in [0, 2 max_t], an accepted one in [0, max_t].
+    const char *check() const noexcept
+    {
+        const auto in = [](double x, double lo, double hi) { return x >= lo && x <= hi; };
+        const bool ok = std::isfinite(slope_) && std::isfinite(f0_) && std::isfinite(best_f_) &&
+                        in(t_[0], 0.0, 2.0 * max_t) && in(t_[1], 0.0, 2.0 * max_t) && count_ <= 2 &&
+                        in(best_t_, 0.0, max_t);
+        return ok ? nullptr : "line search state out of range";
+    }
+
 private:
-    friend class Checkpoint;
     enum Mode : int { first = 0, expanding = 1, backtracking = 2 };
     bool sufficient(double t, double f) const noexcept { return f > f0_ && f >= f0_ + c1 * t * slope_; }
 

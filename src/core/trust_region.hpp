@@ -29,8 +29,24 @@ public:
 
     double radius() const noexcept { return radius_; }
 
+    template <class Io>
+    void fields(Io &io)
+    {
+        io.f64("radius", radius_);
+        io.f64("tried", tried_);
+        io.f64("length", length_);
+    }
+    // A plain 2-norm of |Delta ./ sigma| overflows beyond ~1e154: a tried
+    // fraction of 0 and a length of +inf or NaN (0 * inf) are then reachable
+    // and harmless (the step is rejected, the radius restarts). A zero Newton
+    // step makes a zero radius until the phase ends.
+    const char *check() const noexcept
+    {
+        const bool ok = radius_ >= 0.0 && tried_ >= 0.0 && tried_ <= 1.0 && !(length_ < 0.0);
+        return ok ? nullptr : "trust region state out of range";
+    }
+
 private:
-    friend class Checkpoint;
     double radius_ = std::numeric_limits<double>::infinity();
     double tried_ = 1.0, length_ = 0.0;
 };
