@@ -75,52 +75,52 @@ void Checkpoint::shape_fields(Io &io, S &shape)
 }
 
 template <class Io>
-void Checkpoint::state_fields(Io &io, Engine &e)
+void Engine::fields(Io &io)
 {
-    auto &o = e.opt_;
+    Options &o = opt_;
     options_fields(io, o, OptionBlob::HEAD);
 
-    in(io, "distribution", [&] { e.dist_.fields(io); });
-    io.f64s("sigma0", e.sigma0_, "dim");
+    in(io, "distribution", [&] { dist_.fields(io); });
+    io.f64s("sigma0", sigma0_, "dim");
 
-    io.count("asked", e.asked_);
-    io.count("told", e.told_);
-    io.u64("seq", e.seq_);
-    io.count("iteration", e.iteration_);
-    io.slot("open_pair", e.open_pair_);
-    io.small_enum("phase", e.phase_, Engine::candidates);
+    io.count("asked", asked_);
+    io.count("told", told_);
+    io.u64("seq", seq_);
+    io.count("iteration", iteration_);
+    io.slot("open_pair", open_pair_);
+    io.small_enum("phase", phase_, candidates);
 
-    in(io, "generator", [&] { e.rng_.fields(io); });
-    in(io, "pending", [&] { e.pending_.fields(io); });
-    in(io, "gradient", [&] { e.grad_.fields(io, "dim"); });
-    in(io, "hessian", [&] { e.hess_.fields(io, "dh*dh"); });
+    in(io, "generator", [&] { rng_.fields(io); });
+    in(io, "pending", [&] { pending_.fields(io); });
+    in(io, "gradient", [&] { grad_.fields(io, "dim"); });
+    in(io, "hessian", [&] { hess_.fields(io, "dh*dh"); });
     if (io.when("options.estimator == 1", o.estimator == NPGPE_ESTIMATOR_REGRESSION)) // zero sums otherwise
-        regression_fields(io, e);
+        regression_fields(io);
     io.end();
 
     // Step-length control between the phases of an iteration.
-    e.search_.fields(io);
+    search_.fields(io);
 
-    io.f64s("last_gradient", e.last_gradient_, "dim");
+    io.f64s("last_gradient", last_gradient_, "dim");
     // The engine sizes these dim x dim for every method (its constructor
     // reads the method before setting it); the format holds what it sizes.
-    io.f64s("last_hessian", e.last_hessian_, "dim*dim");
-    io.f64("last_b_grad", e.last_b_grad_);
-    io.f64("last_b_hess", e.last_b_hess_);
-    io.u32("last_flags", e.last_flags_);
-    io.f64("last_t", e.last_t_);
+    io.f64s("last_hessian", last_hessian_, "dim*dim");
+    io.f64("last_b_grad", last_b_grad_);
+    io.f64("last_b_hess", last_b_hess_);
+    io.u32("last_flags", last_flags_);
+    io.f64("last_t", last_t_);
 
     // Version 2: the noise-aware Newton step and the estimates' standard
     // errors; stop criteria, best so far, bounds, sample reuse.
     if (io.since(2)) {
         options_fields(io, o, OptionBlob::SAFEGUARD);
-        in(io, "gradient", [&] { e.grad_.variance_fields(io, "dim"); });
-        in(io, "hessian", [&] { e.hess_.variance_fields(io, "dh*dh"); });
-        io.f64s("last_gradient_se", e.last_gradient_se_, "dim");
-        io.f64s("last_hessian_se", e.last_hessian_se_, "dim*dim");
-        in(io, "stop", [&] { e.stop_.fields(io); });
-        in(io, "box", [&] { e.box_.fields(io, e.dim()); });
-        reuse_fields(io, e);
+        in(io, "gradient", [&] { grad_.variance_fields(io, "dim"); });
+        in(io, "hessian", [&] { hess_.variance_fields(io, "dh*dh"); });
+        io.f64s("last_gradient_se", last_gradient_se_, "dim");
+        io.f64s("last_hessian_se", last_hessian_se_, "dim*dim");
+        in(io, "stop", [&] { stop_.fields(io); });
+        in(io, "box", [&] { box_.fields(io, dim()); });
+        reuse_fields(io);
     } else {
         options_fields(io, o, OptionBlob::SAFEGUARD); // reading version 1: what its library did
     }
@@ -129,43 +129,52 @@ void Checkpoint::state_fields(Io &io, Engine &e)
 // The ring of reused samples, the noise estimate, the noise floor of sigma
 // and the candidates' evaluations.
 template <class Io>
-void Checkpoint::reuse_fields(Io &io, Engine &e)
+void Engine::reuse_fields(Io &io)
 {
-    auto &o = e.opt_;
+    Options &o = opt_;
     options_fields(io, o, OptionBlob::REUSE);
-    e.search_.evaluation_fields(io);
-    in(io, "noise", [&] { e.noise_.fields(io); });
-    e.search_.replicate_fields(io);
-    io.f64s("floor_factor", e.floor_factor_, "dim");
-    in(io, "regression", [&] { e.regr_.residual_fields(io); });
+    search_.evaluation_fields(io);
+    in(io, "noise", [&] { noise_.fields(io); });
+    search_.replicate_fields(io);
+    io.f64s("floor_factor", floor_factor_, "dim");
+    in(io, "regression", [&] { regr_.residual_fields(io); });
     if constexpr (Io::reading) {
         if (o.sample_reuse > SampleRing::max_capacity ||
-            (o.sample_reuse && (o.method != NPGPE_NEWTON || e.dim() > RegressionEstimator::max_dim)))
+            (o.sample_reuse && (o.method != NPGPE_NEWTON || dim() > RegressionEstimator::max_dim)))
             return io.fail("checkpoint holds a ring of %zu samples this handle cannot have", o.sample_reuse);
-        if (io.ok() && e.ring_.capacity() != o.sample_reuse) {
-            SampleRing fresh(e.dist_.dim(), o.sample_reuse); // may throw std::bad_alloc
-            e.ring_ = std::move(fresh);
+        if (io.ok() && ring_.capacity() != o.sample_reuse) {
+            SampleRing fresh(dist_.dim(), o.sample_reuse); // may throw std::bad_alloc
+            ring_ = std::move(fresh);
         }
     }
-    in(io, "ring", [&] { e.ring_.fields(io); });
+    in(io, "ring", [&] { ring_.fields(io); });
 }
 
 template <class Io>
-void Checkpoint::regression_fields(Io &io, Engine &e)
+void Engine::regression_fields(Io &io)
 {
     if constexpr (Io::reading) {
-        const std::size_t p = RegressionEstimator::coefficients(e.dim());
+        const std::size_t p = RegressionEstimator::coefficients(dim());
         // Version 2 may hold a batch smaller than p with sample reuse (check_state).
-        if (e.opt_.method != NPGPE_NEWTON || e.dim() > RegressionEstimator::max_dim ||
-            (e.batch_ < p && io.version() < 2))
+        if (opt_.method != NPGPE_NEWTON || dim() > RegressionEstimator::max_dim ||
+            (batch_ < p && io.version() < 2))
             return io.fail("checkpoint holds the regression estimator for a method, dim %zu or "
-                           "batch_size %zu it does not accept", e.dim(), e.batch_);
-        if (!e.regr_.allocated()) {
-            RegressionEstimator fresh(e.dist_.dim()); // may throw std::bad_alloc
-            e.regr_ = std::move(fresh);
+                           "batch_size %zu it does not accept", dim(), batch_);
+        if (!regr_.allocated()) {
+            RegressionEstimator fresh(dist_.dim()); // may throw std::bad_alloc
+            regr_ = std::move(fresh);
         }
     }
-    in(io, "regression", [&] { e.regr_.fields(io); });
+    in(io, "regression", [&] { regr_.fields(io); });
+}
+
+void Engine::reshape(std::size_t max_pending, std::size_t batch_size)
+{
+    if (pending_.capacity() != max_pending) {
+        PendingSamples table(dist_.dim(), max_pending); // may throw std::bad_alloc
+        pending_ = std::move(table);
+    }
+    batch_ = batch_size;
 }
 
 // ---- save -------------------------------------------------------------------
@@ -173,10 +182,10 @@ void Checkpoint::regression_fields(Io &io, Engine &e)
 Checkpoint::Shape Checkpoint::shape_of(const Engine &e) noexcept
 {
     Shape shape;
-    shape.method = e.opt_.method;
+    shape.method = e.options().method;
     shape.dim = e.dim();
-    shape.batch_size = e.batch_;
-    shape.max_pending = e.pending_.capacity();
+    shape.batch_size = e.batch_size();
+    shape.max_pending = e.max_pending();
     shape.version = format_version;
     return shape;
 }
@@ -188,7 +197,7 @@ std::size_t Checkpoint::size(const Engine &e) noexcept
     Sizer io(nullptr, format_version);
     Shape shape = shape_of(e);
     shape_fields(io, shape);
-    state_fields(io, const_cast<Engine &>(e));
+    const_cast<Engine &>(e).fields(io);
     return header_size + io.written() + trailer_size;
 }
 
@@ -201,7 +210,7 @@ npgpe_status Checkpoint::save(const Engine &e, unsigned char *out, Error &) noex
     Writer io(out + header_size, format_version);
     Shape shape = shape_of(e);
     shape_fields(io, shape);
-    state_fields(io, const_cast<Engine &>(e));
+    const_cast<Engine &>(e).fields(io);
     put_le(out + total - trailer_size, crc32(out, total - trailer_size), 4);
     return NPGPE_OK;
 }
@@ -258,25 +267,24 @@ npgpe_status Checkpoint::read_shape(const unsigned char *in, std::size_t len, Sh
 npgpe_status Checkpoint::restore(const unsigned char *in, std::size_t len, const Shape &shape,
                                  Engine &e, Error &err)
 {
-    if (e.pending_.capacity() != shape.max_pending) {
-        PendingSamples table(static_cast<Eigen::Index>(shape.dim), shape.max_pending);
-        e.pending_ = std::move(table);
-    }
-    e.batch_ = shape.batch_size;
+    e.reshape(shape.max_pending, shape.batch_size);
 
     Reader io(in + header_size, len - header_size - trailer_size, header_size, shape.version, err);
     Shape again;
     shape_fields(io, again);
-    state_fields(io, e);
+    e.fields(io);
     if (!io.ok())
         return NPGPE_ECORRUPT;
     if (io.remaining() != 0)
         return err.fail(NPGPE_ECORRUPT, "checkpoint has %zu bytes after its last field", io.remaining());
-    return check_state(e, err);
+    Error scratch;
+    if (const char *what = e.inconsistency(scratch))
+        return err.fail(NPGPE_ECORRUPT, "checkpoint is inconsistent: %s", what);
+    return NPGPE_OK;
 }
 
 // The field listings of docs/checkpoint-format.md (checkpoint_format.cpp).
 template void Checkpoint::shape_fields(Describe &, Shape &);
-template void Checkpoint::state_fields(Describe &, Engine &);
+template void Engine::fields(Describe &);
 
 } // namespace libnpgpe

@@ -4,13 +4,13 @@
 //
 // The format is specified in docs/checkpoint-format.md, whose field listings
 // are printed by describe() from the same field lists that write and read a
-// blob: shape_fields() and state_fields() in checkpoint.cpp, which call each
+// blob: shape_fields() and Engine::fields() in checkpoint.cpp, which call each
 // component's fields() (the ends they run on: core/checkpoint_io.hpp).
-// After a read, check_state() (checkpoint_check.cpp) runs each component's
-// check() and the checks that tie components to one another.
+// After a read, Engine::inconsistency() (checkpoint_check.cpp) runs each
+// component's check() and the checks that tie components to one another.
 //
 // To add a field: bump format_version, append the field where it belongs as
-// `if (io.since(N)) io.f64("name", new_field_);`, give it, in the engine's
+// `if (io.since(N)) io.f64("name", new_field_);` (in the component that owns it), give it, in the engine's
 // constructor, the value an older blob must load with, and regenerate the
 // document (checkpoint_format --update docs/checkpoint-format.md).
 // Blobs of every version from 1 to format_version stay readable.
@@ -77,14 +77,8 @@ private:
                                    Error &err) noexcept;
     static npgpe_status restore(const unsigned char *in, std::size_t len, const Shape &shape,
                                 Engine &e, Error &err);
-    static npgpe_status check_state(const Engine &e, Error &err);
-    static const char *check_options(const Engine &e, Error &scratch);
-    static const char *check_step_control(const Engine &e) noexcept;
 
     template <class Io, class S> static void shape_fields(Io &io, S &shape);
-    template <class Io> static void state_fields(Io &io, Engine &e);
-    template <class Io> static void regression_fields(Io &io, Engine &e);
-    template <class Io> static void reuse_fields(Io &io, Engine &e); // version 2
 };
 
 } // namespace libnpgpe

@@ -45,7 +45,7 @@ std::string Checkpoint::describe(std::uint32_t version, Error &err)
         Describe io(version, symbols, std::size(symbols), e == &newton ? &listing : nullptr);
         Shape shape = shape_of(*e);
         shape_fields(io, shape);
-        state_fields(io, *e);
+        e->fields(io);
         if (!io.ok()) {
             err.fail(NPGPE_EINTERNAL, "the field lists and their description disagree: %s", io.error().c_str());
             return "";

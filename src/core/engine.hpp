@@ -35,8 +35,6 @@
 namespace libnpgpe {
 
 class Engine {
-    friend class Checkpoint; // serializes the whole state (core/checkpoint.hpp)
-
 public:
     // Checks the arguments of create; NPGPE_OK or a status with its message.
     static npgpe_status validate(npgpe_method method, std::size_t dim, const double *mean0,
@@ -94,6 +92,16 @@ public:
     // A budget (npgpe_set_max_evaluations) caps it.
     std::size_t asks_left() const noexcept;
 
+    // The checkpoint (core/checkpoint.hpp) of the engine's state: its field
+    // list, which calls each component's fields() (checkpoint.cpp), and after
+    // a read the components' check() and what ties them together
+    // (checkpoint_check.cpp): nullptr, or the reason, whose text may live in
+    // `scratch`. reshape() sizes the pending table before a read.
+    template <class Io> void fields(Io &io);
+    const char *inconsistency(Error &scratch) const;
+    void reshape(std::size_t max_pending, std::size_t batch_size);
+    std::size_t max_pending() const noexcept { return pending_.capacity(); }
+
     static constexpr std::size_t max_newton_dim = 4096;
     static constexpr double max_abs_mean = 1e300;
     static constexpr double min_sigma = 1e-50, max_sigma = 1e50;
@@ -134,6 +142,10 @@ private:
                     double r_hess) noexcept;
     bool split_baselines() const noexcept { return newton() && opt_.double_sampling && opt_.baseline_split; }
     NewtonDirection::Outcome newton_step(int e_grad, int e_hess, bool regression, unsigned &flags) noexcept;
+    template <class Io> void regression_fields(Io &io);
+    template <class Io> void reuse_fields(Io &io); // version 2
+    const char *check_options(Error &scratch) const;
+    const char *check_step_control() const noexcept;
 
     Options opt_;
     Gaussian dist_;
