@@ -101,14 +101,7 @@ void Engine::fields(Io &io)
     // Step-length control between the phases of an iteration.
     search_.fields(io);
 
-    io.f64s("last_gradient", last_gradient_, "dim");
-    // The engine sizes these dim x dim for every method (its constructor
-    // reads the method before setting it); the format holds what it sizes.
-    io.f64s("last_hessian", last_hessian_, "dim*dim");
-    io.f64("last_b_grad", last_b_grad_);
-    io.f64("last_b_hess", last_b_hess_);
-    io.u32("last_flags", last_flags_);
-    io.f64("last_t", last_t_);
+    last_.fields(io); // what the last step used
 
     // Version 2: the noise-aware Newton step and the estimates' standard
     // errors; stop criteria, best so far, bounds, sample reuse.
@@ -116,8 +109,7 @@ void Engine::fields(Io &io)
         options_fields(io, o, OptionBlob::SAFEGUARD);
         in(io, "gradient", [&] { grad_.variance_fields(io, "dim"); });
         in(io, "hessian", [&] { hess_.variance_fields(io, "dh*dh"); });
-        io.f64s("last_gradient_se", last_gradient_se_, "dim");
-        io.f64s("last_hessian_se", last_hessian_se_, "dim*dim");
+        last_.stderr_fields(io);
         in(io, "stop", [&] { stop_.fields(io); });
         in(io, "box", [&] { box_.fields(io, dim()); });
         reuse_fields(io);

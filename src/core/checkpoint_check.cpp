@@ -5,19 +5,6 @@
 
 namespace libnpgpe {
 
-namespace {
-
-template <class Dense>
-bool has_nan(const Dense &a) noexcept
-{
-    for (Eigen::Index i = 0; i < a.size(); ++i)
-        if (std::isnan(a.data()[i]))
-            return true;
-    return false;
-}
-
-} // namespace
-
 // Refuses a well-formed blob whose fields no sequence of calls could have
 // produced. Each component checks its own invariants (its check()); here
 // they are sequenced, with what ties one component to another and to the
@@ -114,7 +101,11 @@ const char *Engine::inconsistency(Error &scratch) const
         (what = regr_.check(regression_lo, regression_hi)))
         return what;
 
-    if ((what = check_step_control()) || (what = stop_.check()))
+    // Under step control an estimate precedes its iteration's end, and a
+    // search abandoned by npgpe_discard_batch leaves it behind at iteration 0.
+    const bool unset = iteration_ == 0 && !searching && o.step_control == NPGPE_STEP_UNIT;
+    if ((what = search_.check(searching, o.step_control, dist_.sigma)) || (what = last_.check(newton, unset)) ||
+        (what = stop_.check()))
         return what;
     const StopCriteria &st = stop_;
     if (st.has_best() && !box_.contains(st.best_theta().data()))
@@ -143,35 +134,6 @@ const char *Engine::check_options(Error &scratch) const
         return "noise estimate out of range";
     if (phase_ == candidates && o.step_control == NPGPE_STEP_UNIT)
         return "a step-length phase without step-length control";
-    return nullptr;
-}
-
-// Step-length control and what the last step used: nullptr, or a reason.
-const char *Engine::check_step_control() const noexcept
-{
-    const bool newton = opt_.method == NPGPE_NEWTON, searching = phase_ == candidates;
-    if (const char *what = search_.check(searching, opt_.step_control, dist_.sigma))
-        return what;
-    if (!(last_t_ >= 0.0 && last_t_ <= LineSearch::max_t))
-        return "last step length out of range";
-
-    // What the last step used: zero before the first; overflow to +-inf is
-    // possible in a reported estimate, NaN is not.
-    if ((last_gradient_se_.array() < 0.0).any() || has_nan(last_gradient_se_) ||
-        (last_hessian_se_.array() < 0.0).any() || has_nan(last_hessian_se_))
-        return "last step's standard errors negative or NaN";
-    if (has_nan(last_gradient_) || has_nan(last_hessian_) || std::isnan(last_b_grad_) ||
-        std::isnan(last_b_hess_))
-        return "last step's estimates are NaN";
-    if (!newton && (last_b_hess_ != 0.0 || last_flags_ != 0))
-        return "a Hessian baseline or step flags on a method without a Hessian";
-    // Under step control an estimate precedes its iteration's end, and a
-    // search abandoned by npgpe_discard_batch leaves it behind at iteration 0.
-    if (iteration_ == 0 && !searching && opt_.step_control == NPGPE_STEP_UNIT &&
-        (!last_gradient_.isZero(0.0) || !last_hessian_.isZero(0.0) || !last_gradient_se_.isZero(0.0) ||
-         !last_hessian_se_.isZero(0.0) || last_b_grad_ != 0.0 || last_b_hess_ != 0.0 ||
-         last_flags_ != 0 || last_t_ != 0.0))
-        return "last step's estimates before any step";
     return nullptr;
 }
 

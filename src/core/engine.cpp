@@ -42,25 +42,21 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
       hess_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0, method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
       regr_(0), newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
       stop_(static_cast<Eigen::Index>(dim)), ring_(0, 0), batch_(batch_size),
-      search_(static_cast<Eigen::Index>(dim))
+      search_(static_cast<Eigen::Index>(dim)), last_(static_cast<Eigen::Index>(dim))
 {
     // Every method sizes the Hessian's arrays dim x dim (the constructor read
     // the method before setting it): the checkpoint format stores them so.
     const Eigen::Index d = static_cast<Eigen::Index>(dim), dh = d;
     g_.setZero(d);
     est_.allocate(d, dh);
-    last_gradient_se_.setZero(d);
     delta_.setZero(d);
     mu_next_.setZero(d);
-    last_gradient_.setZero(d);
     sigma0_ = dist_.sigma;
     theta_ws_.setZero(d);
     floor_factor_.setZero(d);
     floor_.setZero(d);
     narrowest_.setZero(d);
     G_.setZero(dh, dh);
-    last_hessian_.setZero(dh, dh);
-    last_hessian_se_.setZero(dh, dh);
 }
 
 // ---- bounds ----------------------------------------------------------------

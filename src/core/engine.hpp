@@ -18,6 +18,7 @@
 #include "core/error.hpp"
 #include "core/estimator.hpp"
 #include "core/gaussian.hpp"
+#include "core/last_step.hpp"
 #include "core/generator.hpp"
 #include "core/line_search.hpp"
 #include "core/newton_direction.hpp"
@@ -78,14 +79,14 @@ public:
     std::size_t batch_size() const noexcept { return batch_; }
     std::size_t iteration() const noexcept { return iteration_; }
     std::size_t pending() const noexcept { return pending_.in_use(); }
-    const Eigen::VectorXd &last_gradient() const noexcept { return last_gradient_; }
-    const Eigen::MatrixXd &last_hessian() const noexcept { return last_hessian_; }
-    const Eigen::VectorXd &last_gradient_stderr() const noexcept { return last_gradient_se_; }
-    const Eigen::MatrixXd &last_hessian_stderr() const noexcept { return last_hessian_se_; }
-    double last_gradient_baseline() const noexcept { return last_b_grad_; }
-    double last_hessian_baseline() const noexcept { return last_b_hess_; }
-    unsigned last_flags() const noexcept { return last_flags_; }
-    double last_step_length() const noexcept { return last_t_; }
+    const Eigen::VectorXd &last_gradient() const noexcept { return last_.gradient; }
+    const Eigen::MatrixXd &last_hessian() const noexcept { return last_.hessian; }
+    const Eigen::VectorXd &last_gradient_stderr() const noexcept { return last_.gradient_se; }
+    const Eigen::MatrixXd &last_hessian_stderr() const noexcept { return last_.hessian_se; }
+    double last_gradient_baseline() const noexcept { return last_.b_grad; }
+    double last_hessian_baseline() const noexcept { return last_.b_hess; }
+    unsigned last_flags() const noexcept { return last_.flags; }
+    double last_step_length() const noexcept { return last_.t; }
     const NoiseEstimate &noise() const noexcept { return noise_; }
     // Asks the current phase still wants: what is left of the batch, or of a
     // line-search or trust-region evaluation.
@@ -145,7 +146,6 @@ private:
     template <class Io> void regression_fields(Io &io);
     template <class Io> void reuse_fields(Io &io); // version 2
     const char *check_options(Error &scratch) const;
-    const char *check_step_control() const noexcept;
 
     Options opt_;
     Gaussian dist_;
@@ -179,14 +179,7 @@ private:
     SearchState search_;
     Eigen::VectorXd sigma0_;
 
-    // What the last step used.
-    Eigen::VectorXd last_gradient_;
-    Eigen::MatrixXd last_hessian_;
-    Eigen::VectorXd last_gradient_se_; // standard errors of the last estimates (+inf: unknown)
-    Eigen::MatrixXd last_hessian_se_;
-    double last_b_grad_ = 0.0, last_b_hess_ = 0.0;
-    std::uint32_t last_flags_ = 0;
-    double last_t_ = 0.0;
+    LastStep last_; // what the last step used
 };
 
 } // namespace libnpgpe

@@ -31,7 +31,7 @@ npgpe_status Engine::step(Error &err) noexcept
     if (s == NPGPE_OK && iteration_ != before)
         // A batch without information stayed on purpose: like a rejected step it
         // says nothing about convergence.
-        stop_.end_iteration(dist_.mu, (last_flags_ & (NPGPE_FLAG_STEP_REJECTED | NPGPE_FLAG_NO_INFORMATION)) != 0);
+        stop_.end_iteration(dist_.mu, (last_.flags & (NPGPE_FLAG_STEP_REJECTED | NPGPE_FLAG_NO_INFORMATION)) != 0);
     return s;
 }
 
@@ -84,26 +84,26 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
                         "npgpe_discard_batch drops it");
     }
 
-    scale_by_power_of_two(est_.grad, est.e_grad, last_gradient_);
-    scale_by_power_of_two(est_.grad_se, est.e_grad, last_gradient_se_);
-    last_b_grad_ = est.b_grad;
+    scale_by_power_of_two(est_.grad, est.e_grad, last_.gradient);
+    scale_by_power_of_two(est_.grad_se, est.e_grad, last_.gradient_se);
+    last_.b_grad = est.b_grad;
     if (newton()) {
-        scale_by_power_of_two(est_.hess, est.e_hess, last_hessian_);
-        scale_by_power_of_two(est_.hess_se, est.e_hess, last_hessian_se_);
-        last_b_hess_ = est.b_hess;
+        scale_by_power_of_two(est_.hess, est.e_hess, last_.hessian);
+        scale_by_power_of_two(est_.hess_se, est.e_hess, last_.hessian_se);
+        last_.b_hess = est.b_hess;
     }
-    last_flags_ = flags;
+    last_.flags = flags;
     if (!search) {
         // Under the noise safeguard a batch without information moves nothing
         // (t = 0); the paper's rule moves by its step, zero or not.
-        last_t_ = stays && opt_.safeguard == NPGPE_SAFEGUARD_NOISE ? 0.0 : 1.0;
+        last_.t = stays && opt_.safeguard == NPGPE_SAFEGUARD_NOISE ? 0.0 : 1.0;
         ++iteration_;
         discard_batch();
         return NPGPE_OK;
     }
     // The search: evaluate candidate means along the direction.
     search_.direction = delta_;
-    search_.slope = last_gradient_.dot(search_.direction);
+    search_.slope = last_.gradient.dot(search_.direction);
     choose_evaluations(control().predict(search_, search_.slope, search_.direction.cwiseQuotient(dist_.sigma).norm()));
     control().begin(search_, search_.slope, search_.evaluations > 1);
     reset_phase();
@@ -187,7 +187,7 @@ npgpe_status Engine::step_candidates(Error &err) noexcept
         return NPGPE_OK;
     }
     delta_ = next.t * search_.direction;
-    if (npgpe_status s = move_mean(delta_, last_flags_, last_hessian_, last_hessian_se_, err))
+    if (npgpe_status s = move_mean(delta_, last_.flags, last_.hessian, last_.hessian_se, err))
         return s;
     control().commit(search_, next);
     finish_search(next.t);
@@ -196,13 +196,13 @@ npgpe_status Engine::step_candidates(Error &err) noexcept
 
 void Engine::finish_search(double t) noexcept
 {
-    last_t_ = t;
+    last_.t = t;
     if (t == 0.0)
-        last_flags_ |= NPGPE_FLAG_STEP_REJECTED;
+        last_.flags |= NPGPE_FLAG_STEP_REJECTED;
     else if (t < 1.0)
-        last_flags_ |= NPGPE_FLAG_STEP_SHORTENED;
+        last_.flags |= NPGPE_FLAG_STEP_SHORTENED;
     else if (t > 1.0)
-        last_flags_ |= NPGPE_FLAG_STEP_EXTENDED;
+        last_.flags |= NPGPE_FLAG_STEP_EXTENDED;
     ++iteration_;
     phase_ = sampling;
     reset_phase();
