@@ -19,44 +19,49 @@ public:
     static constexpr double forget = 0.5, forget_replicates = 0.9;
 
     // One fit's residual sd and its degrees of freedom (0: nothing learnt).
-    void observe_residuals(double sd, std::size_t dof) noexcept { pool(sum_, dof_, forget, sd, dof); }
+    void observe_residuals(double sd, std::size_t dof) noexcept { fits_.add(forget, sd, dof); }
     // The sum of squared deviations of m repeated returns of one point.
     void observe_replicates(double sum_sq, std::size_t m) noexcept
     {
         if (m >= 2)
-            pool(rep_sum_, rep_dof_, forget_replicates, std::sqrt(sum_sq / static_cast<double>(m - 1)), m - 1);
+            replicates_.add(forget_replicates, std::sqrt(sum_sq / static_cast<double>(m - 1)), m - 1);
     }
-    bool known() const noexcept { return dof_ > 0.0 || rep_dof_ > 0.0; }
-    double sd() const noexcept
-    {
-        return rep_dof_ > 0.0 ? std::sqrt(rep_sum_ / rep_dof_) : dof_ > 0.0 ? std::sqrt(sum_ / dof_) : 0.0;
-    }
+    bool known() const noexcept { return fits_.dof > 0.0 || replicates_.dof > 0.0; }
+    double sd() const noexcept { return replicates_.dof > 0.0 ? replicates_.sd() : fits_.sd(); }
 
     template <class Io>
     void fields(Io &io)
     {
-        io.f64("sum", sum_);
-        io.f64("dof", dof_);
-        io.f64("rep_sum", rep_sum_);
-        io.f64("rep_dof", rep_dof_);
+        fits_.fields(io, "sum", "dof");
+        replicates_.fields(io, "rep_sum", "rep_dof");
     }
     const char *check() const noexcept
     {
-        const bool ok = sum_ >= 0.0 && dof_ >= 0.0 && std::isfinite(dof_) && rep_sum_ >= 0.0 &&
-                        rep_dof_ >= 0.0 && std::isfinite(rep_dof_);
-        return ok ? nullptr : "noise estimate out of range";
+        return fits_.valid() && replicates_.valid() ? nullptr : "noise estimate out of range";
     }
 
 private:
-    static void pool(double &sum, double &dof, double w, double sd, std::size_t n) noexcept
-    {
-        if (n == 0 || !std::isfinite(sd))
-            return;
-        sum = w * sum + static_cast<double>(n) * sd * sd;
-        dof = w * dof + static_cast<double>(n);
-    }
-    double sum_ = 0.0, dof_ = 0.0;         // residuals of the fits
-    double rep_sum_ = 0.0, rep_dof_ = 0.0; // repeated candidate evaluations
+    // A pooled variance: sum = sum_k w^(age_k) n_k sd_k^2 over dof = sum_k w^(age_k) n_k.
+    struct Pool {
+        double sum = 0.0, dof = 0.0;
+        void add(double w, double sd, std::size_t n) noexcept
+        {
+            if (n == 0 || !std::isfinite(sd))
+                return;
+            sum = w * sum + static_cast<double>(n) * sd * sd;
+            dof = w * dof + static_cast<double>(n);
+        }
+        double sd() const noexcept { return dof > 0.0 ? std::sqrt(sum / dof) : 0.0; }
+        bool valid() const noexcept { return sum >= 0.0 && dof >= 0.0 && std::isfinite(dof); }
+        template <class Io>
+        void fields(Io &io, const char *sum_name, const char *dof_name)
+        {
+            io.f64(sum_name, sum);
+            io.f64(dof_name, dof);
+        }
+    };
+    Pool fits_;       // residuals of the regression fits
+    Pool replicates_; // repeated candidate evaluations
 };
 
 } // namespace libnpgpe

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include "../test_main.h"
 
 #include <npgpe.h>
 
@@ -63,13 +64,9 @@ static void version_accepts_null_outputs(void **state)
     assert_int_equal(minor, NPGPE_VERSION_MINOR);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(library_reports_the_release_in_meson_build),
-        cmocka_unit_test(library_version_string_is_the_release_in_meson_build),
-        cmocka_unit_test(header_macros_match_the_release_in_meson_build),
-        cmocka_unit_test(version_accepts_null_outputs),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(library_reports_the_release_in_meson_build),
+    cmocka_unit_test(library_version_string_is_the_release_in_meson_build),
+    cmocka_unit_test(header_macros_match_the_release_in_meson_build),
+    cmocka_unit_test(version_accepts_null_outputs),
+)

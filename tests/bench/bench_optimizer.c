@@ -186,6 +186,7 @@ typedef struct {
     double jacobi_us, jacobi_ratio;               /* Newton only: the former solver / SAES */
     double agreement;                             /* Newton: SAES vs QL and Jacobi eigenvalues */
 } op_costs;
+enum { NCOSTS = 13 }; /* the medians of op_costs */
 
 /* Rounds of: the ask floor, `batch` asks, the tell floor, `batch` tells, the
  * step, the eigen floors on that step's Hessian estimate. */
@@ -213,7 +214,7 @@ static op_costs measure_ops(npgpe_method m, size_t d, size_t batch, double budge
     /* Newton under double sampling: half the tells feed the gradient (d), half the Hessian (d^2). */
     const int newton = m == NPGPE_NEWTON;
 
-    static double v[13][MAX_ROUNDS];
+    static double v[NCOSTS][MAX_ROUNDS]; /* per round, in the order of median_of below */
     size_t rounds = 0;
     const double start = bench_now();
     while (rounds < MAX_ROUNDS && (rounds < min_rounds || bench_now() - start < budget)) {
@@ -256,35 +257,24 @@ static op_costs measure_ops(npgpe_method m, size_t d, size_t batch, double budge
             size_t reps = 64;
             t_step_floor = bench_floor_axpy(f, reps) / (double)reps;
         }
-        v[0][rounds] = 1e9 * t_ask / (double)batch;
-        v[1][rounds] = 1e9 * t_ask_floor / (double)batch;
-        v[2][rounds] = t_ask / t_ask_floor;
-        v[3][rounds] = 1e9 * t_tell / (double)batch;
-        v[4][rounds] = 1e9 * t_tell_floor / (double)batch;
-        v[5][rounds] = t_tell / t_tell_floor;
-        v[6][rounds] = 1e6 * t_step;
-        v[7][rounds] = 1e6 * t_step_floor;
-        v[8][rounds] = t_step / t_step_floor;
-        v[9][rounds] = 1e6 * t_jacobi;
-        v[10][rounds] = newton ? t_jacobi / t_step_floor : 0.0;
-        v[11][rounds] = 1e6 * t_ql;
-        v[12][rounds] = newton ? t_ql / t_step_floor : 0.0;
+        const double row[NCOSTS] = {
+            1e9 * t_ask / (double)batch, 1e9 * t_ask_floor / (double)batch, t_ask / t_ask_floor,
+            1e9 * t_tell / (double)batch, 1e9 * t_tell_floor / (double)batch, t_tell / t_tell_floor,
+            1e6 * t_step, 1e6 * t_step_floor, t_step / t_step_floor,
+            1e6 * t_jacobi, newton ? t_jacobi / t_step_floor : 0.0,
+            1e6 * t_ql, newton ? t_ql / t_step_floor : 0.0,
+        };
+        for (int k = 0; k < NCOSTS; ++k)
+            v[k][rounds] = row[k];
         ++rounds;
     }
     op_costs c;
-    c.ask_ns = median(v[0], rounds);
-    c.ask_floor_ns = median(v[1], rounds);
-    c.ask_ratio = median(v[2], rounds);
-    c.tell_ns = median(v[3], rounds);
-    c.tell_floor_ns = median(v[4], rounds);
-    c.tell_ratio = median(v[5], rounds);
-    c.step_us = median(v[6], rounds);
-    c.step_floor_us = median(v[7], rounds);
-    c.step_ratio = median(v[8], rounds);
-    c.jacobi_us = median(v[9], rounds);
-    c.jacobi_ratio = median(v[10], rounds);
-    c.ql_us = median(v[11], rounds);
-    c.ql_ratio = median(v[12], rounds);
+    double *const median_of[NCOSTS] = {
+        &c.ask_ns, &c.ask_floor_ns, &c.ask_ratio, &c.tell_ns, &c.tell_floor_ns, &c.tell_ratio,
+        &c.step_us, &c.step_floor_us, &c.step_ratio, &c.jacobi_us, &c.jacobi_ratio, &c.ql_us, &c.ql_ratio,
+    };
+    for (int k = 0; k < NCOSTS; ++k)
+        *median_of[k] = median(v[k], rounds);
     c.agreement = newton ? bench_floor_eigen_agreement(f) : 0.0;
     bench_floor_destroy(f);
     npgpe_destroy(h);

@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -163,14 +164,10 @@ static void test_batch_calls_are_all_or_nothing(void **state)
     npgpe_destroy(b);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_same_seed_same_trajectory),
-        cmocka_unit_test(test_draws_are_gsl_mt19937_ziggurat),
-        cmocka_unit_test(test_out_of_order_tell),
-        cmocka_unit_test(test_every_status_has_its_own_description),
-        cmocka_unit_test(test_batch_calls_are_all_or_nothing),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_same_seed_same_trajectory),
+    cmocka_unit_test(test_draws_are_gsl_mt19937_ziggurat),
+    cmocka_unit_test(test_out_of_order_tell),
+    cmocka_unit_test(test_every_status_has_its_own_description),
+    cmocka_unit_test(test_batch_calls_are_all_or_nothing),
+)

@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -298,15 +299,11 @@ static void test_bounds_refusals_name_the_coordinate_and_change_nothing(void **s
     npgpe_destroy(h);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_no_theta_handed_out_lies_outside_the_box),
-        cmocka_unit_test(test_thetas_are_the_documented_transform_of_the_unbounded_draws),
-        cmocka_unit_test(test_wide_bounds_leave_the_trajectory_bit_identical),
-        cmocka_unit_test(test_estimates_are_those_of_the_transformed_objective),
-        cmocka_unit_test(test_an_optimum_on_a_face_is_reached),
-        cmocka_unit_test(test_bounds_refusals_name_the_coordinate_and_change_nothing),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_no_theta_handed_out_lies_outside_the_box),
+    cmocka_unit_test(test_thetas_are_the_documented_transform_of_the_unbounded_draws),
+    cmocka_unit_test(test_wide_bounds_leave_the_trajectory_bit_identical),
+    cmocka_unit_test(test_estimates_are_those_of_the_transformed_objective),
+    cmocka_unit_test(test_an_optimum_on_a_face_is_reached),
+    cmocka_unit_test(test_bounds_refusals_name_the_coordinate_and_change_nothing),
+)

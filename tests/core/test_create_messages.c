@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <math.h>
 #include <string.h>
 
@@ -81,12 +82,8 @@ static void test_lqr_and_quadrotor_twins_name_the_argument(void **state)
     assert_string_equal(msg, "");
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_validate_create_accepts_what_create_accepts_with_an_empty_reason),
-        cmocka_unit_test(test_the_reason_names_the_argument_and_is_truncated_to_the_buffer),
-        cmocka_unit_test(test_lqr_and_quadrotor_twins_name_the_argument),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_validate_create_accepts_what_create_accepts_with_an_empty_reason),
+    cmocka_unit_test(test_the_reason_names_the_argument_and_is_truncated_to_the_buffer),
+    cmocka_unit_test(test_lqr_and_quadrotor_twins_name_the_argument),
+)

@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -446,15 +447,11 @@ static void test_split_baselines_are_unbiased_at_100_samples(void **state)
     }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_estimates_match_equation_2),
-        cmocka_unit_test(test_estimators_unbiased_on_quadratic),
-        cmocka_unit_test(test_optimal_baselines_reduce_variance),
-        cmocka_unit_test(test_newton_step_lands_on_optimum),
-        cmocka_unit_test(test_standard_errors_match_spread_over_batches),
-        cmocka_unit_test(test_split_baselines_are_unbiased_at_100_samples),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_estimates_match_equation_2),
+    cmocka_unit_test(test_estimators_unbiased_on_quadratic),
+    cmocka_unit_test(test_optimal_baselines_reduce_variance),
+    cmocka_unit_test(test_newton_step_lands_on_optimum),
+    cmocka_unit_test(test_standard_errors_match_spread_over_batches),
+    cmocka_unit_test(test_split_baselines_are_unbiased_at_100_samples),
+)

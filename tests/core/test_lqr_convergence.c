@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <math.h>
 
 #include "helpers.h"
@@ -75,13 +76,9 @@ static void test_antithetic_newton_converges_with_small_batches(void **state)
         assert_true(iterations_to_converge(lqr95, -0.603732, 50, 1, NPGPE_BASELINE_OPTIMAL, seed, 300) <= 300);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_newton_converges_gamma_095),
-        cmocka_unit_test(test_newton_converges_gamma_099),
-        cmocka_unit_test(test_antithetic_newton_matches_exact_newton),
-        cmocka_unit_test(test_antithetic_newton_converges_with_small_batches),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_newton_converges_gamma_095),
+    cmocka_unit_test(test_newton_converges_gamma_099),
+    cmocka_unit_test(test_antithetic_newton_matches_exact_newton),
+    cmocka_unit_test(test_antithetic_newton_converges_with_small_batches),
+)

@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <malloc.h>
 #include <stdlib.h>
 
@@ -51,10 +52,6 @@ static void test_batch_of_a_million_in_constant_memory(void **state)
     assert_int_equal(large_after, large_set_up);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_batch_of_a_million_in_constant_memory),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_batch_of_a_million_in_constant_memory),
+)

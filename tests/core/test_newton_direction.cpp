@@ -17,6 +17,7 @@
 extern "C" {
 #include <cmocka.h>
 }
+#include "../test_main.h"
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -184,14 +185,10 @@ static void test_eigenvalue_stderr_matches_monte_carlo(void **)
     }
 }
 
-int main()
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_eigen_decomposition_reconstructs_matrix),
-        cmocka_unit_test(test_modified_step_is_ascent_for_any_hessian),
-        cmocka_unit_test(test_zero_hessian_is_reported),
-        cmocka_unit_test(test_noise_floor_raises_curvatures_within_their_noise),
-        cmocka_unit_test(test_eigenvalue_stderr_matches_monte_carlo),
-    };
-    return cmocka_run_group_tests(tests, nullptr, nullptr);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_eigen_decomposition_reconstructs_matrix),
+    cmocka_unit_test(test_modified_step_is_ascent_for_any_hessian),
+    cmocka_unit_test(test_zero_hessian_is_reported),
+    cmocka_unit_test(test_noise_floor_raises_curvatures_within_their_noise),
+    cmocka_unit_test(test_eigenvalue_stderr_matches_monte_carlo),
+)

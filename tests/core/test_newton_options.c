@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <math.h>
 #include <string.h>
 
@@ -241,16 +242,12 @@ static void test_sigma_adaptation_narrows_at_optimum_and_never_exceeds_sigma0(vo
     npgpe_destroy(h);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_regression_exact_on_quadratic_from_minimum_samples),
-        cmocka_unit_test(test_regression_falls_back_on_rank_deficient_design),
-        cmocka_unit_test(test_regression_options_validated),
-        cmocka_unit_test(test_line_search_never_accepts_a_worse_mean),
-        cmocka_unit_test(test_line_search_protocol),
-        cmocka_unit_test(test_trust_region_converges_with_noisy_returns),
-        cmocka_unit_test(test_sigma_adaptation_narrows_at_optimum_and_never_exceeds_sigma0),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_regression_exact_on_quadratic_from_minimum_samples),
+    cmocka_unit_test(test_regression_falls_back_on_rank_deficient_design),
+    cmocka_unit_test(test_regression_options_validated),
+    cmocka_unit_test(test_line_search_never_accepts_a_worse_mean),
+    cmocka_unit_test(test_line_search_protocol),
+    cmocka_unit_test(test_trust_region_converges_with_noisy_returns),
+    cmocka_unit_test(test_sigma_adaptation_narrows_at_optimum_and_never_exceeds_sigma0),
+)

@@ -8,6 +8,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -245,15 +246,11 @@ static void test_paper_rule_is_the_papers_step(void **state)
     }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_lqr_at_100_samples_never_overshoots),
-        cmocka_unit_test(test_small_antithetic_batch_stays_bounded),
-        cmocka_unit_test(test_wide_sigma_first_step_is_not_a_leap),
-        cmocka_unit_test(test_flat_batch_stays_and_says_so),
-        cmocka_unit_test(test_gradient_within_noise_leaves_the_mean),
-        cmocka_unit_test(test_paper_rule_is_the_papers_step),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_lqr_at_100_samples_never_overshoots),
+    cmocka_unit_test(test_small_antithetic_batch_stays_bounded),
+    cmocka_unit_test(test_wide_sigma_first_step_is_not_a_leap),
+    cmocka_unit_test(test_flat_batch_stays_and_says_so),
+    cmocka_unit_test(test_gradient_within_noise_leaves_the_mean),
+    cmocka_unit_test(test_paper_rule_is_the_papers_step),
+)

@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <float.h>
 #include <math.h>
 #include <string.h>
@@ -223,14 +224,10 @@ static void test_option_info_describes_each_option(void **state)
     assert_string_equal(name, "untouched");
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_new_handles_read_the_documented_defaults),
-        cmocka_unit_test(test_getters_return_what_the_typed_setters_set),
-        cmocka_unit_test(test_set_option_is_the_typed_setter),
-        cmocka_unit_test(test_options_refuse_change_after_the_first_sample),
-        cmocka_unit_test(test_option_info_describes_each_option),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_new_handles_read_the_documented_defaults),
+    cmocka_unit_test(test_getters_return_what_the_typed_setters_set),
+    cmocka_unit_test(test_set_option_is_the_typed_setter),
+    cmocka_unit_test(test_options_refuse_change_after_the_first_sample),
+    cmocka_unit_test(test_option_info_describes_each_option),
+)

@@ -14,6 +14,7 @@
 #include <csetjmp>
 extern "C" {
 #include <cmocka.h>
+#include "../test_main.h"
 }
 
 using Eigen::MatrixXd;
@@ -70,10 +71,6 @@ static void test_standard_errors_match_the_spread_over_repeated_batches(void **s
     }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_standard_errors_match_the_spread_over_repeated_batches),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_standard_errors_match_the_spread_over_repeated_batches),
+)

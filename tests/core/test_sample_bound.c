@@ -3,6 +3,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <math.h>
 
 #include <npgpe.h>
@@ -45,12 +46,8 @@ static void test_bound_rejects_outside_domain(void **state)
     assert_true(isnan(npgpe_hessian_sample_bound(2, sigma, NAN, 10, 1, 2, 0.1, 0.1)));
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_bound_matches_hand_computation),
-        cmocka_unit_test(test_undiscounted_horizon),
-        cmocka_unit_test(test_bound_rejects_outside_domain),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_bound_matches_hand_computation),
+    cmocka_unit_test(test_undiscounted_horizon),
+    cmocka_unit_test(test_bound_rejects_outside_domain),
+)

@@ -8,6 +8,7 @@
 #include <stdint.h>
 
 #include <cmocka.h>
+#include "../test_main.h"
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 
@@ -140,11 +141,7 @@ static void test_sigma_adaptation_never_worse_on_the_2x2_lqr(void **state)
     npgpe_lqr_destroy(c.lqr);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_sigma_narrows_no_further_than_its_curvature_noise_allows),
-        cmocka_unit_test(test_sigma_adaptation_never_worse_on_the_2x2_lqr),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_sigma_narrows_no_further_than_its_curvature_noise_allows),
+    cmocka_unit_test(test_sigma_adaptation_never_worse_on_the_2x2_lqr),
+)

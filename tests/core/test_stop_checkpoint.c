@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -180,12 +181,8 @@ static void test_a_best_outside_the_bounds_is_corrupt(void **state)
     npgpe_destroy(h);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_settings_best_and_bounds_survive_save_and_load),
-        cmocka_unit_test(test_a_version_1_blob_loads_with_default_settings),
-        cmocka_unit_test(test_a_best_outside_the_bounds_is_corrupt),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_settings_best_and_bounds_survive_save_and_load),
+    cmocka_unit_test(test_a_version_1_blob_loads_with_default_settings),
+    cmocka_unit_test(test_a_best_outside_the_bounds_is_corrupt),
+)

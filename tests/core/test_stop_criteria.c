@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -419,21 +420,17 @@ static void test_optimize_refuses_without_objective_reason_or_criterion(void **s
     npgpe_destroy(h);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_defaults_getters_and_domains),
-        cmocka_unit_test(test_best_is_the_largest_return_told_and_its_theta),
-        cmocka_unit_test(test_budget_caps_asks_mid_batch),
-        cmocka_unit_test(test_budget_lets_the_paid_for_step_be_taken),
-        cmocka_unit_test(test_budget_hit_mid_line_search),
-        cmocka_unit_test(test_target_stops_right_after_the_return_that_reaches_it),
-        cmocka_unit_test(test_xtol_matches_the_step_measured_from_the_means),
-        cmocka_unit_test(test_no_progress_after_patience_iterations_without_a_new_best),
-        cmocka_unit_test(test_optimize_spends_exactly_the_budget_under_every_step_control),
-        cmocka_unit_test(test_optimize_nan_is_enumeric_and_resuming_loses_nothing),
-        cmocka_unit_test(test_optimize_retries_the_failed_sample_first),
-        cmocka_unit_test(test_optimize_refuses_without_objective_reason_or_criterion),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_defaults_getters_and_domains),
+    cmocka_unit_test(test_best_is_the_largest_return_told_and_its_theta),
+    cmocka_unit_test(test_budget_caps_asks_mid_batch),
+    cmocka_unit_test(test_budget_lets_the_paid_for_step_be_taken),
+    cmocka_unit_test(test_budget_hit_mid_line_search),
+    cmocka_unit_test(test_target_stops_right_after_the_return_that_reaches_it),
+    cmocka_unit_test(test_xtol_matches_the_step_measured_from_the_means),
+    cmocka_unit_test(test_no_progress_after_patience_iterations_without_a_new_best),
+    cmocka_unit_test(test_optimize_spends_exactly_the_budget_under_every_step_control),
+    cmocka_unit_test(test_optimize_nan_is_enumeric_and_resuming_loses_nothing),
+    cmocka_unit_test(test_optimize_retries_the_failed_sample_first),
+    cmocka_unit_test(test_optimize_refuses_without_objective_reason_or_criterion),
+)

@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include "../test_main.h"
 #include <math.h>
 
 #include <npgpe.h>
@@ -59,10 +60,6 @@ static void test_the_loop_with_bounds_and_stop_criteria_allocates_nothing(void *
     }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_the_loop_with_bounds_and_stop_criteria_allocates_nothing),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_the_loop_with_bounds_and_stop_criteria_allocates_nothing),
+)

@@ -19,6 +19,7 @@
 extern "C" {
 #include <cmocka.h>
 }
+#include "../test_main.h"
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -230,17 +231,13 @@ static void test_non_finite_matrices_are_refused(void **)
     assert_decomposes(eig, MatrixXd::Identity(d, d));
 }
 
-int main()
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_random_matrices_are_rebuilt_from_orthonormal_eigenvectors),
-        cmocka_unit_test(test_chosen_spectra_are_recovered),
-        cmocka_unit_test(test_second_difference_matrix_has_its_closed_form_spectrum),
-        cmocka_unit_test(test_power_of_two_scaling_scales_the_eigenvalues_exactly),
-        cmocka_unit_test(test_entries_whose_squares_underflow_beside_unit_ones),
-        cmocka_unit_test(test_only_the_symmetric_part_is_read),
-        cmocka_unit_test(test_zero_identity_and_diagonal_matrices),
-        cmocka_unit_test(test_non_finite_matrices_are_refused),
-    };
-    return cmocka_run_group_tests(tests, nullptr, nullptr);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_random_matrices_are_rebuilt_from_orthonormal_eigenvectors),
+    cmocka_unit_test(test_chosen_spectra_are_recovered),
+    cmocka_unit_test(test_second_difference_matrix_has_its_closed_form_spectrum),
+    cmocka_unit_test(test_power_of_two_scaling_scales_the_eigenvalues_exactly),
+    cmocka_unit_test(test_entries_whose_squares_underflow_beside_unit_ones),
+    cmocka_unit_test(test_only_the_symmetric_part_is_read),
+    cmocka_unit_test(test_zero_identity_and_diagonal_matrices),
+    cmocka_unit_test(test_non_finite_matrices_are_refused),
+)

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 
 #include <cmocka.h>
+#include "../test_main.h"
 
 #include "alloc_counter.h"
 #include "npgpe.h"
@@ -43,10 +44,6 @@ static void flights_do_not_allocate(void **state)
     npgpe_quadrotor_destroy(q);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(flights_do_not_allocate),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(flights_do_not_allocate),
+)

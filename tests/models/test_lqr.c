@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include "../test_main.h"
 
 #include "npgpe.h"
 
@@ -405,22 +406,18 @@ static void zero_initial_state_returns_riccati_gain(void **state)
     npgpe_lqr_destroy(q);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(scalar_optimum_gamma_095_is_paper_rho_star),
-        cmocka_unit_test(scalar_optimum_gamma_099),
-        cmocka_unit_test(scalar_optimum_is_stationary_to_1e10),
-        cmocka_unit_test(scalar_values_match_paper_closed_form),
-        cmocka_unit_test(scalar_infinite_horizon_gain_solves_quadratic),
-        cmocka_unit_test(rollout_equals_closed_form_general),
-        cmocka_unit_test(two_dim_infinite_horizon_gain_matches_riccati_iteration),
-        cmocka_unit_test(two_dim_long_horizon_optimum_is_riccati_gain),
-        cmocka_unit_test(two_dim_short_horizon_optimum_maximizes_rollout),
-        cmocka_unit_test(unstable_gain_saturates_finite),
-        cmocka_unit_test(create_rejects_bad_arguments),
-        cmocka_unit_test(calls_reject_bad_arguments_and_change_nothing),
-        cmocka_unit_test(zero_initial_state_returns_riccati_gain),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(scalar_optimum_gamma_095_is_paper_rho_star),
+    cmocka_unit_test(scalar_optimum_gamma_099),
+    cmocka_unit_test(scalar_optimum_is_stationary_to_1e10),
+    cmocka_unit_test(scalar_values_match_paper_closed_form),
+    cmocka_unit_test(scalar_infinite_horizon_gain_solves_quadratic),
+    cmocka_unit_test(rollout_equals_closed_form_general),
+    cmocka_unit_test(two_dim_infinite_horizon_gain_matches_riccati_iteration),
+    cmocka_unit_test(two_dim_long_horizon_optimum_is_riccati_gain),
+    cmocka_unit_test(two_dim_short_horizon_optimum_maximizes_rollout),
+    cmocka_unit_test(unstable_gain_saturates_finite),
+    cmocka_unit_test(create_rejects_bad_arguments),
+    cmocka_unit_test(calls_reject_bad_arguments_and_change_nothing),
+    cmocka_unit_test(zero_initial_state_returns_riccati_gain),
+)

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 
 #include <cmocka.h>
+#include "../test_main.h"
 
 #include "alloc_counter.h"
 #include "npgpe.h"
@@ -164,11 +165,7 @@ static void rollout_allocates_nothing(void **state)
         npgpe_lqr_destroy(q[k]);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(rollout_matches_textbook_loop_for_every_shape),
-        cmocka_unit_test(rollout_allocates_nothing),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(rollout_matches_textbook_loop_for_every_shape),
+    cmocka_unit_test(rollout_allocates_nothing),
+)

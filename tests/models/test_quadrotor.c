@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include "../test_main.h"
 
 #include "npgpe.h"
 
@@ -621,28 +622,24 @@ static void discount_weights_the_steps(void **state)
     npgpe_quadrotor_destroy(q);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(defaults_are_os4),
-        cmocka_unit_test(hover_at_rest_stays_at_rest),
-        cmocka_unit_test(zero_thrust_is_free_fall),
-        cmocka_unit_test(roll_torque_from_rotor_4_over_rotor_2),
-        cmocka_unit_test(pitch_torque_from_rotor_3_over_rotor_1),
-        cmocka_unit_test(yaw_from_the_drag_term),
-        cmocka_unit_test(generic_state_matches_equation_3),
-        cmocka_unit_test(integrator_error_against_100x_tighter_tolerance),
-        cmocka_unit_test(rho0_flies_the_reference_within_its_envelope),
-        cmocka_unit_test(perturbing_rho0_changes_the_return),
-        cmocka_unit_test(wrong_sign_diverges_with_finite_penalty),
-        cmocka_unit_test(user_reference_replaces_the_default),
-        cmocka_unit_test(default_reference_is_documented_path),
-        cmocka_unit_test(create_rejects_bad_arguments),
-        cmocka_unit_test(flight_calls_reject_bad_arguments),
-        cmocka_unit_test(dynamics_calls_reject_bad_arguments),
-        cmocka_unit_test(setters_reject_bad_values_and_keep_the_old),
-        cmocka_unit_test(parameters_change_the_physics),
-        cmocka_unit_test(discount_weights_the_steps),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(defaults_are_os4),
+    cmocka_unit_test(hover_at_rest_stays_at_rest),
+    cmocka_unit_test(zero_thrust_is_free_fall),
+    cmocka_unit_test(roll_torque_from_rotor_4_over_rotor_2),
+    cmocka_unit_test(pitch_torque_from_rotor_3_over_rotor_1),
+    cmocka_unit_test(yaw_from_the_drag_term),
+    cmocka_unit_test(generic_state_matches_equation_3),
+    cmocka_unit_test(integrator_error_against_100x_tighter_tolerance),
+    cmocka_unit_test(rho0_flies_the_reference_within_its_envelope),
+    cmocka_unit_test(perturbing_rho0_changes_the_return),
+    cmocka_unit_test(wrong_sign_diverges_with_finite_penalty),
+    cmocka_unit_test(user_reference_replaces_the_default),
+    cmocka_unit_test(default_reference_is_documented_path),
+    cmocka_unit_test(create_rejects_bad_arguments),
+    cmocka_unit_test(flight_calls_reject_bad_arguments),
+    cmocka_unit_test(dynamics_calls_reject_bad_arguments),
+    cmocka_unit_test(setters_reject_bad_values_and_keep_the_old),
+    cmocka_unit_test(parameters_change_the_physics),
+    cmocka_unit_test(discount_weights_the_steps),
+)

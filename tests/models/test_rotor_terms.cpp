@@ -17,6 +17,7 @@
 extern "C" {
 #include <cmocka.h>
 }
+#include "../test_main.h"
 
 using namespace libnpgpe::models;
 
@@ -85,10 +86,6 @@ static void test_held_rotor_terms_give_equation_3_bit_for_bit(void **)
     }
 }
 
-int main()
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_held_rotor_terms_give_equation_3_bit_for_bit),
-    };
-    return cmocka_run_group_tests(tests, nullptr, nullptr);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_held_rotor_terms_give_equation_3_bit_for_bit),
+)

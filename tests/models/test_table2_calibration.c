@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include "../test_main.h"
 
 #include "npgpe.h"
 
@@ -140,11 +141,7 @@ static void one_pgpe_step_gains_less_than_the_papers_whole_run(void **state)
     free(ids);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(default_task_scores_the_papers_rho0_return),
-        cmocka_unit_test(one_pgpe_step_gains_less_than_the_papers_whole_run),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(default_task_scores_the_papers_rho0_return),
+    cmocka_unit_test(one_pgpe_step_gains_less_than_the_papers_whole_run),
+)

@@ -377,15 +377,22 @@ static void test_resumed_run_continues_bit_identically_in_a_new_process(void **s
     rmdir(dir);
 }
 
+/* The blob of configs[i] at its save point; *h the handle that saved it. */
+static unsigned char *saved_config(size_t i, npgpe **h, size_t *len)
+{
+    in_flight fl;
+    *h = make(&configs[i]);
+    run_to_save_point(*h, &configs[i], &fl);
+    return save(*h, len);
+}
+
 static void test_load_then_save_gives_the_same_blob(void **state)
 {
     (void)state;
     for (size_t i = 0; i < N_CONFIGS; ++i) {
-        in_flight fl;
-        npgpe *h = make(&configs[i]);
-        run_to_save_point(h, &configs[i], &fl);
+        npgpe *h;
         size_t len = 0, len2 = 0;
-        unsigned char *blob = save(h, &len);
+        unsigned char *blob = saved_config(i, &h, &len);
         npgpe *g = NULL;
         assert_int_equal(npgpe_load(&g, blob, len), NPGPE_OK);
         unsigned char *again = save(g, &len2);
@@ -443,11 +450,9 @@ static void test_the_format_document_describes_every_blob(void **state)
 {
     (void)state;
     for (size_t i = 0; i < N_CONFIGS; ++i) {
-        in_flight fl;
-        npgpe *h = make(&configs[i]);
-        run_to_save_point(h, &configs[i], &fl);
+        npgpe *h;
         size_t len = 0;
-        unsigned char *blob = save(h, &len);
+        unsigned char *blob = saved_config(i, &h, &len);
         expect_document_describes(blob, len, configs[i].name, h);
         free(blob);
         npgpe_destroy(h);

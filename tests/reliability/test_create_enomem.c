@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include <cmocka.h>
+#include "../test_main.h"
 #include <gsl/gsl_errno.h>
 
 #include <npgpe.h>
@@ -156,13 +157,9 @@ static void test_npgpe_quadrotor_create_under_allocation_failure_is_enomem_and_s
     assert_true(fail_each_allocation(create_quadrotor, destroy_quadrotor) >= 6);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_npgpe_create_under_allocation_failure_is_enomem_and_silent),
-        cmocka_unit_test(test_npgpe_load_under_allocation_failure_is_enomem_and_silent),
-        cmocka_unit_test(test_npgpe_lqr_create_under_allocation_failure_is_enomem_and_silent),
-        cmocka_unit_test(test_npgpe_quadrotor_create_under_allocation_failure_is_enomem_and_silent),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_npgpe_create_under_allocation_failure_is_enomem_and_silent),
+    cmocka_unit_test(test_npgpe_load_under_allocation_failure_is_enomem_and_silent),
+    cmocka_unit_test(test_npgpe_lqr_create_under_allocation_failure_is_enomem_and_silent),
+    cmocka_unit_test(test_npgpe_quadrotor_create_under_allocation_failure_is_enomem_and_silent),
+)

@@ -18,6 +18,7 @@
 extern "C" {
 #include <cmocka.h>
 }
+#include "../test_main.h"
 
 using libnpgpe::Generator;
 
@@ -98,13 +99,9 @@ void test_the_state_is_reached_through_gsl_rng_state(void **)
 
 } // namespace
 
-int main()
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_words_match_gsl_mt19937_for_a_million_draws),
-        cmocka_unit_test(test_uniforms_and_gaussians_match_gsl_mt19937),
-        cmocka_unit_test(test_the_handle_generator_draws_what_gsl_draws_from_the_folded_seed),
-        cmocka_unit_test(test_the_state_is_reached_through_gsl_rng_state),
-    };
-    return cmocka_run_group_tests(tests, nullptr, nullptr);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_words_match_gsl_mt19937_for_a_million_draws),
+    cmocka_unit_test(test_uniforms_and_gaussians_match_gsl_mt19937),
+    cmocka_unit_test(test_the_handle_generator_draws_what_gsl_draws_from_the_folded_seed),
+    cmocka_unit_test(test_the_state_is_reached_through_gsl_rng_state),
+)

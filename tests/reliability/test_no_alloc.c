@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include "../test_main.h"
 
 #include <npgpe.h>
 
@@ -430,17 +431,13 @@ static void test_failed_allocation_in_load_is_enomem_and_leaks_nothing(void **st
     assert_true(n > 3);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_counter_sees_allocations),
-        cmocka_unit_test(test_loop_allocates_nothing_for_every_method_and_option),
-        cmocka_unit_test(test_loop_allocates_nothing_with_a_small_pending_window),
-        cmocka_unit_test(test_newton_options_allocate_nothing),
-        cmocka_unit_test(test_sample_reuse_and_adaptive_sampling_allocate_nothing),
-        cmocka_unit_test(test_failed_allocation_in_create_is_enomem_and_leaks_nothing),
-        cmocka_unit_test(test_failed_allocation_in_set_max_pending_changes_nothing),
-        cmocka_unit_test(test_failed_allocation_in_load_is_enomem_and_leaks_nothing),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_counter_sees_allocations),
+    cmocka_unit_test(test_loop_allocates_nothing_for_every_method_and_option),
+    cmocka_unit_test(test_loop_allocates_nothing_with_a_small_pending_window),
+    cmocka_unit_test(test_newton_options_allocate_nothing),
+    cmocka_unit_test(test_sample_reuse_and_adaptive_sampling_allocate_nothing),
+    cmocka_unit_test(test_failed_allocation_in_create_is_enomem_and_leaks_nothing),
+    cmocka_unit_test(test_failed_allocation_in_set_max_pending_changes_nothing),
+    cmocka_unit_test(test_failed_allocation_in_load_is_enomem_and_leaks_nothing),
+)

@@ -14,6 +14,7 @@
 #include <math.h>
 
 #include <cmocka.h>
+#include "../test_main.h"
 
 #include <npgpe.h>
 
@@ -156,12 +157,8 @@ static void test_newton_trajectory_is_invariant_to_power_of_two_return_scales(vo
         }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_mixed_magnitudes_give_a_finite_step_or_enumeric),
-        cmocka_unit_test(test_a_large_batch_of_returns_near_dbl_max_does_not_overflow),
-        cmocka_unit_test(test_newton_trajectory_is_invariant_to_power_of_two_return_scales),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_mixed_magnitudes_give_a_finite_step_or_enumeric),
+    cmocka_unit_test(test_a_large_batch_of_returns_near_dbl_max_does_not_overflow),
+    cmocka_unit_test(test_newton_trajectory_is_invariant_to_power_of_two_return_scales),
+)

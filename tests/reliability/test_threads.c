@@ -14,6 +14,7 @@
 #include <pthread.h>
 
 #include <cmocka.h>
+#include "../test_main.h"
 
 #include <npgpe.h>
 
@@ -102,10 +103,6 @@ static void test_distinct_handles_in_distinct_threads_match_the_lone_runs(void *
     }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_distinct_handles_in_distinct_threads_match_the_lone_runs),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_distinct_handles_in_distinct_threads_match_the_lone_runs),
+)
