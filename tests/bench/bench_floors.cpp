@@ -42,6 +42,17 @@ struct bench_floor {
     }
 };
 
+template <class Solver>
+static double time_decompositions(Solver &solver, const Eigen::MatrixXd &H, size_t count)
+{
+    const double t0 = bench_now();
+    for (size_t n = 0; n < count; ++n) {
+        solver.compute(H);
+        sink = solver.eigenvalues()[0];
+    }
+    return bench_now() - t0;
+}
+
 extern "C" {
 
 double bench_now(void)
@@ -109,35 +120,9 @@ void bench_floor_set_matrix(bench_floor *f, const double *H)
 // SelfAdjointEigenSolver (constructed with its size; compute() still
 // allocates), by the library's allocation-free QL solver and by the former
 // allocation-free Jacobi one.
-double bench_floor_eigen_saes(bench_floor *f, size_t count)
-{
-    const double t0 = bench_now();
-    for (size_t n = 0; n < count; ++n) {
-        f->saes.compute(f->H);
-        sink = f->saes.eigenvalues()[0];
-    }
-    return bench_now() - t0;
-}
-
-double bench_floor_eigen_jacobi(bench_floor *f, size_t count)
-{
-    const double t0 = bench_now();
-    for (size_t n = 0; n < count; ++n) {
-        f->jacobi.compute(f->H);
-        sink = f->jacobi.eigenvalues()[0];
-    }
-    return bench_now() - t0;
-}
-
-double bench_floor_eigen_library(bench_floor *f, size_t count)
-{
-    const double t0 = bench_now();
-    for (size_t n = 0; n < count; ++n) {
-        f->library.compute(f->H);
-        sink = f->library.eigenvalues()[0];
-    }
-    return bench_now() - t0;
-}
+double bench_floor_eigen_saes(bench_floor *f, size_t count) { return time_decompositions(f->saes, f->H, count); }
+double bench_floor_eigen_jacobi(bench_floor *f, size_t count) { return time_decompositions(f->jacobi, f->H, count); }
+double bench_floor_eigen_library(bench_floor *f, size_t count) { return time_decompositions(f->library, f->H, count); }
 
 // Largest difference between Eigen's sorted eigenvalues and the library's and
 // Jacobi ones, and the library's reconstruction error |V diag(l) V^T - H|, all

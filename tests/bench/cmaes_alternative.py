@@ -33,7 +33,16 @@ def arr(x):
     return a, a.ctypes.data_as(C.POINTER(C.c_double))
 
 
-class Lqr:
+class Model:
+    """A model handle self.h whose return function is self.ret(h, theta, out)."""
+
+    def value(self, theta):
+        _, p = arr(theta)
+        self.ret(self.h, p, C.byref(self.out))
+        return self.out.value
+
+
+class Lqr(Model):
     def __init__(self, lib, name, n, m, A, B, Q, R, x0, mu0, budget):
         self.lib, self.name, self.dim, self.budget = lib, name, n * m, budget
         self.mu0 = np.array(mu0, dtype=float)
@@ -42,29 +51,19 @@ class Lqr:
         assert lib.npgpe_lqr_create(C.byref(self.h), n, m, *[k[1] for k in keep], 0.95, 30) == 0
         self.star, p = arr(np.zeros(n * m))
         assert lib.npgpe_lqr_optimal_gain(self.h, p) == 0
-        self.out = C.c_double()
-
-    def value(self, theta):
-        _, p = arr(theta)
-        self.lib.npgpe_lqr_return(self.h, p, C.byref(self.out))
-        return self.out.value
+        self.out, self.ret = C.c_double(), lib.npgpe_lqr_return
 
     def reached(self, mu):
         return bool(np.all(np.abs(mu - self.star) < 0.01))
 
 
-class Quad:
+class Quad(Model):
     def __init__(self, lib, target, budget):
         self.lib, self.name, self.dim, self.budget, self.target = lib, "quadrotor d1", 6, budget, target
         self.mu0 = np.array([1, -1, 80, 0.8, 0.8, 1.6], dtype=float)
         self.h = C.c_void_p()
         assert lib.npgpe_quadrotor_create(C.byref(self.h), 1) == 0
-        self.out = C.c_double()
-
-    def value(self, theta):
-        _, p = arr(theta)
-        self.lib.npgpe_quadrotor_return(self.h, p, C.byref(self.out))
-        return self.out.value
+        self.out, self.ret = C.c_double(), lib.npgpe_quadrotor_return
 
     def reached(self, mu):
         return self.value(mu) >= self.target

@@ -360,6 +360,15 @@ static int fails_at_allocation(unsigned long n, fallible f, void *ctx)
     return failed;
 }
 
+/* A handle of dim 2, batch 6, seed 5, made while allocation succeeds. */
+static npgpe *create_small(npgpe_method m)
+{
+    const double mean0[2] = {0, 1}, sigma[2] = {1, 2};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create(&h, m, 2, mean0, sigma, 6, 5), NPGPE_OK);
+    return h;
+}
+
 static npgpe_status create_newton3(void *out)
 {
     const double mean0[3] = {0, 1, 2}, sigma[3] = {1, 1, 1};
@@ -388,9 +397,7 @@ static void test_failed_allocation_in_set_max_pending_changes_nothing(void **sta
     (void)state;
     if (skip_without_injection())
         skip();
-    const double mean0[2] = {0, 1}, sigma[2] = {1, 2};
-    npgpe *h = NULL;
-    assert_int_equal(npgpe_create(&h, NPGPE_PGPE, 2, mean0, sigma, 6, 5), NPGPE_OK);
+    npgpe *h = create_small(NPGPE_PGPE);
     static unsigned char before[SAVE_CAP], after[SAVE_CAP];
     size_t nb = 0, na = 0;
     assert_int_equal(npgpe_save(h, before, sizeof before, &nb), NPGPE_OK);
@@ -413,11 +420,9 @@ static void test_failed_allocation_in_load_is_enomem_and_leaks_nothing(void **st
     (void)state;
     if (skip_without_injection())
         skip();
-    const double mean0[2] = {0, 1}, sigma[2] = {1, 2};
-    npgpe *h = NULL;
+    npgpe *h = create_small(NPGPE_NEWTON);
     double theta[2];
     uint64_t id;
-    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 2, mean0, sigma, 6, 5), NPGPE_OK);
     assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
     assert_int_equal(npgpe_save(h, save_buf, sizeof save_buf, &saved_len), NPGPE_OK);
     npgpe_destroy(h);
