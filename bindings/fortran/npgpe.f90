@@ -196,29 +196,34 @@ contains
 
     ! ---- getters --------------------------------------------------------------
 
+    !> Whether an array of shape s is dim x dim for the handle h.
+    logical function dim_square(h, s)
+        type(c_ptr), intent(in) :: h
+        integer, intent(in) :: s(2)
+        integer :: d
+        d = npgpe_dim(h)
+        dim_square = s(1) == d .and. s(2) == d
+    end function
+
     !> The last raw Hessian estimate as a dim x dim matrix (C stores it row-major).
     integer function npgpe_get_hessian(h, hess) result(status)
         type(c_ptr), intent(in) :: h
         real(c_double), intent(out) :: hess(:, :)
         real(c_double), allocatable :: rows(:)
-        integer :: d
-        d = npgpe_dim(h)
-        if (size(hess, 1) /= d .or. size(hess, 2) /= d) then
+        if (.not. dim_square(h, shape(hess))) then
             status = NPGPE_EINVAL
             return
         end if
-        allocate (rows(d * d))
+        allocate (rows(size(hess)))
         status = c_npgpe_get_hessian(h, rows)
-        if (status == NPGPE_OK) hess = transpose(reshape(rows, [d, d]))
+        if (status == NPGPE_OK) hess = transpose(reshape(rows, shape(hess)))
     end function
 
     !> Standard errors of the last Hessian estimate, dim x dim (symmetric, as the estimate).
     integer function npgpe_get_hessian_stderr(h, se) result(status)
         type(c_ptr), intent(in) :: h
         real(c_double), intent(out) :: se(:, :)
-        integer :: d
-        d = npgpe_dim(h)
-        if (size(se, 1) /= d .or. size(se, 2) /= d) then
+        if (.not. dim_square(h, shape(se))) then
             status = NPGPE_EINVAL
             return
         end if
