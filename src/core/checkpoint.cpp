@@ -147,7 +147,7 @@ void Engine::regression_fields(Io &io)
 {
     if constexpr (Io::reading) {
         const std::size_t p = RegressionEstimator::coefficients(dim());
-        // Version 2 may hold a batch smaller than p with sample reuse (check_state).
+        // Version 2 may hold a batch smaller than p with sample reuse (checkpoint_check.cpp).
         if (opt_.method != NPGPE_NEWTON || dim() > RegressionEstimator::max_dim ||
             (batch_ < p && io.version() < 2))
             return io.fail("checkpoint holds the regression estimator for a method, dim %zu or "

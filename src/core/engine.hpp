@@ -149,6 +149,7 @@ private:
 
     Options opt_;
     Gaussian dist_;
+    Eigen::VectorXd sigma0_; // sigma at create: sigma adaptation's bounds are relative to it
     Generator rng_;
     PendingSamples pending_;
     GradientEstimator grad_;
@@ -177,7 +178,6 @@ private:
     // Step-length control: the phase, the search it runs (core/step_control.hpp).
     int phase_ = sampling;
     SearchState search_;
-    Eigen::VectorXd sigma0_;
 
     LastStep last_; // what the last step used
 };
