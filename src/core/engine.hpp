@@ -18,6 +18,7 @@
 #include "core/error.hpp"
 #include "core/estimator.hpp"
 #include "core/gaussian.hpp"
+#include "core/last_step.hpp"
 #include "core/generator.hpp"
 #include "core/line_search.hpp"
 #include "core/newton_direction.hpp"
@@ -35,8 +36,6 @@
 namespace libnpgpe {
 
 class Engine {
-    friend class Checkpoint; // serializes the whole state (core/checkpoint.hpp)
-
 public:
     // Checks the arguments of create; NPGPE_OK or a status with its message.
     static npgpe_status validate(npgpe_method method, std::size_t dim, const double *mean0,
@@ -80,19 +79,29 @@ public:
     std::size_t batch_size() const noexcept { return batch_; }
     std::size_t iteration() const noexcept { return iteration_; }
     std::size_t pending() const noexcept { return pending_.in_use(); }
-    const Eigen::VectorXd &last_gradient() const noexcept { return last_gradient_; }
-    const Eigen::MatrixXd &last_hessian() const noexcept { return last_hessian_; }
-    const Eigen::VectorXd &last_gradient_stderr() const noexcept { return last_gradient_se_; }
-    const Eigen::MatrixXd &last_hessian_stderr() const noexcept { return last_hessian_se_; }
-    double last_gradient_baseline() const noexcept { return last_b_grad_; }
-    double last_hessian_baseline() const noexcept { return last_b_hess_; }
-    unsigned last_flags() const noexcept { return last_flags_; }
-    double last_step_length() const noexcept { return last_t_; }
+    const Eigen::VectorXd &last_gradient() const noexcept { return last_.gradient; }
+    const Eigen::MatrixXd &last_hessian() const noexcept { return last_.hessian; }
+    const Eigen::VectorXd &last_gradient_stderr() const noexcept { return last_.gradient_se; }
+    const Eigen::MatrixXd &last_hessian_stderr() const noexcept { return last_.hessian_se; }
+    double last_gradient_baseline() const noexcept { return last_.b_grad; }
+    double last_hessian_baseline() const noexcept { return last_.b_hess; }
+    unsigned last_flags() const noexcept { return last_.flags; }
+    double last_step_length() const noexcept { return last_.t; }
     const NoiseEstimate &noise() const noexcept { return noise_; }
     // Asks the current phase still wants: what is left of the batch, or of a
     // line-search or trust-region evaluation.
     // A budget (npgpe_set_max_evaluations) caps it.
     std::size_t asks_left() const noexcept;
+
+    // The checkpoint (core/checkpoint.hpp) of the engine's state: its field
+    // list, which calls each component's fields() (checkpoint.cpp), and after
+    // a read the components' check() and what ties them together
+    // (checkpoint_check.cpp): nullptr, or the reason, whose text may live in
+    // `scratch`. reshape() sizes the pending table before a read.
+    template <class Io> void fields(Io &io);
+    const char *inconsistency(Error &scratch) const;
+    void reshape(std::size_t max_pending, std::size_t batch_size);
+    std::size_t max_pending() const noexcept { return pending_.capacity(); }
 
     static constexpr std::size_t max_newton_dim = 4096;
     static constexpr double max_abs_mean = 1e300;
@@ -121,30 +130,31 @@ private:
                                        Error &err) const noexcept;
     std::size_t units() const noexcept { return opt_.antithetic ? batch_ / 2 : batch_; }
     void reset_phase() noexcept;
-    std::size_t evaluations() const noexcept { return evaluations_ ? evaluations_ : opt_.candidate_evaluations; }
+    std::size_t evaluations() const noexcept
+    {
+        return search_.evaluations ? search_.evaluations : opt_.candidate_evaluations;
+    }
     bool reuse() const noexcept { return ring_.capacity() > 0; }
     void choose_evaluations(double predicted) noexcept;
     const StepControl &control() const noexcept { return step_control(opt_.step_control); }
-    SearchState search_state() noexcept
-    {
-        return {line_search_, trust_region_, tried_fraction_, predicted_, f0_known_, f0_};
-    }
     // Past samples within this distance of the mean, in units of sigma, enter the fit.
     double reuse_radius() const noexcept { return 2.0 * std::sqrt(static_cast<double>(dim())) + 1.0; }
     void accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd> &z, double r_grad,
                     double r_hess) noexcept;
     bool split_baselines() const noexcept { return newton() && opt_.double_sampling && opt_.baseline_split; }
     NewtonDirection::Outcome newton_step(int e_grad, int e_hess, bool regression, unsigned &flags) noexcept;
+    template <class Io> void regression_fields(Io &io);
+    template <class Io> void reuse_fields(Io &io); // version 2
+    const char *check_options(Error &scratch) const;
 
     Options opt_;
     Gaussian dist_;
+    Eigen::VectorXd sigma0_; // sigma at create: sigma adaptation's bounds are relative to it
     Generator rng_;
     PendingSamples pending_;
     GradientEstimator grad_;
     HessianEstimator hess_;
     RegressionEstimator regr_;
-    LineSearch line_search_;
-    TrustRegion trust_region_;
     NewtonDirection newton_;
     NoiseSafeguard::Multiple noise_multiple_; // derived, not state
     StopCriteria stop_;
@@ -165,28 +175,11 @@ private:
     Eigen::VectorXd narrowest_;         // the smallest factor each sigma_i may take
     Eigen::VectorXd floor_factor_;      // 2 / |H_ii| of the last fit (0: no fit yet)
 
-    // Step-length control: the direction found by the last estimate, the
-    // slope g^T direction, the trust region's tried fraction and predicted
-    // increase, and the running means of the candidates' returns. The
-    // checkpoint stores these fields one by one; the step-control strategy
-    // borrows them as a SearchState.
+    // Step-length control: the phase, the search it runs (core/step_control.hpp).
     int phase_ = sampling;
-    Eigen::VectorXd direction_, sigma0_;
-    double slope_ = 0.0, tried_fraction_ = 1.0, predicted_ = 0.0;
-    bool f0_known_ = false;
-    double f0_ = 0.0;
-    double candidate_mean_[2] = {0.0, 0.0};
-    double candidate_m2_[2] = {0.0, 0.0}; // their sums of squared deviations
-    std::size_t evaluations_ = 0; // per candidate in this search (0: the option's)
+    SearchState search_;
 
-    // What the last step used.
-    Eigen::VectorXd last_gradient_;
-    Eigen::MatrixXd last_hessian_;
-    Eigen::VectorXd last_gradient_se_; // standard errors of the last estimates (+inf: unknown)
-    Eigen::MatrixXd last_hessian_se_;
-    double last_b_grad_ = 0.0, last_b_hess_ = 0.0;
-    std::uint32_t last_flags_ = 0;
-    double last_t_ = 0.0;
+    LastStep last_; // what the last step used
 };
 
 } // namespace libnpgpe
