@@ -45,6 +45,18 @@ public:
     }
 
 private:
+    // Too few reused samples for the least-squares fit: interpolate them by
+    // the least Frobenius norm change of the last Hessian, while no noise
+    // has been seen (under noise an interpolant fits the noise, and only an
+    // overdetermined fit estimates it).
+    static bool interpolate(EstimatorInputs &in, double &c) noexcept
+    {
+        if (in.prior_hessian == nullptr || in.noise.sd() > 0.0)
+            return false;
+        return in.regr.interpolate(in.ring, in.dist, in.reuse_radius, *in.prior_hessian, in.out.grad, in.out.hess,
+                                   c) == RegressionEstimator::Fit::ok;
+    }
+
     // The fit, from the ring under sample reuse; on success it updates the
     // noise estimate and the curvature that sets the noise floor of sigma.
     static bool fit(EstimatorInputs &in, double &c) noexcept
@@ -52,9 +64,10 @@ private:
         const bool reuse = in.ring.capacity() > 0;
         if (reuse)
             in.regr.refit_from(in.ring, in.dist, in.reuse_radius);
-        if (in.regr.estimate(in.dist, in.out.grad, in.out.hess, c) != RegressionEstimator::Fit::ok)
+        if (in.regr.estimate(in.dist, in.out.grad, in.out.hess, c) != RegressionEstimator::Fit::ok &&
+            !(reuse && interpolate(in, c)))
             return false;
-        if (reuse) // exact residuals: the normal equations' RSS cancels to rounding near convergence
+        if (reuse && in.regr.residual_dof() > 0) // exact residuals: the normal equations' RSS cancels to rounding near convergence
             in.regr.residuals_from(in.ring, in.dist, in.reuse_radius);
         // Residuals at the rounding level of the returns are no noise.
         const double sd = in.regr.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);

@@ -50,6 +50,9 @@ struct EstimatorInputs {
     // noise floor.
     EstimateBuffers &out;
     Eigen::VectorXd &floor_factor;
+    // The last step's Hessian (theta units, unscaled), from which a fit
+    // from fewer than p reused samples changes least; null: none.
+    const Eigen::MatrixXd *prior_hessian = nullptr;
 };
 
 struct Estimate {

@@ -18,6 +18,7 @@ core_sources = files(
   'pending_samples.cpp',
   'recommended.cpp',
   'regression_estimator.cpp',
+  'min_norm_fit.cpp',
   'sample_bound.cpp',
   'sample_ring.cpp',
   'sigma_adaptation.cpp',

@@ -11,7 +11,8 @@ Eigen::Index size_for(Eigen::Index dim) { return dim ? Eigen::Index(RegressionEs
 
 RegressionEstimator::RegressionEstimator(Eigen::Index dim)
     : dim_(dim), gram_(size_for(dim), size_for(dim)), rhs_(size_for(dim)), phi_(size_for(dim)),
-      beta_(size_for(dim)), coeff_(size_for(dim)), z_(dim), eig_(size_for(dim))
+      beta_(size_for(dim)), coeff_(size_for(dim)), z_(dim), eig_(size_for(dim)),
+      interp_(dim, size_for(dim) - 1), prior_z_(dim, dim), curv_z_(dim, dim)
 {
     reset();
 }
@@ -103,15 +104,53 @@ RegressionEstimator::Fit RegressionEstimator::estimate(const Gaussian &dist, Eig
     beta_.noalias() = eig_.eigenvectors() * coeff_;
     rss_ = std::fmax(0.0, rr_ - beta_.dot(rhs_));
 
-    // Back to theta: grad_i = b_i / sigma_i, H_ij = C_ij / (sigma_i sigma_j).
+    to_theta(dist, beta_[0], grad, hess, c);
+    return Fit::ok;
+}
+
+// Back to theta from the coefficients in beta_ (the constant given apart):
+// grad_i = b_i / sigma_i, H_ij = C_ij / (sigma_i sigma_j).
+void RegressionEstimator::to_theta(const Gaussian &dist, double c_scaled, Eigen::VectorXd &grad,
+                                   Eigen::MatrixXd &hess, double &c) const noexcept
+{
     const Eigen::VectorXd &sigma = dist.sigma;
-    c = std::ldexp(beta_[0], scale_.exponent()) + scale_.reference();
+    c = std::ldexp(c_scaled, scale_.exponent()) + scale_.reference();
     Eigen::Index k = 1 + dim_;
     for (Eigen::Index i = 0; i < dim_; ++i) {
         grad[i] = beta_[1 + i] / sigma[i];
         for (Eigen::Index j = i; j < dim_; ++j, ++k)
             hess(i, j) = hess(j, i) = beta_[k] / (sigma[i] * sigma[j]);
     }
+}
+
+RegressionEstimator::Fit RegressionEstimator::interpolate(const SampleRing &ring, const Gaussian &dist, double radius,
+                                                          const Eigen::MatrixXd &prior, Eigen::VectorXd &grad,
+                                                          Eigen::MatrixXd &hess, double &c) noexcept
+{
+    if (!allocated() || n_ >= static_cast<std::size_t>(gram_.rows()) ||
+        n_ < MinNormFit::min_points(static_cast<std::size_t>(dim_)))
+        return Fit::rank_deficient;
+    interp_.clear();
+    for (std::size_t k = 0; k < ring.size(); ++k)
+        if (near(ring, k, dist, radius))
+            interp_.add(z_, scale_.scaled(ring.ret(k)));
+    // The prior in z and in the returns' scale: C0_ij = sigma_i sigma_j H_ij 2^-exponent.
+    const Eigen::VectorXd &sigma = dist.sigma;
+    for (Eigen::Index j = 0; j < dim_; ++j)
+        for (Eigen::Index i = 0; i < dim_; ++i)
+            prior_z_(i, j) = std::ldexp(sigma[i] * sigma[j] * prior(i, j), -scale_.exponent());
+    double c_scaled = 0.0;
+    if (!prior_z_.allFinite() || !interp_.solve(prior_z_, c_scaled, z_, curv_z_))
+        return Fit::rank_deficient;
+    // Into beta_'s layout, so that the fit reads back as estimate()'s.
+    beta_[0] = c_scaled;
+    beta_.segment(1, dim_) = z_;
+    Eigen::Index k = 1 + dim_;
+    for (Eigen::Index i = 0; i < dim_; ++i)
+        for (Eigen::Index j = i; j < dim_; ++j, ++k)
+            beta_[k] = 0.5 * (curv_z_(i, j) + curv_z_(j, i));
+    rss_ = 0.0;
+    to_theta(dist, c_scaled, grad, hess, c);
     return Fit::ok;
 }
 

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "core/gaussian.hpp"
+#include "core/min_norm_fit.hpp"
 #include "core/return_scale.hpp"
 #include "core/sample_ring.hpp"
 #include "core/symmetric_eigen.hpp"
@@ -54,6 +55,15 @@ public:
     Fit estimate(const Gaussian &dist, Eigen::VectorXd &grad, Eigen::MatrixXd &hess, double &c) noexcept;
     int exponent() const noexcept { return scale_.exponent(); }
 
+    // After refit_from took fewer than p but at least
+    // MinNormFit::min_points(dim) samples: the quadratic through them whose
+    // Hessian differs least in Frobenius norm, in the standardized
+    // coordinates z, from `prior` (theta coordinates, unscaled; zero for the
+    // least-norm model), written as estimate() writes its fit. It has no
+    // residual degree of freedom: standard_errors() gives +infinity.
+    Fit interpolate(const SampleRing &ring, const Gaussian &dist, double radius, const Eigen::MatrixXd &prior,
+                    Eigen::VectorXd &grad, Eigen::MatrixXd &hess, double &c) noexcept;
+
     // After a successful estimate(): the standard errors of its gradient and
     // Hessian entries from the residuals (s^2 (Phi^T Phi)^-1), in theta
     // coordinates and scaled by 2^-exponent() as estimate()'s outputs;
@@ -87,6 +97,8 @@ public:
 
 private:
     void basis(const Eigen::Ref<const Eigen::VectorXd> &z, double sign) noexcept;
+    void to_theta(const Gaussian &dist, double c_scaled, Eigen::VectorXd &grad, Eigen::MatrixXd &hess,
+                  double &c) const noexcept; // from beta_
     bool near(const SampleRing &ring, std::size_t k, const Gaussian &dist, double radius) noexcept;
 
     Eigen::Index dim_;
@@ -94,6 +106,8 @@ private:
     Eigen::VectorXd rhs_;  // sum phi (R - R_0), scaled
     Eigen::VectorXd phi_, beta_, coeff_, z_;
     SymmetricEigen eig_;
+    MinNormFit interp_; // fits from fewer than p samples
+    Eigen::MatrixXd prior_z_, curv_z_; // their prior and fitted curvature in z
     ReturnScale scale_;
     std::size_t n_ = 0;
     double rr_ = 0.0;  // sum (R - R_0)^2, scaled by 2^-2 exponent

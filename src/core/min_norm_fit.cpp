@@ -1,0 +1,119 @@
+#include "core/min_norm_fit.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace libnpgpe {
+
+namespace {
+
+// The lower Cholesky factor of the leading n x n block of M, in place, by
+// plain loops (Eigen's blocked factorization and products may take heap
+// workspace at large sizes); whether M is positive definite with condition
+// at most max_cond, judged by the factor's diagonal (a lower bound).
+bool cholesky(Eigen::Ref<Eigen::MatrixXd> M, double max_cond) noexcept
+{
+    const Eigen::Index n = M.rows();
+    double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+        double d = M(j, j);
+        for (Eigen::Index k = 0; k < j; ++k)
+            d -= M(j, k) * M(j, k);
+        if (!(d > 0.0) || !std::isfinite(d))
+            return false;
+        const double l = std::sqrt(d);
+        M(j, j) = l;
+        lo = std::fmin(lo, l);
+        hi = std::fmax(hi, l);
+        for (Eigen::Index i = j + 1; i < n; ++i) {
+            double s = M(i, j);
+            for (Eigen::Index k = 0; k < j; ++k)
+                s -= M(i, k) * M(j, k);
+            M(i, j) = s / l;
+        }
+    }
+    return hi * hi < max_cond * lo * lo;
+}
+
+// x = (F F^T)^-1 x for the lower factor F.
+void solve_in_place(const Eigen::Ref<const Eigen::MatrixXd> &F, Eigen::Ref<Eigen::VectorXd> x) noexcept
+{
+    const Eigen::Index n = F.rows();
+    for (Eigen::Index i = 0; i < n; ++i) {
+        double s = x[i];
+        for (Eigen::Index k = 0; k < i; ++k)
+            s -= F(i, k) * x[k];
+        x[i] = s / F(i, i);
+    }
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+        double s = x[i];
+        for (Eigen::Index k = i + 1; k < n; ++k)
+            s -= F(k, i) * x[k];
+        x[i] = s / F(i, i);
+    }
+}
+
+} // namespace
+
+MinNormFit::MinNormFit(Eigen::Index dim, Eigen::Index max_points)
+    : dim_(dim), z_(dim, dim ? max_points : 0), r_(dim ? max_points : 0),
+      B_(dim ? max_points : 0, dim ? max_points : 0), X_(dim ? max_points : 0, dim ? dim + 1 : 0),
+      S_(dim ? dim + 1 : 0, dim ? dim + 1 : 0), g_(dim ? dim + 1 : 0), y_(dim ? max_points : 0), t_(dim)
+{
+}
+
+void MinNormFit::add(const Eigen::Ref<const Eigen::VectorXd> &z, double r) noexcept
+{
+    if (static_cast<Eigen::Index>(n_) >= capacity())
+        return;
+    z_.col(static_cast<Eigen::Index>(n_)) = z;
+    r_[static_cast<Eigen::Index>(n_)] = r;
+    ++n_;
+}
+
+bool MinNormFit::solve(const Eigen::MatrixXd &C0, double &c, Eigen::VectorXd &b, Eigen::MatrixXd &C) noexcept
+{
+    const Eigen::Index n = static_cast<Eigen::Index>(n_), m = dim_ + 1;
+    if (dim_ == 0 || n_ < min_points(static_cast<std::size_t>(dim_)))
+        return false;
+    auto B = B_.topLeftCorner(n, n);
+    auto X = X_.topRows(n);
+    auto y = y_.head(n);
+    // B = 1 + G + G.^2 / 4 with G = Z^T Z (lower triangle); X = L = [1, Z^T].
+    for (Eigen::Index j = 0; j < n; ++j) {
+        for (Eigen::Index i = j; i < n; ++i) {
+            const double g = z_.col(i).dot(z_.col(j));
+            B(i, j) = 1.0 + g + 0.25 * g * g;
+        }
+        X(j, 0) = 1.0;
+        X.row(j).tail(dim_) = z_.col(j).transpose();
+        t_.noalias() = C0 * z_.col(j); // the value less the prior's curvature
+        y[j] = r_[j] - 0.5 * z_.col(j).dot(t_);
+    }
+    if (!cholesky(B, max_condition))
+        return false;
+    for (Eigen::Index j = 0; j < m; ++j)
+        solve_in_place(B, X.col(j));
+    solve_in_place(B, y);
+    // S = L^T B^-1 L = L^T X and the right-hand side L^T B^-1 r = L^T y.
+    for (Eigen::Index j = 0; j < m; ++j) {
+        for (Eigen::Index i = j; i < m; ++i)
+            S_(i, j) = i == 0 ? X.col(j).sum() : z_.leftCols(n).row(i - 1).dot(X.col(j).transpose());
+        g_[j] = j == 0 ? y.sum() : z_.leftCols(n).row(j - 1).dot(y.transpose());
+    }
+    if (!cholesky(S_, max_condition))
+        return false;
+    solve_in_place(S_, g_);
+    // mu = B^-1 (r - L g) = y - X g; C = C0 + 1/2 sum mu_k z_k z_k^T.
+    for (Eigen::Index k = 0; k < n; ++k)
+        y[k] -= X.row(k).dot(g_);
+    c = g_[0];
+    b = g_.tail(dim_);
+    C = C0;
+    for (Eigen::Index k = 0; k < n; ++k)
+        for (Eigen::Index j = 0; j < dim_; ++j)
+            C.col(j) += (0.5 * y[k] * z_(j, k)) * z_.col(k);
+    return C.allFinite() && b.allFinite() && std::isfinite(c);
+}
+
+} // namespace libnpgpe
