@@ -31,9 +31,7 @@ import math
 import os
 import sys
 
-import nlopt
 import numpy as np
-from cmaes import CMA
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from cmaes_alternative import Lqr, Quad, arr, load  # noqa: E402  the bundled models through ctypes
@@ -158,6 +156,8 @@ class Oracle:
 
 
 def run_bobyqa(inst, o, seed):
+    import nlopt  # the peers only when asked for (--methods)
+
     opt = nlopt.opt(nlopt.LN_BOBYQA, inst.dim)
     opt.set_min_objective(lambda x, g: o(x))
     opt.set_initial_step(inst.step)
@@ -174,6 +174,8 @@ def run_bobyqa(inst, o, seed):
 
 
 def run_cmaes(inst, o, seed):
+    from cmaes import CMA
+
     opt = CMA(mean=inst.x0.copy(), sigma=inst.step, seed=seed)
     while not o.done():
         told = []

@@ -20,7 +20,8 @@ foreach t : core_tests
 endforeach
 
 # Internals, through the static archive.
-foreach t : ['test_newton_direction', 'test_symmetric_eigen', 'test_regression_stderr']
+foreach t : ['test_newton_direction', 'test_symmetric_eigen', 'test_regression_stderr',
+           'test_min_norm_fit']
   test(t, executable(t, t + '.cpp', dependencies : [npgpe_internal_dep, cmocka]), suite : 'core')
 endforeach
 

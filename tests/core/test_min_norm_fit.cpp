@@ -1,0 +1,235 @@
+// The least Frobenius norm fit from fewer samples than a quadratic has
+// coefficients (core/min_norm_fit.hpp, through the regression estimator's
+// ring) against truths computed apart: a full set recovers a quadratic's
+// gradient and Hessian exactly; a separable quadratic sampled on the axes
+// (BOBYQA's 2d + 1 initial points) gives its gradient and diagonal exactly
+// and no off-diagonal; random points give the solution of the KKT system
+// written out densely in the test and solved by complete orthogonal
+// decomposition; and with a prior Hessian the fit changes it least.
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+#include "core/gaussian.hpp"
+#include "core/min_norm_fit.hpp"
+#include "core/regression_estimator.hpp"
+#include "core/sample_ring.hpp"
+
+// cmocka's macros must come after the C++ headers.
+#include <cstdarg>
+#include <cstddef>
+#include <csetjmp>
+extern "C" {
+#include <cmocka.h>
+}
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+namespace {
+
+// J(theta) = c + g^T (theta - mu) + 1/2 (theta - mu)^T H (theta - mu).
+struct Quadratic {
+    double c;
+    VectorXd mu, g;
+    MatrixXd H;
+    double operator()(const VectorXd &theta) const
+    {
+        const VectorXd x = theta - mu;
+        return c + g.dot(x) + 0.5 * x.dot(H * x);
+    }
+};
+
+Quadratic random_quadratic(int d, std::mt19937 &rng)
+{
+    std::normal_distribution<double> normal(0.0, 1.0);
+    Quadratic q{normal(rng), VectorXd(d), VectorXd(d), MatrixXd(d, d)};
+    for (int i = 0; i < d; ++i) {
+        q.mu[i] = normal(rng);
+        q.g[i] = normal(rng);
+        for (int j = 0; j <= i; ++j)
+            q.H(i, j) = q.H(j, i) = normal(rng);
+    }
+    return q;
+}
+
+double max_abs(const MatrixXd &a) { return a.cwiseAbs().maxCoeff(); }
+
+} // namespace
+
+// p = (d+1)(d+2)/2 random samples: the least-squares fit is exact.
+static void test_full_set_recovers_gradient_and_hessian(void **state)
+{
+    (void)state;
+    const int d = 4;
+    std::mt19937 rng(7);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    const Quadratic q = random_quadratic(d, rng);
+    const VectorXd sigma = VectorXd::LinSpaced(d, 0.5, 2.0);
+    libnpgpe::Gaussian dist(q.mu.data(), sigma.data(), d);
+    const std::size_t p = libnpgpe::RegressionEstimator::coefficients(d);
+    libnpgpe::SampleRing ring(d, p);
+    for (std::size_t k = 0; k < p; ++k) {
+        VectorXd theta(d);
+        for (int i = 0; i < d; ++i)
+            theta[i] = q.mu[i] + sigma[i] * normal(rng);
+        ring.push(theta, q(theta));
+    }
+    libnpgpe::RegressionEstimator est(d);
+    assert_int_equal(est.refit_from(ring, dist, 1e9), p);
+    VectorXd g(d);
+    MatrixXd H(d, d);
+    double c = 0.0;
+    assert_true(est.estimate(dist, g, H, c) == libnpgpe::RegressionEstimator::Fit::ok);
+    const double s = std::ldexp(1.0, est.exponent());
+    assert_true(max_abs(s * g - q.g) < 1e-9);
+    assert_true(max_abs(s * H - q.H) < 1e-9);
+    assert_true(std::fabs(c - q.c) < 1e-9);
+}
+
+// J = c + b^T z + 1/2 sum a_i z_i^2 at z = 0, +-h e_i: every interpolant has
+// the gradient b and the diagonal a (second differences along the axes);
+// the off-diagonal entries are free, and least norm sets them to zero.
+static void test_separable_quadratic_on_the_axes(void **state)
+{
+    (void)state;
+    const int d = 5;
+    const double h = 1.5;
+    const VectorXd b = VectorXd::LinSpaced(d, -1.0, 2.0), a = VectorXd::LinSpaced(d, -3.0, 0.5);
+    const double c0 = 0.25;
+    libnpgpe::MinNormFit fit(d, 2 * d + 1);
+    auto f = [&](const VectorXd &z) { return c0 + b.dot(z) + 0.5 * (a.array() * z.array().square()).sum(); };
+    const VectorXd zero = VectorXd::Zero(d);
+    fit.add(zero, f(zero));
+    for (int i = 0; i < d; ++i)
+        for (double sgn : {1.0, -1.0}) {
+            const VectorXd z = sgn * h * VectorXd::Unit(d, i);
+            fit.add(z, f(z));
+        }
+    MatrixXd C(d, d);
+    VectorXd g(d);
+    double c = 0.0;
+    assert_true(fit.solve(MatrixXd::Zero(d, d), c, g, C));
+    assert_true(std::fabs(c - c0) < 1e-12);
+    assert_true(max_abs(g - b) < 1e-12);
+    assert_true(max_abs(C - MatrixXd(a.asDiagonal())) < 1e-12);
+}
+
+// The KKT system of min ||C - C0||_F s.t. q(z_k) = r_k in the unknowns
+// (c, b, the d(d+1)/2 entries of the upper triangle of D = C - C0), written
+// densely: minimize sum_i D_ii^2 + 2 sum_{i<j} D_ij^2 subject to M x = r',
+// x = W^-1 M_q^T lambda for the quadratic part, solved by complete
+// orthogonal decomposition of the full (p + n) x (p + n) matrix.
+static MatrixXd dense_least_change(const MatrixXd &Z, const VectorXd &r, const MatrixXd &C0, VectorXd &lin)
+{
+    const int d = static_cast<int>(Z.rows()), n = static_cast<int>(Z.cols());
+    const int p = (d + 1) * (d + 2) / 2, q = p - d - 1;
+    MatrixXd M(n, p);
+    VectorXd w(p), rhs(n);
+    for (int k = 0; k < n; ++k) {
+        const VectorXd z = Z.col(k);
+        M(k, 0) = 1.0;
+        M.row(k).segment(1, d) = z.transpose();
+        int col = d + 1;
+        for (int i = 0; i < d; ++i)
+            for (int j = i; j < d; ++j, ++col)
+                M(k, col) = i == j ? 0.5 * z[i] * z[i] : z[i] * z[j];
+        rhs[k] = r[k] - 0.5 * z.dot(C0 * z);
+    }
+    w.head(d + 1).setZero();
+    int col = d + 1;
+    for (int i = 0; i < d; ++i)
+        for (int j = i; j < d; ++j, ++col)
+            w[col] = i == j ? 1.0 : 2.0;
+    // [2W M^T; M 0] [x; -lambda] = [0; rhs]
+    MatrixXd K = MatrixXd::Zero(p + n, p + n);
+    K.topLeftCorner(p, p) = 2.0 * MatrixXd(w.asDiagonal());
+    K.topRightCorner(p, n) = M.transpose();
+    K.bottomLeftCorner(n, p) = M;
+    VectorXd y = VectorXd::Zero(p + n);
+    y.tail(n) = rhs;
+    const VectorXd x = K.completeOrthogonalDecomposition().solve(y).head(p);
+    (void)q;
+    lin = x.head(d + 1);
+    MatrixXd C = C0;
+    col = d + 1;
+    for (int i = 0; i < d; ++i)
+        for (int j = i; j < d; ++j, ++col) {
+            C(i, j) += x[col];
+            if (i != j)
+                C(j, i) += x[col];
+        }
+    return C;
+}
+
+static void check_against_dense(int d, int n, bool prior)
+{
+    std::mt19937 rng(11 + d * 100 + n);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    MatrixXd Z(d, n);
+    VectorXd r(n);
+    for (int k = 0; k < n; ++k) {
+        for (int i = 0; i < d; ++i)
+            Z(i, k) = normal(rng);
+        r[k] = normal(rng);
+    }
+    MatrixXd C0 = MatrixXd::Zero(d, d);
+    if (prior)
+        C0 = random_quadratic(d, rng).H;
+    libnpgpe::MinNormFit fit(d, n);
+    for (int k = 0; k < n; ++k)
+        fit.add(Z.col(k), r[k]);
+    MatrixXd C(d, d);
+    VectorXd g(d), lin(d + 1);
+    double c = 0.0;
+    assert_true(fit.solve(C0, c, g, C));
+    const MatrixXd C_dense = dense_least_change(Z, r, C0, lin);
+    assert_true(max_abs(C - C_dense) < 1e-8);
+    assert_true(max_abs(g - lin.tail(d)) < 1e-8);
+    assert_true(std::fabs(c - lin[0]) < 1e-8);
+    for (int k = 0; k < n; ++k) // and it interpolates
+        assert_true(std::fabs(c + g.dot(Z.col(k)) + 0.5 * Z.col(k).dot(C * Z.col(k)) - r[k]) < 1e-8);
+}
+
+static void test_random_points_match_the_dense_kkt_solution(void **state)
+{
+    (void)state;
+    check_against_dense(3, 7, false);
+    check_against_dense(4, 12, false);
+    check_against_dense(6, 20, false);
+}
+
+static void test_prior_hessian_changes_least(void **state)
+{
+    (void)state;
+    check_against_dense(3, 8, true);
+    check_against_dense(5, 15, true);
+}
+
+// Fewer than 2d + 1 points, or points on a line, are refused.
+static void test_too_few_or_degenerate_points_are_refused(void **state)
+{
+    (void)state;
+    const int d = 3;
+    libnpgpe::MinNormFit fit(d, 9);
+    MatrixXd C(d, d);
+    VectorXd g(d);
+    double c = 0.0;
+    for (int k = 0; k < 2 * d; ++k)
+        fit.add(VectorXd::Constant(d, k), 1.0 * k);
+    assert_false(fit.solve(MatrixXd::Zero(d, d), c, g, C));
+    fit.add(VectorXd::Constant(d, 7.0), 7.0); // 2d + 1 points, all on one line
+    assert_false(fit.solve(MatrixXd::Zero(d, d), c, g, C));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_full_set_recovers_gradient_and_hessian),
+        cmocka_unit_test(test_separable_quadratic_on_the_axes),
+        cmocka_unit_test(test_random_points_match_the_dense_kkt_solution),
+        cmocka_unit_test(test_prior_hessian_changes_least),
+        cmocka_unit_test(test_too_few_or_degenerate_points_are_refused),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
