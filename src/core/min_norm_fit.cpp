@@ -76,41 +76,64 @@ bool MinNormFit::solve(const Eigen::MatrixXd &C0, double &c, Eigen::VectorXd &b,
     const Eigen::Index n = static_cast<Eigen::Index>(n_), m = dim_ + 1;
     if (dim_ == 0 || n_ < min_points(static_cast<std::size_t>(dim_)))
         return false;
-    auto B = B_.topLeftCorner(n, n);
-    auto X = X_.topRows(n);
-    auto y = y_.head(n);
-    // B = 1 + G + G.^2 / 4 with G = Z^T Z (lower triangle); X = L = [1, Z^T].
+    // B = 1 + G + G.^2 / 4 with G = Z^T Z, factorized row by row over the
+    // points newest first, each kept only if it is independent of those kept
+    // (pivot above max_condition^-1 of its diagonal): antithetic pairs beyond
+    // d, for one, repeat a gradient condition. The points kept move to the
+    // front; the others are dropped.
+    Eigen::Index kept = 0;
     for (Eigen::Index j = 0; j < n; ++j) {
-        for (Eigen::Index i = j; i < n; ++i) {
-            const double g = z_.col(i).dot(z_.col(j));
-            B(i, j) = 1.0 + g + 0.25 * g * g;
+        const auto zj = z_.col(j);
+        const double gjj = zj.squaredNorm(), bjj = 1.0 + gjj + 0.25 * gjj * gjj;
+        double pivot = bjj;
+        for (Eigen::Index i = 0; i < kept; ++i) {
+            const double g = z_.col(i).dot(zj);
+            double s = 1.0 + g + 0.25 * g * g;
+            for (Eigen::Index k = 0; k < i; ++k)
+                s -= B_(i, k) * B_(kept, k);
+            B_(kept, i) = s / B_(i, i);
+            pivot -= B_(kept, i) * B_(kept, i);
         }
+        if (!(pivot * max_condition > bjj) || !std::isfinite(pivot))
+            continue;
+        B_(kept, kept) = std::sqrt(pivot);
+        if (kept != j) {
+            z_.col(kept) = zj;
+            r_[kept] = r_[j];
+        }
+        ++kept;
+    }
+    n_ = static_cast<std::size_t>(kept);
+    if (static_cast<std::size_t>(kept) < min_points(static_cast<std::size_t>(dim_)))
+        return false;
+    const auto B = B_.topLeftCorner(kept, kept);
+    auto X = X_.topRows(kept);
+    auto y = y_.head(kept);
+    for (Eigen::Index j = 0; j < kept; ++j) { // X = L = [1, Z^T]; y = r less the prior's curvature
         X(j, 0) = 1.0;
         X.row(j).tail(dim_) = z_.col(j).transpose();
-        t_.noalias() = C0 * z_.col(j); // the value less the prior's curvature
+        t_.noalias() = C0 * z_.col(j);
         y[j] = r_[j] - 0.5 * z_.col(j).dot(t_);
     }
-    if (!cholesky(B, max_condition))
-        return false;
     for (Eigen::Index j = 0; j < m; ++j)
         solve_in_place(B, X.col(j));
     solve_in_place(B, y);
     // S = L^T B^-1 L = L^T X and the right-hand side L^T B^-1 r = L^T y.
     for (Eigen::Index j = 0; j < m; ++j) {
         for (Eigen::Index i = j; i < m; ++i)
-            S_(i, j) = i == 0 ? X.col(j).sum() : z_.leftCols(n).row(i - 1).dot(X.col(j).transpose());
-        g_[j] = j == 0 ? y.sum() : z_.leftCols(n).row(j - 1).dot(y.transpose());
+            S_(i, j) = i == 0 ? X.col(j).sum() : z_.leftCols(kept).row(i - 1).dot(X.col(j).transpose());
+        g_[j] = j == 0 ? y.sum() : z_.leftCols(kept).row(j - 1).dot(y.transpose());
     }
     if (!cholesky(S_, max_condition))
         return false;
     solve_in_place(S_, g_);
     // mu = B^-1 (r - L g) = y - X g; C = C0 + 1/2 sum mu_k z_k z_k^T.
-    for (Eigen::Index k = 0; k < n; ++k)
+    for (Eigen::Index k = 0; k < kept; ++k)
         y[k] -= X.row(k).dot(g_);
     c = g_[0];
     b = g_.tail(dim_);
     C = C0;
-    for (Eigen::Index k = 0; k < n; ++k)
+    for (Eigen::Index k = 0; k < kept; ++k)
         for (Eigen::Index j = 0; j < dim_; ++j)
             C.col(j) += (0.5 * y[k] * z_(j, k)) * z_.col(k);
     return C.allFinite() && b.allFinite() && std::isfinite(c);

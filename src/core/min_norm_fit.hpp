@@ -39,9 +39,12 @@ public:
     void add(const Eigen::Ref<const Eigen::VectorXd> &z, double r) noexcept;
 
     // The model through the points with ||C - C0||_F least (C0, C symmetric,
-    // dim x dim; C may alias nothing else). False if there are fewer than
-    // min_points(), or the points are affinely dependent or ill-conditioned
-    // (outputs then unspecified).
+    // dim x dim; C may alias nothing else). Points that no quadratic through
+    // the earlier ones can interpolate independently (a pivot below
+    // max_condition^-1 of its diagonal) are dropped, the earliest added kept
+    // first; count() then tells how many remain. False if fewer than
+    // min_points() remain or their linear part is ill-conditioned (outputs
+    // then unspecified).
     bool solve(const Eigen::MatrixXd &C0, double &c, Eigen::VectorXd &b, Eigen::MatrixXd &C) noexcept;
 
 private:
