@@ -64,14 +64,16 @@ private:
         const bool reuse = in.ring.capacity() > 0;
         if (reuse)
             in.regr.refit_from(in.ring, in.dist, in.reuse_radius);
-        if (in.regr.estimate(in.dist, in.out.grad, in.out.hess, c) != RegressionEstimator::Fit::ok &&
-            !(reuse && interpolate(in, c)))
+        const bool fitted = in.regr.estimate(in.dist, in.out.grad, in.out.hess, c) == RegressionEstimator::Fit::ok;
+        if (!fitted && !(reuse && interpolate(in, c)))
             return false;
-        if (reuse && in.regr.residual_dof() > 0) // exact residuals: the normal equations' RSS cancels to rounding near convergence
-            in.regr.residuals_from(in.ring, in.dist, in.reuse_radius);
-        // Residuals at the rounding level of the returns are no noise.
-        const double sd = in.regr.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
-        in.noise.observe_residuals(sd > resolution ? sd : 0.0, in.regr.residual_dof());
+        if (fitted) { // an interpolant has no residuals: it tells nothing of the noise
+            if (reuse) // exact residuals: the normal equations' RSS cancels to rounding near convergence
+                in.regr.residuals_from(in.ring, in.dist, in.reuse_radius);
+            // Residuals at the rounding level of the returns are no noise.
+            const double sd = in.regr.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
+            in.noise.observe_residuals(sd > resolution ? sd : 0.0, in.regr.residual_dof());
+        }
         in.regr.standard_errors(in.dist, in.out.grad_se, in.out.hess_se);
         SigmaAdaptation::floor_factor(in.out.hess, in.out.hess_se, in.regr.exponent(), in.floor_factor);
         return true;
