@@ -57,8 +57,8 @@ void solve_in_place(const Eigen::Ref<const Eigen::MatrixXd> &F, Eigen::Ref<Eigen
 
 MinNormFit::MinNormFit(Eigen::Index dim, Eigen::Index max_points)
     : dim_(dim), z_(dim, dim ? max_points : 0), r_(dim ? max_points : 0),
-      B_(dim ? max_points : 0, dim ? max_points : 0), X_(dim ? max_points : 0, dim ? dim + 1 : 0),
-      S_(dim ? dim + 1 : 0, dim ? dim + 1 : 0), g_(dim ? dim + 1 : 0), y_(dim ? max_points : 0), t_(dim)
+      B_(dim ? max_points : 0, dim ? max_points : 0), X_(dim ? max_points : 0, dim ? dim + 2 : 0),
+      S_(dim ? dim + 2 : 0, dim ? dim + 2 : 0), g_(dim ? dim + 2 : 0), y_(dim ? max_points : 0), t_(dim)
 {
 }
 
@@ -73,10 +73,10 @@ void MinNormFit::add(const Eigen::Ref<const Eigen::VectorXd> &z, double r) noexc
 
 bool MinNormFit::solve(const Eigen::MatrixXd &C0, double &c, Eigen::VectorXd &b, Eigen::MatrixXd &C) noexcept
 {
-    const Eigen::Index n = static_cast<Eigen::Index>(n_), m = dim_ + 1;
+    const Eigen::Index n = static_cast<Eigen::Index>(n_), m = dim_ + 2;
     if (dim_ == 0 || n_ < min_points(static_cast<std::size_t>(dim_)))
         return false;
-    // B = 1 + G + G.^2 / 4 with G = Z^T Z, factorized row by row over the
+    // B = 1 + G + G.^2 / 4 + diag(G) diag(G)^T / 4 with G = Z^T Z, factorized row by row over the
     // points newest first, each kept only if it is independent of those kept
     // (pivot above max_condition^-1 of its diagonal): antithetic pairs beyond
     // d, for one, repeat a gradient condition. The points kept move to the
@@ -84,11 +84,11 @@ bool MinNormFit::solve(const Eigen::MatrixXd &C0, double &c, Eigen::VectorXd &b,
     Eigen::Index kept = 0;
     for (Eigen::Index j = 0; j < n; ++j) {
         const auto zj = z_.col(j);
-        const double gjj = zj.squaredNorm(), bjj = 1.0 + gjj + 0.25 * gjj * gjj;
+        const double gjj = zj.squaredNorm(), bjj = 1.0 + gjj + 0.5 * gjj * gjj;
         double pivot = bjj;
         for (Eigen::Index i = 0; i < kept; ++i) {
             const double g = z_.col(i).dot(zj);
-            double s = 1.0 + g + 0.25 * g * g;
+            double s = 1.0 + g + 0.25 * g * g + 0.25 * z_.col(i).squaredNorm() * gjj;
             for (Eigen::Index k = 0; k < i; ++k)
                 s -= B_(i, k) * B_(kept, k);
             B_(kept, i) = s / B_(i, i);
@@ -109,9 +109,13 @@ bool MinNormFit::solve(const Eigen::MatrixXd &C0, double &c, Eigen::VectorXd &b,
     const auto B = B_.topLeftCorner(kept, kept);
     auto X = X_.topRows(kept);
     auto y = y_.head(kept);
-    for (Eigen::Index j = 0; j < kept; ++j) { // X = L = [1, Z^T]; y = r less the prior's curvature
-        X(j, 0) = 1.0;
-        X.row(j).tail(dim_) = z_.col(j).transpose();
+    // L_k = [1, z_k^T, |z_k|^2 / 2]; ell(k, i) = L_ki.
+    const auto ell = [&](Eigen::Index k, Eigen::Index i) {
+        return i == 0 ? 1.0 : i <= dim_ ? z_(i - 1, k) : 0.5 * z_.col(k).squaredNorm();
+    };
+    for (Eigen::Index j = 0; j < kept; ++j) { // X = L; y = r less the prior's curvature
+        for (Eigen::Index i = 0; i < m; ++i)
+            X(j, i) = ell(j, i);
         t_.noalias() = C0 * z_.col(j);
         y[j] = r_[j] - 0.5 * z_.col(j).dot(t_);
     }
@@ -119,20 +123,25 @@ bool MinNormFit::solve(const Eigen::MatrixXd &C0, double &c, Eigen::VectorXd &b,
         solve_in_place(B, X.col(j));
     solve_in_place(B, y);
     // S = L^T B^-1 L = L^T X and the right-hand side L^T B^-1 r = L^T y.
-    for (Eigen::Index j = 0; j < m; ++j) {
-        for (Eigen::Index i = j; i < m; ++i)
-            S_(i, j) = i == 0 ? X.col(j).sum() : z_.leftCols(kept).row(i - 1).dot(X.col(j).transpose());
-        g_[j] = j == 0 ? y.sum() : z_.leftCols(kept).row(j - 1).dot(y.transpose());
-    }
+    S_.setZero();
+    g_.setZero();
+    for (Eigen::Index k = 0; k < kept; ++k)
+        for (Eigen::Index i = 0; i < m; ++i) {
+            const double l = ell(k, i);
+            for (Eigen::Index j = 0; j <= i; ++j)
+                S_(i, j) += l * X(k, j);
+            g_[i] += l * y[k];
+        }
     if (!cholesky(S_, max_condition))
         return false;
     solve_in_place(S_, g_);
-    // mu = B^-1 (r - L g) = y - X g; C = C0 + 1/2 sum mu_k z_k z_k^T.
+    // mu = B^-1 (r - L g) = y - X g; C = C0 + alpha I + 1/2 sum mu_k z_k z_k^T.
     for (Eigen::Index k = 0; k < kept; ++k)
         y[k] -= X.row(k).dot(g_);
     c = g_[0];
-    b = g_.tail(dim_);
+    b = g_.segment(1, dim_);
     C = C0;
+    C.diagonal().array() += g_[m - 1];
     for (Eigen::Index k = 0; k < kept; ++k)
         for (Eigen::Index j = 0; j < dim_; ++j)
             C.col(j) += (0.5 * y[k] * z_(j, k)) * z_.col(k);

@@ -3,9 +3,10 @@
 // ring) against truths computed apart: a full set recovers a quadratic's
 // gradient and Hessian exactly; a separable quadratic sampled on the axes
 // (BOBYQA's 2d + 1 initial points) gives its gradient and diagonal exactly
-// and no off-diagonal; random points give the solution of the KKT system
-// written out densely in the test and solved by complete orthogonal
-// decomposition; and with a prior Hessian the fit changes it least.
+// and no off-diagonal; an isotropic quadratic is exact from d + 2 points;
+// random points give the solution of the KKT system written out densely in
+// the test and solved by complete orthogonal decomposition; and with a prior
+// Hessian the fit changes it least, modulo a multiple of the identity.
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
@@ -115,33 +116,33 @@ static void test_separable_quadratic_on_the_axes(void **state)
     assert_true(max_abs(C - MatrixXd(a.asDiagonal())) < 1e-12);
 }
 
-// The KKT system of min ||C - C0||_F s.t. q(z_k) = r_k in the unknowns
-// (c, b, the d(d+1)/2 entries of the upper triangle of D = C - C0), written
-// densely: minimize sum_i D_ii^2 + 2 sum_{i<j} D_ij^2 subject to M x = r',
-// x = W^-1 M_q^T lambda for the quadratic part, solved by complete
-// orthogonal decomposition of the full (p + n) x (p + n) matrix.
+// The KKT system of min ||D||_F, C = C0 + alpha I + D, s.t. q(z_k) = r_k,
+// in the unknowns x = (c, b, alpha, the d(d+1)/2 entries of D's upper
+// triangle), written densely: minimize sum_i D_ii^2 + 2 sum_{i<j} D_ij^2
+// (x^T W x) subject to M x = r - 1/2 z^T C0 z, through
+// [2W M^T; M 0] [x; -lambda] = [0; rhs] solved by complete orthogonal
+// decomposition of the full matrix.
 static MatrixXd dense_least_change(const MatrixXd &Z, const VectorXd &r, const MatrixXd &C0, VectorXd &lin)
 {
     const int d = static_cast<int>(Z.rows()), n = static_cast<int>(Z.cols());
-    const int p = (d + 1) * (d + 2) / 2, q = p - d - 1;
+    const int p = (d + 1) * (d + 2) / 2 + 1; // with alpha
     MatrixXd M(n, p);
-    VectorXd w(p), rhs(n);
+    VectorXd w = VectorXd::Zero(p), rhs(n);
     for (int k = 0; k < n; ++k) {
         const VectorXd z = Z.col(k);
         M(k, 0) = 1.0;
         M.row(k).segment(1, d) = z.transpose();
-        int col = d + 1;
+        M(k, d + 1) = 0.5 * z.squaredNorm();
+        int col = d + 2;
         for (int i = 0; i < d; ++i)
             for (int j = i; j < d; ++j, ++col)
                 M(k, col) = i == j ? 0.5 * z[i] * z[i] : z[i] * z[j];
         rhs[k] = r[k] - 0.5 * z.dot(C0 * z);
     }
-    w.head(d + 1).setZero();
-    int col = d + 1;
+    int col = d + 2;
     for (int i = 0; i < d; ++i)
         for (int j = i; j < d; ++j, ++col)
             w[col] = i == j ? 1.0 : 2.0;
-    // [2W M^T; M 0] [x; -lambda] = [0; rhs]
     MatrixXd K = MatrixXd::Zero(p + n, p + n);
     K.topLeftCorner(p, p) = 2.0 * MatrixXd(w.asDiagonal());
     K.topRightCorner(p, n) = M.transpose();
@@ -149,10 +150,9 @@ static MatrixXd dense_least_change(const MatrixXd &Z, const VectorXd &r, const M
     VectorXd y = VectorXd::Zero(p + n);
     y.tail(n) = rhs;
     const VectorXd x = K.completeOrthogonalDecomposition().solve(y).head(p);
-    (void)q;
     lin = x.head(d + 1);
-    MatrixXd C = C0;
-    col = d + 1;
+    MatrixXd C = C0 + x[d + 1] * MatrixXd::Identity(d, d);
+    col = d + 2;
     for (int i = 0; i < d; ++i)
         for (int j = i; j < d; ++j, ++col) {
             C(i, j) += x[col];
@@ -206,7 +206,32 @@ static void test_prior_hessian_changes_least(void **state)
     check_against_dense(5, 15, true);
 }
 
-// Fewer than 2d + 1 points, or points on a line, are refused.
+// J = c + b^T z + a/2 |z|^2 from d + 2 random points: exact.
+static void test_isotropic_quadratic_from_d_plus_2_points(void **state)
+{
+    (void)state;
+    const int d = 6;
+    std::mt19937 rng(5);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    const VectorXd b = VectorXd::LinSpaced(d, 1.0, -2.0);
+    const double a = -1.75, c0 = 3.0;
+    libnpgpe::MinNormFit fit(d, d + 2);
+    for (int k = 0; k < d + 2; ++k) {
+        VectorXd z(d);
+        for (int i = 0; i < d; ++i)
+            z[i] = normal(rng);
+        fit.add(z, c0 + b.dot(z) + 0.5 * a * z.squaredNorm());
+    }
+    MatrixXd C(d, d);
+    VectorXd g(d);
+    double c = 0.0;
+    assert_true(fit.solve(MatrixXd::Zero(d, d), c, g, C));
+    assert_true(std::fabs(c - c0) < 1e-10);
+    assert_true(max_abs(g - b) < 1e-10);
+    assert_true(max_abs(C - a * MatrixXd::Identity(d, d)) < 1e-10);
+}
+
+// Fewer than d + 2 points, or d + 2 points on a line, are refused.
 static void test_too_few_or_degenerate_points_are_refused(void **state)
 {
     (void)state;
@@ -215,10 +240,10 @@ static void test_too_few_or_degenerate_points_are_refused(void **state)
     MatrixXd C(d, d);
     VectorXd g(d);
     double c = 0.0;
-    for (int k = 0; k < 2 * d; ++k)
+    for (int k = 0; k < d + 1; ++k)
         fit.add(VectorXd::Constant(d, k), 1.0 * k);
     assert_false(fit.solve(MatrixXd::Zero(d, d), c, g, C));
-    fit.add(VectorXd::Constant(d, 7.0), 7.0); // 2d + 1 points, all on one line
+    fit.add(VectorXd::Constant(d, 7.0), 7.0); // d + 2 points, all on one line
     assert_false(fit.solve(MatrixXd::Zero(d, d), c, g, C));
 }
 
@@ -229,6 +254,7 @@ int main(void)
         cmocka_unit_test(test_separable_quadratic_on_the_axes),
         cmocka_unit_test(test_random_points_match_the_dense_kkt_solution),
         cmocka_unit_test(test_prior_hessian_changes_least),
+        cmocka_unit_test(test_isotropic_quadratic_from_d_plus_2_points),
         cmocka_unit_test(test_too_few_or_degenerate_points_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
