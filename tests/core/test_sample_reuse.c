@@ -49,10 +49,13 @@ static double relative_error(const double *a, const double *b, size_t n)
 }
 
 /* d = 3: the fit has p = 10 coefficients; the batch is 4. The first
- * iteration gathers batches at mu0 until 12 samples determine the model; the
- * second, from the Newton point, needs a single batch of 4 new samples: the
- * 12 old ones lie within the reuse radius. Both fits are exact on a
- * quadratic, so the gradient and Hessian equal -M (mu - theta*) and -M. */
+ * iteration gathers batches at mu0 until d + 2 = 5 samples determine the
+ * least Frobenius norm model: two batches, 8 samples, fewer than p. The
+ * second, from where that model's Newton step led, needs a single batch of 4
+ * new samples: with the 8 old ones, within the reuse radius, they determine
+ * the least-squares fit, exact on a quadratic, so the gradient and Hessian
+ * equal -M (mu - theta*) and -M and the Newton step lands on theta*. The
+ * third, again from 4 new samples, finds a zero gradient there. */
 static void test_reuse_fits_a_quadratic_exactly_from_fewer_new_samples(void **state)
 {
     (void)state;
@@ -71,19 +74,24 @@ static void test_reuse_fits_a_quadratic_exactly_from_fewer_new_samples(void **st
     assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);
 
     const size_t first = run_iteration(h, quadratic_objective, &q);
-    assert_int_equal(first, 12); /* three batches: the first two leave the design rank deficient */
+    assert_int_equal(first, 8); /* two batches: the first is fewer than d + 2 samples */
+    assert_true(first < p);
+    double mu1[MAX_DIM];
+    assert_int_equal(npgpe_get_mean(h, mu1), NPGPE_OK);
+
+    const size_t second = run_iteration(h, quadratic_objective, &q);
+    assert_int_equal(second, batch);
     assert_int_equal(npgpe_get_gradient(h, g), NPGPE_OK);
     assert_int_equal(npgpe_get_hessian(h, H), NPGPE_OK);
-    quadratic_gradient(&q, mu0, g_exact);
+    quadratic_gradient(&q, mu1, g_exact);
     assert_true(relative_error(g, g_exact, d) < 1e-8);
     for (size_t k = 0; k < d * d; ++k)
         assert_true(fabs(H[k] + q.M[k]) < 1e-8);
     assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK); /* the exact Newton step lands on theta* */
     assert_true(relative_error(mu, q.theta_star, d) < 1e-8);
 
-    const size_t second = run_iteration(h, quadratic_objective, &q);
-    assert_int_equal(second, batch);
-    assert_true(second < p);
+    const size_t third = run_iteration(h, quadratic_objective, &q);
+    assert_int_equal(third, batch);
     assert_int_equal(npgpe_get_gradient(h, g), NPGPE_OK);
     assert_int_equal(npgpe_get_hessian(h, H), NPGPE_OK);
     for (size_t i = 0; i < d; ++i)
@@ -124,8 +132,8 @@ static void test_noise_estimate_matches_the_known_noise_level(void **state)
  * adaptation would shrink sigma as the steps shorten near theta*, but never
  * below min(sqrt(2 s / |H_ii|), sigma0_i), the sigma at which a sample's
  * curvature signal 1/2 |H_ii| sigma_i^2 equals the noise. Checked after every
- * iteration against the handle's own s and H, and at the end against the true
- * noise and curvature (s within 25 %, the bound then within 12 %: 0.8 slack). */
+ * iteration that has a noise estimate against the handle's own s and H, and
+ * at the end against the true noise and curvature (s within 25 %, the bound then within 12 %: 0.8 slack). */
 static void test_sigma_never_falls_below_its_noise_bound(void **state)
 {
     (void)state;
@@ -141,7 +149,12 @@ static void test_sigma_never_falls_below_its_noise_bound(void **state)
         run_iteration(h, noisy_objective, &nq);
         assert_int_equal(npgpe_get_sigma(h, sigma), NPGPE_OK);
         assert_int_equal(npgpe_get_hessian(h, H), NPGPE_OK);
-        assert_int_equal(npgpe_get_noise_estimate(h, &s), NPGPE_OK);
+        if (npgpe_get_noise_estimate(h, &s) == NPGPE_ESTATE) {
+            /* Only before the first least-squares fit: a least-norm model
+             * interpolates its samples and has no residuals to tell the noise. */
+            assert_true(it < 3);
+            continue;
+        }
         for (size_t i = 0; i < d; ++i) {
             const double bound = fmin(sqrt(2.0 * s / fabs(H[i * d + i])), sigma0[i]);
             assert_true(sigma[i] >= bound * (1.0 - 1e-12));
@@ -159,12 +172,12 @@ static void test_sigma_never_falls_below_its_noise_bound(void **state)
 }
 
 /* npgpe_create_recommended: its batch, its refusals, and that it reaches the
- * closed-form optimum of a deterministic quadratic in one iteration of fewer
- * than 2p returns. */
+ * closed-form optimum of a deterministic quadratic in fewer than 2p returns,
+ * its first step improving J from a single batch of fewer than p. */
 static void test_recommended_handle_converges_on_a_quadratic(void **state)
 {
     (void)state;
-    const size_t d = 4;
+    const size_t d = 4, p = 15;
     const quadratic q = quadratic_make(d);
     const double mu0[4] = {1, 1, 1, 1}, sigma0[4] = {0.5, 0.5, 0.5, 0.5};
     npgpe *h = (npgpe *)&h;
@@ -175,12 +188,19 @@ static void test_recommended_handle_converges_on_a_quadratic(void **state)
     assert_int_equal(npgpe_create_recommended(&h, d, mu0, sigma0, 1), NPGPE_OK);
     assert_int_equal(npgpe_batch_size(h), 6); /* the smallest even number >= d + 1 */
     double mu[4];
-    /* Three batches of 6 determine the p = 15 coefficients; the line search
-     * then accepts the exact Newton step. */
-    const size_t told = run_iteration(h, quadratic_objective, &q);
-    assert_true(told < 2 * 15);
+    /* One batch of 6 >= d + 2 gives the least-norm model; the line search
+     * along its Newton direction accepts only a mean that improves J. */
+    size_t told = run_iteration(h, quadratic_objective, &q);
     assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
+    assert_true(quadratic_value(&q, mu) > quadratic_value(&q, mu0));
+    /* Once the ring holds p samples the fit is exact and the line search
+     * accepts the exact Newton step. */
+    for (int it = 0; it < 4 && relative_error(mu, q.theta_star, d) >= 1e-8; ++it) {
+        told += run_iteration(h, quadratic_objective, &q);
+        assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
+    }
     assert_true(relative_error(mu, q.theta_star, d) < 1e-8);
+    assert_true(told < 2 * p);
     for (int it = 0; it < 20; ++it) /* and stays there */
         run_iteration(h, quadratic_objective, &q);
     assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
