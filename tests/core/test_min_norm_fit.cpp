@@ -56,6 +56,19 @@ Quadratic random_quadratic(int d, std::mt19937 &rng)
 
 double max_abs(const MatrixXd &a) { return a.cwiseAbs().maxCoeff(); }
 
+// The fit without a prior is c0 + b^T z + 1/2 z^T C0 z within tol.
+void expect_model(libnpgpe::MinNormFit &fit, double c0, const VectorXd &b, const MatrixXd &C0, double tol)
+{
+    const Eigen::Index d = b.size();
+    MatrixXd C(d, d);
+    VectorXd g(d);
+    double c = 0.0;
+    assert_true(fit.solve(MatrixXd::Zero(d, d), c, g, C));
+    assert_true(std::fabs(c - c0) < tol);
+    assert_true(max_abs(g - b) < tol);
+    assert_true(max_abs(C - C0) < tol);
+}
+
 } // namespace
 
 // p = (d+1)(d+2)/2 random samples: the least-squares fit is exact.
@@ -107,13 +120,7 @@ static void test_separable_quadratic_on_the_axes(void **state)
             const VectorXd z = sgn * h * VectorXd::Unit(d, i);
             fit.add(z, f(z));
         }
-    MatrixXd C(d, d);
-    VectorXd g(d);
-    double c = 0.0;
-    assert_true(fit.solve(MatrixXd::Zero(d, d), c, g, C));
-    assert_true(std::fabs(c - c0) < 1e-12);
-    assert_true(max_abs(g - b) < 1e-12);
-    assert_true(max_abs(C - MatrixXd(a.asDiagonal())) < 1e-12);
+    expect_model(fit, c0, b, MatrixXd(a.asDiagonal()), 1e-12);
 }
 
 // The KKT system of min ||D||_F, C = C0 + alpha I + D, s.t. q(z_k) = r_k,
@@ -222,13 +229,7 @@ static void test_isotropic_quadratic_from_d_plus_2_points(void **state)
             z[i] = normal(rng);
         fit.add(z, c0 + b.dot(z) + 0.5 * a * z.squaredNorm());
     }
-    MatrixXd C(d, d);
-    VectorXd g(d);
-    double c = 0.0;
-    assert_true(fit.solve(MatrixXd::Zero(d, d), c, g, C));
-    assert_true(std::fabs(c - c0) < 1e-10);
-    assert_true(max_abs(g - b) < 1e-10);
-    assert_true(max_abs(C - a * MatrixXd::Identity(d, d)) < 1e-10);
+    expect_model(fit, c0, b, a * MatrixXd::Identity(d, d), 1e-10);
 }
 
 // Fewer than d + 2 points, or d + 2 points on a line, are refused.
