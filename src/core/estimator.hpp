@@ -1,7 +1,9 @@
 // The estimates a batch gives the step (npgpe_estimator), one strategy per
 // value: the score estimator of Eq. (2) with its baselines, and the
 // least-squares quadratic fit, which falls back to the score estimator when
-// its design is degenerate. Both write the same workspaces and leave the
+// its design is degenerate (under sample reuse: to the least Frobenius norm
+// interpolant of fewer than p samples, core/min_norm_fit.hpp, or else to
+// another batch). Both write the same workspaces and leave the
 // update rule (PGPE, natural, Newton) to the engine.
 #pragma once
 
