@@ -45,7 +45,7 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
                        opt_.antithetic ? NPGPE_BASELINE_NONE : opt_.gradient_baseline, opt_.hessian_baseline,
                        newton(), split_baselines(), reuse_radius(), est_,
                        floor_factor_};
-    in.prior_hessian = &last_hessian_;
+    in.prior_hessian = &last_.hessian;
     Estimate est;
     if (estimator(newton() ? opt_.estimator : NPGPE_ESTIMATOR_SCORE).estimate(in, est) ==
         Estimator::Result::more_samples) {
