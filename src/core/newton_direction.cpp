@@ -14,7 +14,9 @@ void NewtonDirection::eigenvalue_stderrs() noexcept
         auto q = q_.leftCols(w);
         auto t = t_.leftCols(w);
         q = V.middleCols(first, w).cwiseAbs2();
-        t.noalias() = s2_ * q;
+        // S is symmetric: entry (i, k) as the contiguous dot product S(:, i) . q(:, k).
+        // Coefficient-based, since a blocked product allocates its workspace at large d.
+        t.noalias() = s2_.transpose().lazyProduct(q);
         for (Eigen::Index k = 0; k < w; ++k) {
             const double var = 2.0 * q.col(k).dot(t.col(k)) - q.col(k).cwiseAbs2().dot(s2_.diagonal());
             stderr_[first + k] = var > 0.0 ? std::sqrt(var) : 0.0;

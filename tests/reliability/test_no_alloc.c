@@ -375,6 +375,39 @@ static npgpe_status create_newton3(void *out)
     return npgpe_create(out, NPGPE_NEWTON, 3, mean0, sigma, 10, 5);
 }
 
+/* At large d the noise-aware step's matrix products are where Eigen would
+ * reach for heap workspace (its blocked products allocate above 128 KiB of
+ * blocking buffers): a Newton step at d = 300 must allocate nothing. */
+static void test_newton_step_at_large_dim_allocates_nothing(void **state)
+{
+    (void)state;
+    enum { D = 300, BATCH = 400 };
+    static double mean0[D], sigma[D], theta[D];
+    for (size_t i = 0; i < D; ++i) {
+        mean0[i] = 0.01 * (double)(i % 7);
+        sigma[i] = 0.1;
+    }
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, D, mean0, sigma, BATCH, 3), NPGPE_OK);
+    const int counting = alloc_counter_works() && library_calls_are_counted();
+    for (int it = 0; it < 2; ++it) {
+        uint64_t id;
+        while (npgpe_asks_left(h) > 0) {
+            assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
+            double r = 0.0;
+            for (size_t i = 0; i < D; ++i)
+                r -= (1.0 + (double)(i % 3)) * theta[i] * theta[i];
+            assert_int_equal(npgpe_report_return(h, id, r), NPGPE_OK);
+        }
+        alloc_counter_start();
+        assert_int_equal(npgpe_step(h), NPGPE_OK);
+        const alloc_counts n = alloc_counter_stop();
+        if (counting && (n.allocations || n.news))
+            fail_msg("Newton step %d at d = %d: %lu allocations, %lu new", it, D, n.allocations, n.news);
+    }
+    npgpe_destroy(h);
+}
+
 static void test_failed_allocation_in_create_is_enomem_and_leaks_nothing(void **state)
 {
     (void)state;
@@ -442,6 +475,7 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_loop_allocates_nothing_with_a_small_pending_window),
     cmocka_unit_test(test_newton_options_allocate_nothing),
     cmocka_unit_test(test_sample_reuse_and_adaptive_sampling_allocate_nothing),
+    cmocka_unit_test(test_newton_step_at_large_dim_allocates_nothing),
     cmocka_unit_test(test_failed_allocation_in_create_is_enomem_and_leaks_nothing),
     cmocka_unit_test(test_failed_allocation_in_set_max_pending_changes_nothing),
     cmocka_unit_test(test_failed_allocation_in_load_is_enomem_and_leaks_nothing),
