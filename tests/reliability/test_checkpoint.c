@@ -25,6 +25,7 @@
 
 #include "blob_format.h"
 #include "data/v1_blobs.h"
+#include "data/v2_blobs.h"
 
 #define MAXD 3
 #define MAXFLIGHT 64
@@ -474,6 +475,7 @@ static void test_the_format_document_describes_every_blob(void **state)
     expect_document_describes(v1_blob_newton, sizeof v1_blob_newton, "version 1", NULL);
     expect_document_describes(v1_blob_newton_antithetic_regression,
                               sizeof v1_blob_newton_antithetic_regression, "version 1 regression", NULL);
+    expect_document_describes(v2_blob_recommended, sizeof v2_blob_recommended, "version 2 recommended", NULL);
 }
 
 /* ---- refusals ------------------------------------------------------------ */
@@ -541,21 +543,23 @@ static void test_every_truncation_and_extension_is_corrupt(void **state)
     free(blob);
 }
 
-/* Blobs written by libnpgpe 1.0.0 (format version 1, data/v1_blobs.h, made
- * by make_v1_blobs.c) load, and the handle continues as the one that wrote
- * them did (a version-1 blob keeps the paper's rule and same-sample
- * baselines): the samples of the saved batch are bit-identical, as is
+/* Blobs written by earlier libraries (data/vN_blobs.h, made by
+ * make_blobs.c) load, and the handle continues as the one that wrote them
+ * did. Version 1 (libnpgpe 1.0.0) keeps the paper's rule and same-sample
+ * baselines: the samples of the saved batch are bit-identical, as is
  * everything before the next step; the steps after it agree to rounding,
  * since the eigensolver behind them changed since 1.0.0 (the samples are
- * mu + sigma z, so a difference in mu shows in theta at 1e-12 relative). */
-static double v1_objective(const double *t)
+ * mu + sigma z, so a difference in mu shows in theta at 1e-12 relative).
+ * Version 2 was written by the library whose numerics this one keeps: the
+ * whole continuation is bit-identical. */
+static double blob_objective(const double *t)
 {
     const double a = t[0] - 0.7, b = t[1] + 0.2;
     return 4.0 - a * a - 2.0 * b * b - 0.5 * a * b;
 }
 
-static void expect_v1_continuation(const unsigned char *blob, size_t len, const double (*thetas)[V1_D],
-                                   const double *mean)
+static void expect_continuation(const unsigned char *blob, size_t len, const double (*thetas)[V1_D],
+                                const double *mean, double tolerance)
 {
     npgpe *h = NULL;
     assert_int_equal(npgpe_load(&h, blob, len), NPGPE_OK);
@@ -564,33 +568,45 @@ static void expect_v1_continuation(const unsigned char *blob, size_t len, const 
     for (int k = 0; k < V1_AFTER; ++k) {
         double th[V1_D];
         uint64_t id;
-        if (npgpe_asks_left(h) == 0) {
+        for (; npgpe_asks_left(h) == 0; ++steps)
             assert_int_equal(npgpe_step(h), NPGPE_OK);
-            ++steps;
-        }
         assert_int_equal(npgpe_sample(h, th, &id), NPGPE_OK);
-        if (steps == 0)
+        if (steps == 0 || tolerance == 0)
             assert_memory_equal(th, thetas[k], sizeof th);
         for (int i = 0; i < V1_D; ++i)
             worst = fmax(worst, fabs(th[i] - thetas[k][i]) / (1.0 + fabs(thetas[k][i])));
-        assert_int_equal(npgpe_report_return(h, id, v1_objective(th)), NPGPE_OK);
+        assert_int_equal(npgpe_report_return(h, id, blob_objective(th)), NPGPE_OK);
     }
-    assert_int_equal(npgpe_step(h), NPGPE_OK);
+    while (npgpe_asks_left(h) == 0)
+        assert_int_equal(npgpe_step(h), NPGPE_OK);
     double mu[V1_D];
     assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
     for (int i = 0; i < V1_D; ++i)
         worst = fmax(worst, fabs(mu[i] - mean[i]) / (1.0 + fabs(mean[i])));
-    print_message("version-1 continuation: largest relative difference after a step %.3g\n", worst);
-    assert_true(worst <= 1e-12);
+    print_message("continuation after %zu steps: largest relative difference %.3g\n", steps, worst);
+    assert_true(worst <= tolerance);
+    if (tolerance == 0)
+        assert_memory_equal(mu, mean, sizeof mu);
     npgpe_destroy(h);
 }
 
 static void test_version_1_blobs_load_and_continue_as_written(void **state)
 {
     (void)state;
-    expect_v1_continuation(v1_blob_newton, sizeof v1_blob_newton, v1_thetas_newton, v1_mean_newton);
-    expect_v1_continuation(v1_blob_newton_antithetic_regression, sizeof v1_blob_newton_antithetic_regression,
-                           v1_thetas_newton_antithetic_regression, v1_mean_newton_antithetic_regression);
+    expect_continuation(v1_blob_newton, sizeof v1_blob_newton, v1_thetas_newton, v1_mean_newton, 1e-12);
+    expect_continuation(v1_blob_newton_antithetic_regression, sizeof v1_blob_newton_antithetic_regression,
+                        v1_thetas_newton_antithetic_regression, v1_mean_newton_antithetic_regression, 1e-12);
+}
+
+static void test_version_2_blobs_load_and_continue_bit_identically(void **state)
+{
+    (void)state;
+    _Static_assert(V2_D == V1_D && V2_AFTER == V1_AFTER, "one continuation for both versions");
+    expect_continuation(v2_blob_newton, sizeof v2_blob_newton, v2_thetas_newton, v2_mean_newton, 0);
+    expect_continuation(v2_blob_newton_antithetic_regression, sizeof v2_blob_newton_antithetic_regression,
+                        v2_thetas_newton_antithetic_regression, v2_mean_newton_antithetic_regression, 0);
+    expect_continuation(v2_blob_recommended, sizeof v2_blob_recommended, v2_thetas_recommended,
+                        v2_mean_recommended, 0);
 }
 
 static void test_wrong_version_is_corrupt(void **state)
@@ -826,6 +842,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_every_single_bit_flip_is_corrupt),
         cmocka_unit_test(test_every_truncation_and_extension_is_corrupt),
         cmocka_unit_test(test_version_1_blobs_load_and_continue_as_written),
+        cmocka_unit_test(test_version_2_blobs_load_and_continue_bit_identically),
         cmocka_unit_test(test_the_format_document_describes_every_blob),
         cmocka_unit_test(test_wrong_version_is_corrupt),
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
