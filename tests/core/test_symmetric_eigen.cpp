@@ -231,6 +231,54 @@ static void test_non_finite_matrices_are_refused(void **)
     assert_decomposes(eig, MatrixXd::Identity(d, d));
 }
 
+// Divided over calls under a work budget, the decomposition is bit for bit
+// the undivided one; each call overshoots its budget by at most one piece;
+// a new begin() abandons one under way; a non-finite matrix fails at once.
+static void test_divided_decomposition_is_bit_identical_and_bounded_per_call(void **)
+{
+    std::mt19937 rng(11);
+    for (int d : {1, 2, 3, 7, 40}) {
+        const MatrixXd A = random_symmetric(rng, d);
+        libnpgpe::SymmetricEigen whole(d);
+        assert_true(whole.compute(A));
+        for (double budget : {1.0, 50.0, 4.0 * d * d, 1e9}) {
+            libnpgpe::SymmetricEigen part(d);
+            // Abandon a first decomposition of another matrix half-way.
+            libnpgpe::WorkBudget first = libnpgpe::WorkBudget::of(budget);
+            part.begin(MatrixXd::Identity(d, d) * 3.0, first);
+            (void)part.advance(first);
+            libnpgpe::WorkBudget b = libnpgpe::WorkBudget::of(budget);
+            part.begin(A, b);
+            int calls = 0;
+            libnpgpe::SymmetricEigen::Progress p;
+            for (;;) {
+                p = part.advance(b);
+                ++calls;
+                assert_true(b.left >= -libnpgpe::SymmetricEigen::largest_piece(d));
+                if (p != libnpgpe::SymmetricEigen::Progress::running)
+                    break;
+                assert_true(calls < 1000000);
+                b = libnpgpe::WorkBudget::of(budget);
+            }
+            assert_true(p == libnpgpe::SymmetricEigen::Progress::done);
+            // A budget of one multiply-add does one piece per call: d > 2 needs
+            // more calls than there are Householder columns.
+            if (budget == 1.0 && d > 2)
+                assert_true(calls > d);
+            if (budget == 1e9)
+                assert_int_equal(calls, 1);
+            assert_memory_equal(part.eigenvalues().data(), whole.eigenvalues().data(), sizeof(double) * d);
+            assert_memory_equal(part.eigenvectors().data(), whole.eigenvectors().data(), sizeof(double) * d * d);
+        }
+    }
+    libnpgpe::SymmetricEigen e(3);
+    MatrixXd bad = MatrixXd::Identity(3, 3);
+    bad(1, 2) = std::numeric_limits<double>::quiet_NaN();
+    libnpgpe::WorkBudget b = libnpgpe::WorkBudget::of(1.0);
+    e.begin(bad, b);
+    assert_true(e.advance(b) == libnpgpe::SymmetricEigen::Progress::failed);
+}
+
 NPGPE_TEST_MAIN(
     cmocka_unit_test(test_random_matrices_are_rebuilt_from_orthonormal_eigenvectors),
     cmocka_unit_test(test_chosen_spectra_are_recovered),
@@ -240,4 +288,5 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_only_the_symmetric_part_is_read),
     cmocka_unit_test(test_zero_identity_and_diagonal_matrices),
     cmocka_unit_test(test_non_finite_matrices_are_refused),
+    cmocka_unit_test(test_divided_decomposition_is_bit_identical_and_bounded_per_call),
 )
