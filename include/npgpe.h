@@ -214,7 +214,10 @@ typedef enum {
  * value outside its range (npgpe_option_info) or refused by the setter's
  * rules; NPGPE_ESTATE for an option that does not apply to the handle's
  * method, or after the first sample of a batch; NPGPE_ENOMEM. On failure
- * nothing changes.
+ * nothing changes. A setter checks its value against the method, dim and
+ * batch_size only; the rules that tie two options together (stated at their
+ * setters) are checked when the batch starts, by its first npgpe_sample or
+ * npgpe_sample_batch, so that the setters may be called in any order.
  */
 NPGPE_API npgpe_status npgpe_set_option(npgpe *h, npgpe_option o, double value);
 
@@ -256,19 +259,22 @@ NPGPE_API npgpe_status npgpe_set_hessian_baseline(npgpe *h, npgpe_baseline b);
 /** Double sampling (Newton only, default on): the first half of a batch
  * estimates the gradient, the second half the Hessian, so the Newton direction
  * is built from independent estimates. Off: both from all samples. With
- * antithetic sampling on, each half needs at least one pair (batch_size >= 4). */
+ * antithetic sampling on, each half needs at least one pair (batch_size >= 4;
+ * checked when the batch starts). */
 NPGPE_API npgpe_status npgpe_set_double_sampling(npgpe *h, int on);
 
 /** Antithetic (mirrored) sampling, default off: samples come in pairs
  * mu + sigma.z, mu - sigma.z (consecutive asks). The gradient uses the pair
  * difference (R+ - R-)/2, the Hessian the pair mean (R+ + R-)/2, which removes
- * the odd terms that dominate their variance. Needs an even batch_size. */
+ * the odd terms that dominate their variance. Needs an even batch_size
+ * (NPGPE_EINVAL here) and an even max_pending (checked when the batch starts). */
 NPGPE_API npgpe_status npgpe_set_antithetic(npgpe *h, int on);
 
 /** Upper bound on samples asked and not yet fully told (a sample told under
  * antithetic sampling stays pending until its partner is told). Storage is
  * allocated here: max_pending * (dim + 3) doubles. 1 <= max_pending <= 2^24;
- * with antithetic sampling it must be even. Asking past it gives NPGPE_ESTATE. */
+ * with antithetic sampling it must be even (checked when the batch starts).
+ * Asking past it gives NPGPE_ESTATE. */
 NPGPE_API npgpe_status npgpe_set_max_pending(npgpe *h, size_t max_pending);
 
 /** Modified Newton step (Newton only): the symmetric Hessian estimate
@@ -282,9 +288,10 @@ NPGPE_API npgpe_status npgpe_set_eigen_floor(npgpe *h, double delta_rel);
  * R ~ c + b^T z + 1/2 z^T C z by least squares over the whole batch, z =
  * Sigma^-1/2 (theta - mu), and uses grad = Sigma^-1/2 b, H = Sigma^-1/2 C
  * Sigma^-1/2: exact on a quadratic J from p = (dim+1)(dim+2)/2 samples, and
- * far less noisy than Eq. (2) elsewhere. It needs batch_size >= p and
- * dim <= 30 (NPGPE_EINVAL otherwise; sensible up to dim ~ 20, where the Gram
- * matrix has 231^2 entries and each told return costs p^2/2 multiply-adds).
+ * far less noisy than Eq. (2) elsewhere. It needs dim <= 30 (NPGPE_EINVAL
+ * here; sensible up to dim ~ 20, where the Gram matrix has 231^2 entries and
+ * each told return costs p^2/2 multiply-adds) and batch_size >= p or sample
+ * reuse (npgpe_set_sample_reuse; checked when the batch starts).
  * Double sampling does not apply to the fit (one fit uses the whole batch);
  * mirrored pairs enter it as two samples. If the batch's design is rank
  * deficient or its condition number exceeds 1e12 the step falls back to the
@@ -401,8 +408,9 @@ NPGPE_API npgpe_status npgpe_set_baseline_split(npgpe *h, int on);
  *  m: 0 (off, the default: each fit uses its batch alone), or
  *     max(batch_size, (dim+1)(dim+2)/2) <= m <= 2^20.
  * Allocates m * (dim + 1) doubles here; the loop allocates nothing. Returns
- * NPGPE_EINVAL (m out of range, dim > 30, or m = 0 while the regression
- * estimator needs it), NPGPE_ESTATE.
+ * NPGPE_EINVAL (m out of range, dim > 30), NPGPE_ESTATE. m = 0 while the
+ * regression estimator needs reuse (batch_size < (dim+1)(dim+2)/2) is
+ * refused when the batch starts.
  */
 NPGPE_API npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m);
 
@@ -446,7 +454,10 @@ NPGPE_API size_t npgpe_asks_left(const npgpe *h);
 /**
  * Ask: draws theta ~ N(mu, Sigma), writes its dim doubles to theta and a
  * fresh id (never 0, never reused) to *id. NPGPE_ESTATE when the batch has
- * already been fully asked or max_pending samples are pending.
+ * already been fully asked or max_pending samples are pending. The first
+ * sample of a batch checks the rules that tie two options together (see
+ * npgpe_set_option): NPGPE_EINVAL, naming both, if they do not hold; nothing
+ * changes then.
  */
 NPGPE_API npgpe_status npgpe_sample(npgpe *h, double *theta, uint64_t *id);
 
@@ -464,7 +475,8 @@ NPGPE_API npgpe_status npgpe_report_return(npgpe *h, uint64_t id, double ret);
  * (the same numbers, in order). Writes k * dim doubles to thetas (sample n at
  * thetas + n * dim) and k ids. All or nothing: NPGPE_ESTATE if fewer than k
  * samples remain in the batch or fewer than k pending slots are free, and
- * then nothing is drawn. k = 0 succeeds and does nothing.
+ * NPGPE_EINVAL from the options' check of a batch's first sample (as for
+ * npgpe_sample); then nothing is drawn. k = 0 succeeds and does nothing.
  */
 NPGPE_API npgpe_status npgpe_sample_batch(npgpe *h, size_t k, double *thetas, uint64_t *ids);
 
@@ -724,7 +736,9 @@ NPGPE_API npgpe_status npgpe_optimize(npgpe *h, npgpe_objective objective, void 
  *  failed call: NPGPE_EINVAL when cap is too small, buf left untouched.
  * The size depends on dim, on the method (Newton adds 3 dim^2 doubles) and on
  * the samples pending; ask again after the state changes. Allocates nothing:
- * safe inside the ask/tell loop. Returns NPGPE_OK, NPGPE_EINVAL.
+ * safe inside the ask/tell loop. Returns NPGPE_OK, NPGPE_EINVAL (also for
+ * options that do not fit together, which the next batch start would refuse:
+ * such a blob could not be loaded; the size query still answers).
  */
 NPGPE_API npgpe_status npgpe_save(const npgpe *h, void *buf, size_t cap, size_t *needed);
 

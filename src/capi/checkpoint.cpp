@@ -55,6 +55,8 @@ npgpe_status npgpe_save(const npgpe *h, void *buf, size_t cap, size_t *needed)
         if (cap < size)
             return h->err.fail(NPGPE_EINVAL, "buffer of %zu bytes is too small: the checkpoint "
                                "needs %zu", cap, size);
+        if (npgpe_status s = h->engine.check_configuration(h->err)) // a blob npgpe_load would refuse
+            return s;
         return libnpgpe::Checkpoint::save(h->engine, static_cast<unsigned char *>(buf), h->err);
     });
 }

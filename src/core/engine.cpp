@@ -143,6 +143,9 @@ npgpe_status Engine::sample(double *theta, uint64_t *id, Error &err) noexcept
 
 npgpe_status Engine::sample_batch(std::size_t k, double *thetas, uint64_t *ids, Error &err) noexcept
 {
+    if (k > 0 && !started()) // the first sample of a batch
+        if (npgpe_status s = check_configuration(err))
+            return s;
     if (npgpe_status s = check_can_sample(k, err))
         return s;
     for (std::size_t n = 0; n < k; ++n) {

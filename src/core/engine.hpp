@@ -47,9 +47,14 @@ public:
 
     // The options of core/options.def (core/engine_options.cpp): the row's
     // checks (method, range, before the first sample), then the option's
-    // own; nothing changes on failure. May throw std::bad_alloc.
+    // own against what create fixed; nothing changes on failure. May throw
+    // std::bad_alloc.
     npgpe_status set_option(long o, double value, Error &err);
     npgpe_status get_option(long o, double &value, Error &err) const noexcept;
+    // The checks that tie one option to another (antithetic sampling and
+    // max_pending, double sampling and the pairs, the regression estimator
+    // and sample reuse), made when a batch starts and before a save.
+    npgpe_status check_configuration(Error &err) const noexcept;
 
     npgpe_status sample(double *theta, uint64_t *id, Error &err) noexcept;
     npgpe_status tell(uint64_t id, double ret, Error &err) noexcept;

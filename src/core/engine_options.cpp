@@ -77,7 +77,21 @@ npgpe_status Engine::check_sampling_layout(bool double_sampling, bool antithetic
     const std::size_t u = antithetic ? batch_ / 2 : batch_;
     if (newton() && double_sampling && u < 2)
         return err.fail(NPGPE_EINVAL, "double sampling needs at least one %s in each half of the "
-                        "batch; batch_size %zu is too small", antithetic ? "pair" : "sample", batch_);
+                        "batch; batch_size %zu is too small", antithetic ? "antithetic pair" : "sample", batch_);
+    return NPGPE_OK;
+}
+
+// The checks that tie one settable option to another. The setters leave
+// them to the start of a batch, so that any order of the same calls ends in
+// the same state; a checkpoint's options pass them too (check_options).
+npgpe_status Engine::check_configuration(Error &err) const noexcept
+{
+    if (npgpe_status s = check_sampling_layout(opt_.double_sampling, opt_.antithetic, pending_.capacity(), err))
+        return s;
+    const std::size_t p = RegressionEstimator::coefficients(dim());
+    if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && batch_ < p && !reuse())
+        return err.fail(NPGPE_EINVAL, "the regression estimator needs batch_size >= %zu, the number of "
+                        "its coefficients, or sample reuse; got batch_size %zu and sample_reuse 0", p, batch_);
     return NPGPE_OK;
 }
 
@@ -86,13 +100,9 @@ npgpe_status Engine::apply_option(npgpe_option o, double value, Error &err)
 {
     const bool on = value != 0.0;
     switch (o) {
-    case NPGPE_OPTION_DOUBLE_SAMPLING:
-        if (npgpe_status s = check_sampling_layout(on, opt_.antithetic, pending_.capacity(), err))
-            return s;
-        break;
-    case NPGPE_OPTION_ANTITHETIC:
-        if (npgpe_status s = check_sampling_layout(opt_.double_sampling, on, pending_.capacity(), err))
-            return s;
+    case NPGPE_OPTION_ANTITHETIC: // max_pending and double sampling: check_configuration
+        if (on && batch_ % 2 != 0)
+            return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even batch_size, got %zu", batch_);
         break;
     case NPGPE_OPTION_MAX_PENDING:
         return resize_pending(static_cast<std::size_t>(value), err);
@@ -116,8 +126,7 @@ npgpe_status Engine::apply_option(npgpe_option o, double value, Error &err)
 
 npgpe_status Engine::resize_pending(std::size_t max_pending, Error &err)
 {
-    if (npgpe_status s = check_sampling_layout(opt_.double_sampling, opt_.antithetic, max_pending, err))
-        return s;
+    (void)err; // antithetic sampling's even max_pending: check_configuration
     PendingSamples fresh(dist_.dim(), max_pending); // may throw: nothing has changed yet
     pending_ = std::move(fresh);
     return NPGPE_OK;
@@ -130,10 +139,7 @@ npgpe_status Engine::prepare_estimator(npgpe_estimator e, Error &err)
     if (dim() > RegressionEstimator::max_dim)
         return err.fail(NPGPE_EINVAL, "the regression estimator fits (d+1)(d+2)/2 coefficients and "
                         "accepts dim <= %zu, got %zu", RegressionEstimator::max_dim, dim());
-    const std::size_t p = RegressionEstimator::coefficients(dim());
-    if (batch_ < p && !reuse())
-        return err.fail(NPGPE_EINVAL, "the regression estimator needs batch_size >= %zu, the "
-                        "number of its coefficients, or sample reuse; got %zu", p, batch_);
+    // A batch smaller than the fit needs sample reuse: check_configuration.
     if (!regr_.allocated()) {
         RegressionEstimator fresh(dist_.dim()); // may throw: nothing has changed yet
         regr_ = std::move(fresh);
@@ -150,9 +156,6 @@ npgpe_status Engine::resize_ring(std::size_t m, Error &err)
     if (m != 0 && m < least)
         return err.fail(NPGPE_EINVAL, "sample reuse keeps 0 or from max(batch_size, (d+1)(d+2)/2) = %zu "
                         "to %zu samples, got %zu", least, SampleRing::max_capacity, m);
-    if (m == 0 && opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && batch_ < p)
-        return err.fail(NPGPE_EINVAL, "the regression estimator with batch_size %zu < %zu needs "
-                        "sample reuse", batch_, p);
     SampleRing fresh(dist_.dim(), m); // may throw: nothing has changed yet
     ring_ = std::move(fresh);
     return NPGPE_OK;

@@ -92,11 +92,16 @@ static void test_regression_options_validated(void **state)
     assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_EINVAL); /* dim > 30 */
     npgpe_destroy(h);
     assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 3, mu, sigma, 9, 1), NPGPE_OK);
-    assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_EINVAL); /* batch < 10 */
+    assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);
+    double theta[3];
+    uint64_t id;
+    assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_EINVAL); /* batch 9 < 10 without sample reuse */
     assert_int_equal(npgpe_set_estimator(h, (npgpe_estimator)3), NPGPE_EINVAL);
     assert_int_equal(npgpe_set_step_control(h, (npgpe_step_control)3), NPGPE_EINVAL);
     assert_int_equal(npgpe_set_candidate_evaluations(h, 0), NPGPE_EINVAL);
     assert_true(strlen(npgpe_last_error(h)) > 0);
+    assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_SCORE), NPGPE_OK);
+    assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
     npgpe_destroy(h);
     assert_int_equal(npgpe_create(&h, NPGPE_PGPE, 3, mu, sigma, 100, 1), NPGPE_OK);
     assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_ESTATE);

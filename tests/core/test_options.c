@@ -10,6 +10,7 @@
 #include "../test_main.h"
 #include <float.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "helpers.h"
@@ -48,13 +49,15 @@ static double documented_default(npgpe_method m, int o)
     return NAN;
 }
 
-static npgpe *make(npgpe_method m)
+static npgpe *make_with_batch(npgpe_method m, size_t batch)
 {
     const double mu[D] = {0.5, -1.0}, sigma[D] = {0.2, 0.3};
     npgpe *h = NULL;
-    assert_int_equal(npgpe_create(&h, m, D, mu, sigma, BATCH, 7), NPGPE_OK);
+    assert_int_equal(npgpe_create(&h, m, D, mu, sigma, batch, 7), NPGPE_OK);
     return h;
 }
+
+static npgpe *make(npgpe_method m) { return make_with_batch(m, BATCH); }
 
 static double get(const npgpe *h, int o)
 {
@@ -196,6 +199,79 @@ static void test_options_refuse_change_after_the_first_sample(void **state)
     npgpe_destroy(h);
 }
 
+/* Four settings on a Newton handle of batch 4 < 6 coefficients, set in all
+ * 24 orders. `odd` makes max_pending 5, which antithetic sampling cannot
+ * use. Fills values[] with the options read after the last setter, theta
+ * with the first sample, msg with its message; returns its status. */
+typedef struct {
+    double values[OPTIONS];
+    double theta[D];
+    char msg[256];
+    npgpe_status first_sample;
+} outcome;
+
+static npgpe *set_in_order(int order, int odd, outcome *out)
+{
+    const struct {
+        int option;
+        double value;
+    } settings[4] = {
+        {NPGPE_OPTION_MAX_PENDING, odd ? 5 : 6},
+        {NPGPE_OPTION_ANTITHETIC, 1},
+        {NPGPE_OPTION_SAMPLE_REUSE, 12},
+        {NPGPE_OPTION_ESTIMATOR, NPGPE_ESTIMATOR_REGRESSION},
+    };
+    int left[4] = {0, 1, 2, 3}, n = 4;
+    npgpe *h = make_with_batch(NPGPE_NEWTON, 4);
+    for (int k = order; n > 0; k /= n, --n) { /* order's digits in base 4, 3, 2, 1 pick the next setting */
+        const int pick = left[k % n];
+        left[k % n] = left[n - 1];
+        if (npgpe_set_option(h, (npgpe_option)settings[pick].option, settings[pick].value) != NPGPE_OK)
+            fail_msg("order %d: %s = %g refused: %s", order, names[settings[pick].option], settings[pick].value,
+                     npgpe_last_error(h));
+    }
+    for (int o = 0; o < OPTIONS; ++o)
+        out->values[o] = get(h, o);
+    for (int k = 0; k < 4; ++k)
+        assert_true(out->values[settings[k].option] == settings[k].value);
+    uint64_t id = 0;
+    out->first_sample = npgpe_sample(h, out->theta, &id);
+    snprintf(out->msg, sizeof out->msg, "%s", npgpe_last_error(h));
+    return h;
+}
+
+static void test_setters_in_any_order_give_the_same_state_and_first_sample(void **state)
+{
+    (void)state;
+    outcome first[2], now;
+    for (int odd = 0; odd <= 1; ++odd)
+        for (int order = 0; order < 24; ++order) {
+            npgpe *h = set_in_order(order, odd, order == 0 ? &first[odd] : &now);
+            const outcome *o = order == 0 ? &first[odd] : &now;
+            assert_int_equal(o->first_sample, odd ? NPGPE_EINVAL : NPGPE_OK);
+            assert_int_equal(npgpe_asks_left(h), odd ? 4 : 3);
+            assert_int_equal(npgpe_pending(h), odd ? 0 : 1);
+            if (odd) { /* the message names both options */
+                assert_non_null(strstr(o->msg, "antithetic"));
+                assert_non_null(strstr(o->msg, "max_pending"));
+            }
+            assert_memory_equal(o->values, first[odd].values, sizeof o->values);
+            assert_string_equal(o->msg, first[odd].msg);
+            if (!odd)
+                assert_memory_equal(o->theta, first[0].theta, sizeof o->theta);
+            npgpe_destroy(h);
+        }
+
+    /* After the refusal nothing has changed: an even max_pending makes the
+     * same first sample as the handles that had it from the start. */
+    npgpe *h = set_in_order(5, 1, &now);
+    assert_int_equal(npgpe_set_max_pending(h, 6), NPGPE_OK);
+    uint64_t id = 0;
+    assert_int_equal(npgpe_sample(h, now.theta, &id), NPGPE_OK);
+    assert_memory_equal(now.theta, first[0].theta, sizeof now.theta);
+    npgpe_destroy(h);
+}
+
 static void test_option_info_describes_each_option(void **state)
 {
     (void)state;
@@ -229,5 +305,6 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_getters_return_what_the_typed_setters_set),
     cmocka_unit_test(test_set_option_is_the_typed_setter),
     cmocka_unit_test(test_options_refuse_change_after_the_first_sample),
+    cmocka_unit_test(test_setters_in_any_order_give_the_same_state_and_first_sample),
     cmocka_unit_test(test_option_info_describes_each_option),
 )

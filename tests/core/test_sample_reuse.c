@@ -68,7 +68,10 @@ static void test_reuse_fits_a_quadratic_exactly_from_fewer_new_samples(void **st
     }
     npgpe *h = NULL;
     assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, d, mu0, sigma, batch, 7), NPGPE_OK);
-    assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_EINVAL); /* batch < p */
+    assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);
+    double theta[MAX_DIM];
+    uint64_t id;
+    assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_EINVAL); /* batch < p without reuse */
     assert_int_equal(npgpe_set_sample_reuse(h, p - 1), NPGPE_EINVAL);
     assert_int_equal(npgpe_set_sample_reuse(h, 3 * p), NPGPE_OK);
     assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);

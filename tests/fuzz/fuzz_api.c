@@ -94,11 +94,26 @@ static int valid_status(npgpe_status s)
            s == NPGPE_ENUMERIC || s == NPGPE_EUNKNOWN_ID || s == NPGPE_ECORRUPT;
 }
 
+/* The handle's blob; 0 while its options do not fit together, which the
+ * next batch start refuses and so does npgpe_save (no load would take the
+ * blob): the handle is then between batches, with nothing pending. */
 static size_t snapshot(const npgpe *h, unsigned char *buf)
 {
     size_t n = 0;
-    CHECK(npgpe_save(h, buf, BLOB_CAP, &n) == NPGPE_OK);
-    return n;
+    const npgpe_status st = npgpe_save(h, buf, BLOB_CAP, &n);
+    CHECK(st == NPGPE_OK || (st == NPGPE_EINVAL && n <= BLOB_CAP && npgpe_pending(h) == 0));
+    return st == NPGPE_OK ? n : 0;
+}
+
+/* What a handle shows of itself when it cannot be saved: its options, the
+ * asks left and the samples pending. */
+#define SHOWN 17
+static void shown(const npgpe *h, double *out)
+{
+    for (int o = 0; o < SHOWN - 2; ++o)
+        CHECK(npgpe_get_option(h, (npgpe_option)o, &out[o]) == NPGPE_OK);
+    out[SHOWN - 2] = (double)npgpe_asks_left(h);
+    out[SHOWN - 1] = (double)npgpe_pending(h);
 }
 
 static double objective(const double *theta, size_t dim)
@@ -125,6 +140,8 @@ static void check_handle(const slot *s)
 static void round_trip(slot *s)
 {
     const size_t n = snapshot(s->h, before);
+    if (n == 0)
+        return;
     npgpe *g = NULL;
     CHECK(npgpe_load(&g, before, n) == NPGPE_OK && g);
     CHECK(snapshot(g, after) == n && memcmp(before, after, n) == 0);
@@ -306,6 +323,8 @@ static void run_phases(slot *s, input *in)
 static void load_mutated(slot *s, input *in)
 {
     const size_t n = snapshot(s->h, before);
+    if (n == 0)
+        return;
     const size_t at = BLOB_HEADER + (size_t)(u8(in) << 8 | u8(in)) % (n - BLOB_HEADER - 4);
     before[at] = u8(in);
     fix_crc(before, n);
@@ -362,7 +381,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             check_handle(s);
             continue;
         }
+        double shown0[SHOWN], shown1[SHOWN];
         const size_t n0 = snapshot(s->h, before);
+        if (n0 == 0)
+            shown(s->h, shown0);
         const npgpe_status st = call(s, &in, op);
         CHECK(valid_status(st) && st != NPGPE_EINTERNAL);
         const char *msg = npgpe_last_error(s->h);
@@ -374,6 +396,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             if (op != 23) { /* save writes to `before` itself */
                 const size_t n1 = snapshot(s->h, after);
                 CHECK(n1 == n0 && memcmp(before, after, n0) == 0);
+                if (n0 == 0) {
+                    shown(s->h, shown1);
+                    CHECK(memcmp(shown0, shown1, sizeof shown0) == 0);
+                }
             }
         }
         check_handle(s);

@@ -292,11 +292,42 @@ static void test_setters_refuse_values_outside_their_domain(void **state)
     REFUSED(h, npgpe_set_eigen_floor(h, 1.5), NPGPE_EINVAL);
     REFUSED(h, npgpe_set_eigen_floor(h, NAN), NPGPE_EINVAL);
     REFUSED(h, npgpe_set_estimator(h, (npgpe_estimator)2), NPGPE_EINVAL);
-    REFUSED(h, npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_EINVAL); /* batch 8 < 10 coefficients */
     REFUSED(h, npgpe_set_step_control(h, (npgpe_step_control)3), NPGPE_EINVAL);
     REFUSED(h, npgpe_set_candidate_evaluations(h, 0), NPGPE_EINVAL);
     REFUSED(h, npgpe_set_candidate_evaluations(h, ((size_t)1 << 20) + 1), NPGPE_EINVAL);
     npgpe_destroy(h);
+}
+
+/* The first sample of a batch refuses options that do not fit together:
+ * NPGPE_EINVAL with a message naming both, nothing drawn, nothing changed
+ * (the same asks left, nothing pending, the same options), and the save
+ * refused too, since no load would take its blob. */
+static void expect_refused_at_batch_start(npgpe *h, const char *one, const char *other)
+{
+    double options[15], theta[2 * D];
+    uint64_t ids[2] = {0, 0};
+    size_t needed = 0;
+    unsigned char blob[1];
+    for (int o = 0; o < 15; ++o)
+        assert_int_equal(npgpe_get_option(h, (npgpe_option)o, &options[o]), NPGPE_OK);
+    const size_t left = npgpe_asks_left(h);
+    assert_int_equal(npgpe_sample(h, theta, ids), NPGPE_EINVAL);
+    if (!strstr(npgpe_last_error(h), one) || !strstr(npgpe_last_error(h), other))
+        fail_msg("\"%s\" does not name %s and %s", npgpe_last_error(h), one, other);
+    if (print_messages)
+        print_message("%-70s %-18s %s\n", "first npgpe_sample", "NPGPE_EINVAL", npgpe_last_error(h));
+    assert_int_equal(npgpe_sample_batch(h, 2, theta, ids), NPGPE_EINVAL);
+    assert_int_equal(npgpe_sample_batch(h, 0, NULL, NULL), NPGPE_OK); /* draws nothing */
+    assert_int_equal(npgpe_save(h, NULL, 0, &needed), NPGPE_OK);    /* the size query answers */
+    assert_int_equal(npgpe_save(h, blob, needed, &needed), NPGPE_EINVAL);
+    assert_true(ids[0] == 0 && ids[1] == 0);
+    assert_int_equal(npgpe_asks_left(h), left);
+    assert_int_equal(npgpe_pending(h), 0);
+    for (int o = 0; o < 15; ++o) {
+        double v;
+        assert_int_equal(npgpe_get_option(h, (npgpe_option)o, &v), NPGPE_OK);
+        assert_true(v == options[o]);
+    }
 }
 
 static void test_antithetic_layouts_that_cannot_pair_are_refused(void **state)
@@ -304,23 +335,44 @@ static void test_antithetic_layouts_that_cannot_pair_are_refused(void **state)
     (void)state;
     npgpe *h = NULL;
     assert_int_equal(npgpe_create(&h, NPGPE_PGPE, D, mean0, sigma0, 7, 1), NPGPE_OK);
-    REFUSED(h, npgpe_set_antithetic(h, 1), NPGPE_EINVAL); /* odd batch */
+    REFUSED(h, npgpe_set_antithetic(h, 1), NPGPE_EINVAL); /* odd batch: never valid */
     npgpe_destroy(h);
 
-    h = fresh(NPGPE_PGPE);
-    assert_int_equal(npgpe_set_max_pending(h, 3), NPGPE_OK);
-    REFUSED(h, npgpe_set_antithetic(h, 1), NPGPE_EINVAL); /* odd max_pending */
-    assert_int_equal(npgpe_set_max_pending(h, 4), NPGPE_OK);
-    assert_int_equal(npgpe_set_antithetic(h, 1), NPGPE_OK);
-    REFUSED(h, npgpe_set_max_pending(h, 5), NPGPE_EINVAL);
-    npgpe_destroy(h);
+    /* Odd max_pending, in either order of the setters; an even one then serves. */
+    for (int antithetic_first = 0; antithetic_first <= 1; ++antithetic_first) {
+        h = fresh(NPGPE_PGPE);
+        if (antithetic_first)
+            assert_int_equal(npgpe_set_antithetic(h, 1), NPGPE_OK);
+        assert_int_equal(npgpe_set_max_pending(h, 3), NPGPE_OK);
+        assert_int_equal(npgpe_set_antithetic(h, 1), NPGPE_OK);
+        expect_refused_at_batch_start(h, "antithetic", "max_pending");
+        assert_int_equal(npgpe_set_max_pending(h, BATCH), NPGPE_OK);
+        asked a = {.n = 0};
+        ask(h, &a, BATCH);
+        finish(h, &a, 0);
+        npgpe_destroy(h);
+    }
 
     /* Newton with double sampling needs a pair in each half: batch 2 cannot. */
     assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, D, mean0, sigma0, 2, 1), NPGPE_OK);
-    REFUSED(h, npgpe_set_antithetic(h, 1), NPGPE_EINVAL);
-    assert_int_equal(npgpe_set_double_sampling(h, 0), NPGPE_OK);
     assert_int_equal(npgpe_set_antithetic(h, 1), NPGPE_OK);
-    REFUSED(h, npgpe_set_double_sampling(h, 1), NPGPE_EINVAL);
+    expect_refused_at_batch_start(h, "double sampling", "antithetic");
+    assert_int_equal(npgpe_set_double_sampling(h, 0), NPGPE_OK);
+    asked a = {.n = 0};
+    ask(h, &a, 2);
+    finish(h, &a, 0);
+    /* A later batch checks again. */
+    assert_int_equal(npgpe_set_double_sampling(h, 1), NPGPE_OK);
+    expect_refused_at_batch_start(h, "double sampling", "antithetic");
+    npgpe_destroy(h);
+
+    /* The regression estimator on a batch of 8 < 10 coefficients needs sample reuse. */
+    h = fresh(NPGPE_NEWTON);
+    assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);
+    expect_refused_at_batch_start(h, "regression estimator", "sample_reuse");
+    assert_int_equal(npgpe_set_sample_reuse(h, 30), NPGPE_OK);
+    a.n = 0;
+    ask(h, &a, BATCH);
     npgpe_destroy(h);
 }
 
