@@ -27,6 +27,8 @@
 
 #include <npgpe.h>
 
+#include "example_args.h"
+
 #define DIM 6
 
 typedef struct {
@@ -172,19 +174,6 @@ static int optimize(unsigned threads, size_t batch, size_t iterations, uint64_t 
     return rc;
 }
 
-static int parse(const char *opt, const char *text, unsigned long long lo, unsigned long long hi,
-                 unsigned long long *out)
-{
-    char *end;
-    const unsigned long long v = text ? strtoull(text, &end, 10) : 0;
-    if (!text || *end || v < lo || v > hi) {
-        fprintf(stderr, "%s: expected an integer in [%llu, %llu]\n", opt, lo, hi);
-        return -1;
-    }
-    *out = v;
-    return 0;
-}
-
 int main(int argc, char **argv)
 {
     long online = sysconf(_SC_NPROCESSORS_ONLN);
@@ -194,13 +183,13 @@ int main(int argc, char **argv)
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         int bad;
         if (strcmp(argv[i], "--threads") == 0)
-            bad = parse(argv[i], v, 1, 256, &threads);
+            bad = parse_count(argv[i], v, 1, 256, &threads);
         else if (strcmp(argv[i], "--batch") == 0)
-            bad = parse(argv[i], v, 4, 4096, &batch);
+            bad = parse_count(argv[i], v, 4, 4096, &batch);
         else if (strcmp(argv[i], "--iterations") == 0)
-            bad = parse(argv[i], v, 1, 1000, &iterations);
+            bad = parse_count(argv[i], v, 1, 1000, &iterations);
         else if (strcmp(argv[i], "--seed") == 0)
-            bad = parse(argv[i], v, 0, UINT64_MAX, &seed);
+            bad = parse_count(argv[i], v, 0, UINT64_MAX, &seed);
         else {
             fprintf(stderr, "usage: %s [--threads K] [--batch B] [--iterations I] [--seed S]\n", argv[0]);
             return strcmp(argv[i], "--help") == 0 ? 0 : 2;

@@ -34,6 +34,8 @@
 
 #include <npgpe.h>
 
+#include "../example_args.h"
+
 #define DIM 6
 
 typedef struct {
@@ -195,19 +197,6 @@ static int write_trajectory(const char *path, const double *trace, size_t iterat
     return fclose(f) == 0 ? 0 : 1;
 }
 
-static int parse(const char *opt, const char *text, unsigned long long lo, unsigned long long hi,
-                 unsigned long long *out)
-{
-    char *end;
-    const unsigned long long v = text ? strtoull(text, &end, 10) : 0;
-    if (!text || *end || v < lo || v > hi) {
-        fprintf(stderr, "%s: expected an integer in [%llu, %llu]\n", opt, lo, hi);
-        return 1;
-    }
-    *out = v;
-    return 0;
-}
-
 int main(int argc, char **argv)
 {
     unsigned long long batch = 64, iterations = 2, seed = 1;
@@ -217,11 +206,11 @@ int main(int argc, char **argv)
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         int bad = 0;
         if (strcmp(argv[i], "--batch") == 0)
-            bad = parse(argv[i], v, 4, 1u << 20, &batch), ++i;
+            bad = parse_count(argv[i], v, 4, 1u << 20, &batch), ++i;
         else if (strcmp(argv[i], "--iterations") == 0)
-            bad = parse(argv[i], v, 1, 100000, &iterations), ++i;
+            bad = parse_count(argv[i], v, 1, 100000, &iterations), ++i;
         else if (strcmp(argv[i], "--seed") == 0)
-            bad = parse(argv[i], v, 0, UINT64_MAX, &seed), ++i;
+            bad = parse_count(argv[i], v, 0, UINT64_MAX, &seed), ++i;
         else if (strcmp(argv[i], "--trajectory") == 0 && v)
             trajectory = v, ++i;
         else if (strcmp(argv[i], "--check") == 0)

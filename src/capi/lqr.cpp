@@ -47,6 +47,23 @@ npgpe_status evaluate(const npgpe_lqr *q, const double *theta, double *ret, Eval
     });
 }
 
+// Writes the gain K of `solve(p)` (ok, why, K) to `gain`, the argument
+// named `name`, then lets `more` write the rest of the solution.
+template <class Solve, class More>
+npgpe_status solve_gain(const npgpe_lqr *q, double *gain, const char *name, Solve &&solve, More &&more)
+{
+    return with_handle(q, &npgpe_lqr::object, [&](const LqrProblem &p, libnpgpe::Error &err) {
+        if (!gain)
+            return null_argument(err, name);
+        const auto solution = solve(p);
+        if (!solution.ok)
+            return err.fail(NPGPE_ENUMERIC, "%s", solution.why);
+        libnpgpe::models::write_row_major(solution.K, gain);
+        more(solution);
+        return NPGPE_OK;
+    });
+}
+
 } // namespace
 
 extern "C" {
@@ -86,30 +103,19 @@ npgpe_status npgpe_lqr_closed_form_return(const npgpe_lqr *q, const double *thet
 
 npgpe_status npgpe_lqr_optimal_gain(const npgpe_lqr *q, double *theta_star)
 {
-    return with_handle(q, &npgpe_lqr::object, [&](const LqrProblem &p, libnpgpe::Error &err) {
-        if (!theta_star)
-            return null_argument(err, "theta_star");
-        const libnpgpe::models::GainSearch best = libnpgpe::models::finite_horizon_gain(p);
-        if (!best.ok)
-            return err.fail(NPGPE_ENUMERIC, "%s", best.why);
-        libnpgpe::models::write_row_major(best.K, theta_star);
-        return NPGPE_OK;
-    });
+    return solve_gain(
+        q, theta_star, "theta_star", [](const LqrProblem &p) { return libnpgpe::models::finite_horizon_gain(p); },
+        [](const libnpgpe::models::GainSearch &) {});
 }
 
 npgpe_status npgpe_lqr_infinite_horizon_gain(const npgpe_lqr *q, double *theta, double *P)
 {
-    return with_handle(q, &npgpe_lqr::object, [&](const LqrProblem &p, libnpgpe::Error &err) {
-        if (!theta)
-            return null_argument(err, "theta");
-        const libnpgpe::models::RiccatiSolution ric = libnpgpe::models::discounted_riccati(p);
-        if (!ric.ok)
-            return err.fail(NPGPE_ENUMERIC, "%s", ric.why);
-        libnpgpe::models::write_row_major(ric.K, theta);
-        if (P)
-            libnpgpe::models::write_row_major(ric.P, P);
-        return NPGPE_OK;
-    });
+    return solve_gain(
+        q, theta, "theta", [](const LqrProblem &p) { return libnpgpe::models::discounted_riccati(p); },
+        [P](const libnpgpe::models::RiccatiSolution &ric) {
+            if (P)
+                libnpgpe::models::write_row_major(ric.P, P);
+        });
 }
 
 size_t npgpe_lqr_state_dim(const npgpe_lqr *q) { return q ? q->object.n() : 0; }

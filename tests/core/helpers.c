@@ -60,6 +60,14 @@ double lqr_return(double theta, double gamma)
     return ret;
 }
 
+npgpe *lqr_newton_handle(size_t batch, uint64_t seed)
+{
+    const double mu0 = LQR_MU0, sigma = 0.01;
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 1, &mu0, &sigma, batch, seed), NPGPE_OK);
+    return h;
+}
+
 npgpe_status run_batch(npgpe *h, objective f, const void *ctx, double *thetas, double *rets)
 {
     const size_t d = npgpe_dim(h), n = npgpe_batch_size(h);

@@ -27,6 +27,10 @@ void quadratic_gradient(const quadratic *q, const double *mu, double *g); /* -M 
 
 /* Scalar LQR of the paper: x' = x + u, u = theta x, r = -x^2 - u^2, x0 = 10, 30 steps. */
 double lqr_return(double theta, double gamma);
+/* A Newton PGPE handle on it from the paper's mu0 = LQR_MU0, sigma = 0.01
+ * (asserting that create succeeds). */
+#define LQR_MU0 (-0.1)
+npgpe *lqr_newton_handle(size_t batch, uint64_t seed);
 
 /* Asks the whole batch, tells every return of `f` in ask order, then steps.
  * Returns the step's status (asserting that ask and tell succeed). If thetas

@@ -19,9 +19,8 @@ static double lqr99(const void *ctx, const double *theta) { (void)ctx; return lq
 static size_t iterations_to_converge(objective f, double theta_star, size_t n_per_estimate, int antithetic,
                                      npgpe_baseline hess_baseline, uint64_t seed, size_t max_iter)
 {
-    const double mu0 = -0.1, sigma = 0.01;
-    npgpe *h = NULL;
-    assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 1, &mu0, &sigma, 2 * n_per_estimate, seed), NPGPE_OK);
+    const double mu0 = LQR_MU0;
+    npgpe *h = lqr_newton_handle(2 * n_per_estimate, seed);
     assert_int_equal(npgpe_set_antithetic(h, antithetic), NPGPE_OK);
     assert_int_equal(npgpe_set_hessian_baseline(h, hess_baseline), NPGPE_OK);
     double mu = mu0;

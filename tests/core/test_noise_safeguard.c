@@ -50,9 +50,8 @@ static void test_lqr_at_100_samples_never_overshoots(void **state)
     (void)state;
     size_t worst = 0, limited = 0, steps = 0;
     for (uint64_t seed = 1; seed <= 30; ++seed) {
-        const double mu0 = -0.1, sigma = 0.01;
-        npgpe *h = NULL;
-        assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 1, &mu0, &sigma, 200, seed), NPGPE_OK);
+        const double mu0 = LQR_MU0;
+        npgpe *h = lqr_newton_handle(200, seed);
         double mu = mu0;
         size_t it = 0;
         while (fabs(mu - lqr_theta_star) >= 0.01 && it < 60) {
@@ -229,9 +228,8 @@ static void test_paper_rule_is_the_papers_step(void **state)
 {
     (void)state;
     for (uint64_t seed = 1; seed <= 10; ++seed) {
-        const double mu0 = -0.1, sigma = 0.01;
-        npgpe *h = NULL;
-        assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, 1, &mu0, &sigma, 200, seed), NPGPE_OK);
+        const double mu0 = LQR_MU0;
+        npgpe *h = lqr_newton_handle(200, seed);
         assert_int_equal(npgpe_set_safeguard(h, NPGPE_SAFEGUARD_PAPER), NPGPE_OK);
         assert_int_equal(npgpe_set_baseline_split(h, 0), NPGPE_OK);
         assert_int_equal(run_batch(h, lqr_objective, NULL, NULL, NULL), NPGPE_OK);
