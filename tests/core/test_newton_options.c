@@ -119,10 +119,9 @@ static void test_line_search_never_accepts_a_worse_mean(void **state)
 {
     (void)state;
     for (uint64_t seed = 1; seed <= 10; ++seed) {
-        const double mu0 = LQR_MU0;
         npgpe *h = lqr_newton_handle(40, seed);
         assert_int_equal(npgpe_set_step_control(h, NPGPE_STEP_LINE_SEARCH), NPGPE_OK);
-        double mu = mu0, best = lqr_return(mu0, 0.95);
+        double mu = LQR_MU0, best = lqr_return(LQR_MU0, 0.95);
         for (int it = 0; it < 30; ++it) {
             run_iteration(h, lqr95, NULL);
             npgpe_get_mean(h, &mu);

@@ -228,7 +228,6 @@ static void test_paper_rule_is_the_papers_step(void **state)
 {
     (void)state;
     for (uint64_t seed = 1; seed <= 10; ++seed) {
-        const double mu0 = LQR_MU0;
         npgpe *h = lqr_newton_handle(200, seed);
         assert_int_equal(npgpe_set_safeguard(h, NPGPE_SAFEGUARD_PAPER), NPGPE_OK);
         assert_int_equal(npgpe_set_baseline_split(h, 0), NPGPE_OK);
@@ -237,7 +236,7 @@ static void test_paper_rule_is_the_papers_step(void **state)
         npgpe_get_gradient(h, &g);
         npgpe_get_hessian(h, &H);
         npgpe_get_mean(h, &mu);
-        const double want = mu0 + g / fabs(H);
+        const double want = LQR_MU0 + g / fabs(H);
         assert_true(fabs(mu - want) <= 1e-12 * (1.0 + fabs(want)));
         assert_false(flags_of(h) & (NPGPE_FLAG_NOISE_LIMITED | NPGPE_FLAG_NO_INFORMATION));
         npgpe_destroy(h);

@@ -24,6 +24,7 @@
 #include <npgpe.h>
 
 #include "blob_format.h"
+#include "sampling_options.h"
 #include "data/v1_blobs.h"
 
 #define MAXD 3
@@ -126,12 +127,9 @@ static npgpe *make(const config *c)
     const double mean0[MAXD] = {0.2, -0.4, 0.9}, sigma[MAXD] = {0.3, 0.2, 0.5};
     npgpe *h = NULL;
     assert_int_equal(npgpe_create(&h, c->method, c->dim, mean0, sigma, c->batch, 777), NPGPE_OK);
-    if (c->method != NPGPE_NEWTON)
-        assert_int_equal(npgpe_set_step_size(h, c->method == NPGPE_PGPE ? 0.05 : 0.5), NPGPE_OK);
-    assert_int_equal(npgpe_set_gradient_baseline(h, c->grad_baseline), NPGPE_OK);
-    if (c->method == NPGPE_NEWTON) {
-        assert_int_equal(npgpe_set_hessian_baseline(h, c->hess_baseline), NPGPE_OK);
-        assert_int_equal(npgpe_set_double_sampling(h, c->double_sampling), NPGPE_OK);
+    set_sampling_options(h, c->method, 0.05, 0.5, c->grad_baseline, c->hess_baseline, c->double_sampling,
+                         c->max_pending, c->antithetic);
+    if (c->method == NPGPE_NEWTON) { /* the setters may come in any order */
         /* Named options: a ring of twice the fit's coefficients. */
         if (strstr(c->name, "sample reuse"))
             assert_int_equal(npgpe_set_sample_reuse(h, (c->dim + 1) * (c->dim + 2)), NPGPE_OK);
@@ -141,9 +139,6 @@ static npgpe *make(const config *c)
         assert_int_equal(npgpe_set_step_control(h, c->step_control), NPGPE_OK);
         assert_int_equal(npgpe_set_candidate_evaluations(h, c->candidate_evaluations), NPGPE_OK);
     }
-    if (c->max_pending)
-        assert_int_equal(npgpe_set_max_pending(h, c->max_pending), NPGPE_OK);
-    assert_int_equal(npgpe_set_antithetic(h, c->antithetic), NPGPE_OK);
     assert_int_equal(npgpe_set_sigma_adaptation(h, c->sigma_adaptation), NPGPE_OK);
     return h;
 }

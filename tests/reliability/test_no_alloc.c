@@ -16,6 +16,8 @@
 
 #include <npgpe.h>
 
+#include "sampling_options.h"
+
 #include "alloc_counter.h"
 
 #define ITERATIONS 1000
@@ -144,16 +146,8 @@ static npgpe *make(const config *c)
     const double sigma[MAX_DIM] = {0.3, 0.2, 0.5, 0.1};
     npgpe *h = NULL;
     assert_int_equal(npgpe_create(&h, c->method, c->dim, mean0, sigma, c->batch, 20240611u), NPGPE_OK);
-    if (c->method != NPGPE_NEWTON)
-        assert_int_equal(npgpe_set_step_size(h, c->method == NPGPE_PGPE ? 0.02 : 0.3), NPGPE_OK);
-    assert_int_equal(npgpe_set_gradient_baseline(h, c->grad_baseline), NPGPE_OK);
-    if (c->method == NPGPE_NEWTON) {
-        assert_int_equal(npgpe_set_hessian_baseline(h, c->hess_baseline), NPGPE_OK);
-        assert_int_equal(npgpe_set_double_sampling(h, c->double_sampling), NPGPE_OK);
-    }
-    if (c->max_pending)
-        assert_int_equal(npgpe_set_max_pending(h, c->max_pending), NPGPE_OK);
-    assert_int_equal(npgpe_set_antithetic(h, c->antithetic), NPGPE_OK);
+    set_sampling_options(h, c->method, 0.02, 0.3, c->grad_baseline, c->hess_baseline, c->double_sampling,
+                         c->max_pending, c->antithetic);
     return h;
 }
 
