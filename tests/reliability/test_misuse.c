@@ -93,6 +93,15 @@ static void finish(npgpe *h, const asked *a, size_t from)
     assert_int_equal(npgpe_step(h), NPGPE_OK);
 }
 
+/* A new handle of method m whose first k samples are asked into *a. */
+static npgpe *fresh_asking(npgpe_method m, asked *a, size_t k)
+{
+    npgpe *h = fresh(m);
+    a->n = 0;
+    ask(h, a, k);
+    return h;
+}
+
 /* ---- create ------------------------------------------------------------- */
 
 static void expect_create_refused(npgpe_method m, size_t dim, const double *mu, const double *sigma,
@@ -226,9 +235,8 @@ static void test_null_handle_is_einval_everywhere(void **state)
 static void test_null_buffers_are_einval_and_change_nothing(void **state)
 {
     (void)state;
-    npgpe *h = fresh(NPGPE_NEWTON);
-    asked a = {.n = 0};
-    ask(h, &a, 3);
+    asked a;
+    npgpe *h = fresh_asking(NPGPE_NEWTON, &a, 3);
     double theta[D];
     uint64_t id;
     REFUSED(h, npgpe_sample(h, NULL, &id), NPGPE_EINVAL);
@@ -330,6 +338,21 @@ static void expect_refused_at_batch_start(npgpe *h, const char *one, const char 
     }
 }
 
+/* The regression estimator on a batch of 8 < 10 coefficients needs sample
+ * reuse, whichever is set first; with it the whole batch is asked and told. */
+static void test_regression_on_a_small_batch_without_reuse_is_refused(void **state)
+{
+    (void)state;
+    npgpe *h = fresh(NPGPE_NEWTON);
+    assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);
+    expect_refused_at_batch_start(h, "regression estimator", "sample_reuse");
+    assert_int_equal(npgpe_set_sample_reuse(h, 30), NPGPE_OK);
+    asked a = {.n = 0};
+    ask(h, &a, BATCH);
+    finish(h, &a, 0);
+    npgpe_destroy(h);
+}
+
 static void test_antithetic_layouts_that_cannot_pair_are_refused(void **state)
 {
     (void)state;
@@ -365,23 +388,13 @@ static void test_antithetic_layouts_that_cannot_pair_are_refused(void **state)
     assert_int_equal(npgpe_set_double_sampling(h, 1), NPGPE_OK);
     expect_refused_at_batch_start(h, "double sampling", "antithetic");
     npgpe_destroy(h);
-
-    /* The regression estimator on a batch of 8 < 10 coefficients needs sample reuse. */
-    h = fresh(NPGPE_NEWTON);
-    assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);
-    expect_refused_at_batch_start(h, "regression estimator", "sample_reuse");
-    assert_int_equal(npgpe_set_sample_reuse(h, 30), NPGPE_OK);
-    a.n = 0;
-    ask(h, &a, BATCH);
-    npgpe_destroy(h);
 }
 
 static void test_setters_after_sampling_started_are_estate(void **state)
 {
     (void)state;
-    npgpe *h = fresh(NPGPE_NEWTON);
-    asked a = {.n = 0};
-    ask(h, &a, 1);
+    asked a;
+    npgpe *h = fresh_asking(NPGPE_NEWTON, &a, 1);
     REFUSED(h, npgpe_set_gradient_baseline(h, NPGPE_BASELINE_NONE), NPGPE_ESTATE);
     REFUSED(h, npgpe_set_hessian_baseline(h, NPGPE_BASELINE_NONE), NPGPE_ESTATE);
     REFUSED(h, npgpe_set_double_sampling(h, 0), NPGPE_ESTATE);
@@ -433,9 +446,8 @@ static void test_asking_past_the_batch_or_the_pending_bound_is_estate(void **sta
 static void test_telling_an_id_that_is_not_pending_is_eunknown_id(void **state)
 {
     (void)state;
-    npgpe *h = fresh(NPGPE_NEWTON);
-    asked a = {.n = 0};
-    ask(h, &a, 4);
+    asked a;
+    npgpe *h = fresh_asking(NPGPE_NEWTON, &a, 4);
     assert_int_equal(npgpe_report_return(h, a.id[0], value(a.theta[0])), NPGPE_OK);
     REFUSED(h, npgpe_report_return(h, a.id[0], 1.0), NPGPE_EUNKNOWN_ID);         /* already told */
     REFUSED(h, npgpe_report_return(h, 0, 1.0), NPGPE_EUNKNOWN_ID);               /* never issued */
@@ -573,9 +585,8 @@ static void test_singular_hessian_estimate_is_floored_to_a_finite_ascent_step(vo
 {
     (void)state;
     /* Returns linear in theta_0 only: no curvature anywhere. */
-    npgpe *h = fresh(NPGPE_NEWTON);
-    asked a = {.n = 0};
-    ask(h, &a, BATCH);
+    asked a;
+    npgpe *h = fresh_asking(NPGPE_NEWTON, &a, BATCH);
     for (size_t i = 0; i < BATCH; ++i)
         assert_int_equal(npgpe_report_return(h, a.id[i], a.theta[i][0]), NPGPE_OK);
     assert_int_equal(npgpe_step(h), NPGPE_OK);
@@ -611,6 +622,7 @@ int main(void)
         cmocka_unit_test(test_null_handle_is_einval_everywhere),
         cmocka_unit_test(test_null_buffers_are_einval_and_change_nothing),
         cmocka_unit_test(test_setters_refuse_values_outside_their_domain),
+        cmocka_unit_test(test_regression_on_a_small_batch_without_reuse_is_refused),
         cmocka_unit_test(test_antithetic_layouts_that_cannot_pair_are_refused),
         cmocka_unit_test(test_setters_after_sampling_started_are_estate),
         cmocka_unit_test(test_asking_past_the_batch_or_the_pending_bound_is_estate),
