@@ -196,6 +196,7 @@ npgpe_status npgpe_set_safeguard(npgpe *h, npgpe_safeguard s) { return set_optio
 npgpe_status npgpe_set_baseline_split(npgpe *h, int on) { return set_option(h, NPGPE_OPTION_BASELINE_SPLIT, on != 0); }
 npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m) { return set_option(h, NPGPE_OPTION_SAMPLE_REUSE, double(m)); }
 npgpe_status npgpe_set_adaptive_sampling(npgpe *h, int on) { return set_option(h, NPGPE_OPTION_ADAPTIVE_SAMPLING, on != 0); }
+npgpe_status npgpe_set_step_work(npgpe *h, size_t madds) { return set_option(h, NPGPE_OPTION_STEP_WORK, static_cast<double>(madds)); }
 
 npgpe_status npgpe_get_noise_estimate(const npgpe *h, double *sd)
 {

@@ -118,6 +118,7 @@ private:
     enum Phase : int { sampling = 0, candidates = 1 }; // candidates: step-length evaluations
     bool started() const noexcept { return asked_ > 0 || phase_ != sampling; }
     std::size_t phase_size() const noexcept;
+    bool prepare_fit() noexcept;
     npgpe_status step_sampling(Error &err) noexcept;
     npgpe_status step_candidates(Error &err) noexcept;
     npgpe_status move_mean(const Eigen::VectorXd &move, unsigned flags, const Eigen::MatrixXd &hess,

@@ -25,6 +25,8 @@ npgpe_status Engine::step(Error &err) noexcept
     if (told_ < phase_size())
         return err.fail(NPGPE_ESTATE, "a step needs all %zu returns of the %s; %zu told", phase_size(),
                         phase_ == sampling ? "batch" : "step-length phase", told_);
+    if (phase_ == sampling && !prepare_fit())
+        return NPGPE_OK; // the fit goes on at the next call
     const std::size_t before = iteration_;
     stop_.begin_step(dist_.mu, dist_.sigma);
     const npgpe_status s = phase_ == sampling ? step_sampling(err) : step_candidates(err);
@@ -33,6 +35,17 @@ npgpe_status Engine::step(Error &err) noexcept
         // says nothing about convergence.
         stop_.end_iteration(dist_.mu, (last_.flags & (NPGPE_FLAG_STEP_REJECTED | NPGPE_FLAG_NO_INFORMATION)) != 0);
     return s;
+}
+
+// Under a limit of work per call (NPGPE_OPTION_STEP_WORK), the regression
+// fit's costly part runs over as many calls as it needs: true once it is
+// done. The fit then finds it prepared.
+bool Engine::prepare_fit() noexcept
+{
+    if (opt_.step_work == 0 || !newton() || opt_.estimator != NPGPE_ESTIMATOR_REGRESSION)
+        return true;
+    WorkBudget budget = WorkBudget::of(static_cast<double>(opt_.step_work));
+    return regr_.prepare(reuse(), ring_, dist_, reuse_radius(), budget);
 }
 
 // The end of a batch: estimate, then move (unit step) or start the search for

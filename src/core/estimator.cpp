@@ -62,8 +62,8 @@ private:
     static bool fit(EstimatorInputs &in, double &c) noexcept
     {
         const bool reuse = in.ring.capacity() > 0;
-        if (reuse)
-            in.regr.refit_from(in.ring, in.dist, in.reuse_radius);
+        WorkBudget all = WorkBudget::unlimited(); // what the engine's divided step left
+        in.regr.prepare(reuse, in.ring, in.dist, in.reuse_radius, all);
         const bool fitted = in.regr.estimate(in.dist, in.out.grad, in.out.hess, c) == RegressionEstimator::Fit::ok;
         if (!fitted && !(reuse && interpolate(in, c)))
             return false;

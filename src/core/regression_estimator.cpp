@@ -19,6 +19,7 @@ RegressionEstimator::RegressionEstimator(Eigen::Index dim)
 
 void RegressionEstimator::reset() noexcept
 {
+    stage_ = Stage::idle;
     gram_.setZero();
     rhs_.setZero();
     scale_.reset();
@@ -64,11 +65,85 @@ bool RegressionEstimator::near(const SampleRing &ring, std::size_t k, const Gaus
 
 std::size_t RegressionEstimator::refit_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept
 {
+    WorkBudget all = WorkBudget::unlimited();
     reset();
-    for (std::size_t k = 0; k < ring.size(); ++k)
-        if (near(ring, k, dist, radius))
-            add(z_, 1.0, ring.ret(k));
+    stage_ = Stage::refit;
+    cursor_ = 0;
+    prepare(true, ring, dist, radius, all);
     return n_;
+}
+
+bool RegressionEstimator::prepare(bool reuse, const SampleRing &ring, const Gaussian &dist, double radius,
+                                  WorkBudget &budget) noexcept
+{
+    if (stage_ == Stage::idle) {
+        if (reuse) {
+            reset();
+            stage_ = Stage::refit;
+            cursor_ = 0;
+        } else {
+            begin_decomposition(budget);
+        }
+    }
+    const double per_sample = double(phi_.size()) * double(phi_.size() + 3) / 2.0;
+    while (stage_ == Stage::refit) {
+        if (cursor_ == ring.size()) {
+            begin_decomposition(budget);
+            break;
+        }
+        if (budget.spent())
+            return false;
+        if (near(ring, cursor_, dist, radius)) {
+            add(z_, 1.0, ring.ret(cursor_));
+            budget.spend(per_sample);
+        } else {
+            budget.spend(double(dim_));
+        }
+        ++cursor_;
+    }
+    return decompose(budget);
+}
+
+// The decomposition stage of prepare(): true once ready.
+bool RegressionEstimator::decompose(WorkBudget &budget) noexcept
+{
+    if (stage_ != Stage::decompose)
+        return stage_ == Stage::ready;
+    switch (eig_.advance(budget)) {
+    case SymmetricEigen::Progress::running:
+        return false;
+    case SymmetricEigen::Progress::done:
+        decomposed_ = true;
+        break;
+    case SymmetricEigen::Progress::failed:
+        decomposed_ = false;
+        break;
+    }
+    stage_ = Stage::ready;
+    return true;
+}
+
+// Starts decomposing the Gram matrix of the sums (ready at once, with
+// nothing to decompose, below p samples).
+void RegressionEstimator::begin_decomposition(WorkBudget &budget) noexcept
+{
+    const Eigen::Index p = gram_.rows();
+    decomposed_ = false;
+    stage_ = Stage::ready;
+    if (n_ < static_cast<std::size_t>(p))
+        return;
+    // SymmetricEigen reads the symmetric part: mirror the upper triangle.
+    for (Eigen::Index j = 0; j < p; ++j)
+        for (Eigen::Index i = j + 1; i < p; ++i)
+            gram_(i, j) = gram_(j, i);
+    eig_.begin(gram_, budget);
+    stage_ = Stage::decompose;
+}
+
+double RegressionEstimator::largest_piece() const noexcept
+{
+    const double p = double(phi_.size());
+    return std::fmax(p * (p + 3) / 2.0, SymmetricEigen::largest_piece(phi_.size()));
 }
 
 void RegressionEstimator::residuals_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept
@@ -86,14 +161,13 @@ void RegressionEstimator::residuals_from(const SampleRing &ring, const Gaussian 
 RegressionEstimator::Fit RegressionEstimator::estimate(const Gaussian &dist, Eigen::VectorXd &grad,
                                                        Eigen::MatrixXd &hess, double &c) noexcept
 {
-    const Eigen::Index p = gram_.rows();
-    if (n_ < static_cast<std::size_t>(p))
-        return Fit::rank_deficient;
-    // SymmetricEigen reads the symmetric part: mirror the upper triangle.
-    for (Eigen::Index j = 0; j < p; ++j)
-        for (Eigen::Index i = j + 1; i < p; ++i)
-            gram_(i, j) = gram_(j, i);
-    if (!eig_.compute(gram_))
+    // Without prepare(), or after a refit left unfinished: the sums as they are, at once.
+    WorkBudget all = WorkBudget::unlimited();
+    if (stage_ != Stage::ready && stage_ != Stage::decompose)
+        begin_decomposition(all);
+    decompose(all);
+    stage_ = Stage::idle;
+    if (!decomposed_)
         return Fit::rank_deficient;
     const Eigen::VectorXd &lambda = eig_.eigenvalues();
     const double largest = lambda.maxCoeff();

@@ -15,7 +15,7 @@
 
 #include "helpers.h"
 
-#define OPTIONS 15
+#define OPTIONS 16
 #define D 2
 #define BATCH 12 /* >= (D+1)(D+2)/2 = 6: the regression estimator is allowed */
 
@@ -23,6 +23,7 @@ static const char *const names[OPTIONS] = {
     "step_size", "gradient_baseline", "hessian_baseline", "double_sampling", "antithetic",
     "max_pending", "eigen_floor", "estimator", "step_control", "sigma_adaptation",
     "candidate_evaluations", "safeguard", "baseline_split", "sample_reuse", "adaptive_sampling",
+    "step_work",
 };
 
 /* The defaults of npgpe.h for a handle of batch size BATCH (an option that
@@ -45,6 +46,7 @@ static double documented_default(npgpe_method m, int o)
     case NPGPE_OPTION_BASELINE_SPLIT: return 1;
     case NPGPE_OPTION_SAMPLE_REUSE: return 0;
     case NPGPE_OPTION_ADAPTIVE_SAMPLING: return 0;
+    case NPGPE_OPTION_STEP_WORK: return 0;
     }
     return NAN;
 }
@@ -106,7 +108,8 @@ static void test_getters_return_what_the_typed_setters_set(void **state)
     assert_int_equal(npgpe_set_baseline_split(h, 0), NPGPE_OK);
     assert_int_equal(npgpe_set_sample_reuse(h, 40), NPGPE_OK);
     assert_int_equal(npgpe_set_adaptive_sampling(h, 1), NPGPE_OK);
-    const double want[OPTIONS] = {1.0, 0, 0, 0, 1, 6, 0.25, 1, 2, 1, 3, 1, 0, 40, 1};
+    assert_int_equal(npgpe_set_step_work(h, 5000), NPGPE_OK);
+    const double want[OPTIONS] = {1.0, 0, 0, 0, 1, 6, 0.25, 1, 2, 1, 3, 1, 0, 40, 1, 5000};
     for (int o = 0; o < OPTIONS; ++o)
         if (get(h, o) != want[o])
             fail_msg("%s reads %g after its setter set %g", names[o], get(h, o), want[o]);
@@ -149,6 +152,8 @@ static void test_set_option_is_the_typed_setter(void **state)
         {NPGPE_OPTION_SAMPLE_REUSE, 5, NPGPE_EINVAL},         /* fewer than the batch */
         {NPGPE_OPTION_MAX_PENDING, 0, NPGPE_EINVAL},
         {NPGPE_OPTION_MAX_PENDING, 16777217, NPGPE_EINVAL},
+        {NPGPE_OPTION_STEP_WORK, 1073741825.0, NPGPE_EINVAL}, /* above 2^30 */
+        {NPGPE_OPTION_STEP_WORK, 0.5, NPGPE_EINVAL},
         {OPTIONS, 0, NPGPE_EINVAL},
         {-1, 0, NPGPE_EINVAL},
     };
@@ -190,6 +195,11 @@ static void test_options_refuse_change_after_the_first_sample(void **state)
         const double other = o == NPGPE_OPTION_MAX_PENDING ? 4 : o == NPGPE_OPTION_EIGEN_FLOOR ? 0.5 : before == 0 ? 1 : 0;
         if (o == NPGPE_OPTION_SAMPLE_REUSE || o == NPGPE_OPTION_CANDIDATE_EVALUATIONS)
             continue; /* 1 is out of range for sample_reuse; 0 for candidate_evaluations */
+        if (o == NPGPE_OPTION_STEP_WORK) { /* how a step's work is divided may change at any time */
+            assert_int_equal(npgpe_set_option(h, (npgpe_option)o, other), NPGPE_OK);
+            assert_true(get(h, o) == other);
+            continue;
+        }
         if (npgpe_set_option(h, (npgpe_option)o, other) != NPGPE_ESTATE)
             fail_msg("%s changed after the first sample", names[o]);
         assert_true(get(h, o) == before);

@@ -609,7 +609,7 @@ static void test_wrong_version_is_corrupt(void **state)
     (void)state;
     size_t len = 0;
     unsigned char *blob = rich_blob(&len, 5);
-    const uint32_t versions[] = {0, 3, 4, 0x7fffffffu, 0xffffffffu}; /* 1 and 2 are read */
+    const uint32_t versions[] = {0, 4, 5, 0x7fffffffu, 0xffffffffu}; /* 1 to 3 are read */
     for (size_t k = 0; k < 5; ++k) {
         put_u32(blob + BLOB_VERSION, versions[k]);
         fix_crc(blob, len);

@@ -54,6 +54,7 @@ PROTOTYPES = {
     'npgpe_set_baseline_split': (enum_t, [handle, c_int]),
     'npgpe_set_sample_reuse': (enum_t, [handle, c_size_t]),
     'npgpe_set_adaptive_sampling': (enum_t, [handle, c_int]),
+    'npgpe_set_step_work': (enum_t, [handle, c_size_t]),
     'npgpe_get_noise_estimate': (enum_t, [handle, P(c_double)]),
     'npgpe_set_candidate_evaluations': (enum_t, [handle, c_size_t]),
     'npgpe_set_sigma_adaptation': (enum_t, [handle, c_int]),

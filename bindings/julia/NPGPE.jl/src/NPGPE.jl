@@ -30,7 +30,7 @@ export Optimizer, NPGPEError, ask!, tell!, step!, ask_batch!, tell_batch!, disca
        Estimator, ESTIMATOR_SCORE, ESTIMATOR_REGRESSION,
        StepControl, STEP_UNIT, STEP_LINE_SEARCH, STEP_TRUST_REGION, Status,
        Safeguard, SAFEGUARD_NOISE, SAFEGUARD_PAPER, gradient_stderr, hessian_stderr,
-       recommended, noise_estimate, set_sample_reuse!, set_adaptive_sampling!,
+       recommended, noise_estimate, set_sample_reuse!, set_adaptive_sampling!, set_step_work!,
        StopReason, STOP_NONE, STOP_MAX_EVALUATIONS, STOP_TARGET, STOP_XTOL, STOP_NO_PROGRESS,
        should_stop, evaluations, best, bounds, run!, set_max_evaluations!, set_target_return!,
        set_xtol!, set_no_progress_iterations!, set_bounds!, max_evaluations, target_return,
@@ -38,7 +38,7 @@ export Optimizer, NPGPEError, ask!, tell!, step!, ask_batch!, tell_batch!, disca
        OPTION_STEP_SIZE, OPTION_GRADIENT_BASELINE, OPTION_HESSIAN_BASELINE, OPTION_DOUBLE_SAMPLING,
        OPTION_ANTITHETIC, OPTION_MAX_PENDING, OPTION_EIGEN_FLOOR, OPTION_ESTIMATOR, OPTION_STEP_CONTROL,
        OPTION_SIGMA_ADAPTATION, OPTION_CANDIDATE_EVALUATIONS, OPTION_SAFEGUARD, OPTION_BASELINE_SPLIT,
-       OPTION_SAMPLE_REUSE, OPTION_ADAPTIVE_SAMPLING
+       OPTION_SAMPLE_REUSE, OPTION_ADAPTIVE_SAMPLING, OPTION_STEP_WORK
 
 const ABI_MAJOR = 1
 # The SONAME: ABI 1 whatever the release. When NPGPE_LIBRARY names a file,
@@ -80,6 +80,7 @@ end
     OPTION_BASELINE_SPLIT = 12
     OPTION_SAMPLE_REUSE = 13
     OPTION_ADAPTIVE_SAMPLING = 14
+    OPTION_STEP_WORK = 15
 end
 @enum StopReason::Cint begin
     STOP_NONE = 0
@@ -340,6 +341,9 @@ set_sample_reuse!(opt::Optimizer, m::Integer) = check(opt,
 set_adaptive_sampling!(opt::Optimizer, on::Bool) = check(opt,
     ccall((:npgpe_set_adaptive_sampling, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, on),
     :npgpe_set_adaptive_sampling)
+set_step_work!(opt::Optimizer, madds::Integer) = check(opt,
+    ccall((:npgpe_set_step_work, libnpgpe), Cint, (Ptr{Cvoid}, Csize_t), opt, madds),
+    :npgpe_set_step_work)
 """Sets an [`Option`](@ref) to a number (a flag 0 or 1, an enumeration its value)."""
 set_option!(opt::Optimizer, o::Option, value::Real) = check(opt,
     ccall((:npgpe_set_option, libnpgpe), Cint, (Ptr{Cvoid}, Cint, Cdouble), opt, Cint(o), value),
@@ -378,7 +382,7 @@ const SETTERS = Dict{Symbol,Function}(
     :step_control => set_step_control!, :candidate_evaluations => set_candidate_evaluations!,
     :sigma_adaptation => set_sigma_adaptation!, :safeguard => set_safeguard!,
     :baseline_split => set_baseline_split!, :sample_reuse => set_sample_reuse!,
-    :adaptive_sampling => set_adaptive_sampling!,
+    :adaptive_sampling => set_adaptive_sampling!, :step_work => set_step_work!,
     :max_evaluations => (o, v) -> set_max_evaluations!(o, v),
     :target_return => (o, v) -> set_target_return!(o, v),
     :xtol => (o, v) -> set_xtol!(o, v),
