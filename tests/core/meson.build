@@ -28,7 +28,8 @@ endforeach
 # With pieces of tests/reliability: the checkpoint envelope's reader
 # (blob_layout.h) and the allocation counter.
 foreach t, extra : {'test_stop_checkpoint' : ['helpers.c'],
-                    'test_stop_no_alloc' : ['../reliability/alloc_counter.cpp']}
+                    'test_stop_no_alloc' : ['../reliability/alloc_counter.cpp'],
+                    'test_step_work' : ['helpers.c', '../reliability/alloc_counter.cpp']}
   test(t, executable(t, t + '.c', extra,
     include_directories : include_directories('../reliability'),
     dependencies : [npgpe_dep, cmocka, gsl, m_dep]),
