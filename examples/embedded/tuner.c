@@ -30,6 +30,7 @@ npgpe_status tuner_init(tuner *t, tuner_storage *storage, size_t checkpoint_ever
         return s;
     if ((s = npgpe_set_estimator(t->h, NPGPE_ESTIMATOR_REGRESSION)) != NPGPE_OK ||
         (s = npgpe_set_step_control(t->h, NPGPE_STEP_LINE_SEARCH)) != NPGPE_OK ||
+        (s = npgpe_set_step_work(t->h, TUNER_STEP_WORK)) != NPGPE_OK ||
         (s = npgpe_save(t->h, NULL, 0, &t->checkpoint_size)) != NPGPE_OK)
         goto fail;
     if (t->checkpoint_size > TUNER_CHECKPOINT_CAP) {
@@ -75,7 +76,9 @@ npgpe_status tuner_period(tuner *t, int *stepped)
     s = npgpe_step(t->h);
     if (s == NPGPE_ENUMERIC) /* a degenerate batch: draw a new one */
         return npgpe_discard_batch(t->h);
-    if (s != NPGPE_OK || npgpe_iteration(t->h) == it) /* error, or the next line-search phase */
+    /* An error, the next line-search phase, or a step whose work goes on in
+     * the next period (npgpe_asks_left stays 0 until it is done). */
+    if (s != NPGPE_OK || npgpe_iteration(t->h) == it)
         return s;
     if (stepped)
         *stepped = 1;

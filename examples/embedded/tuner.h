@@ -20,6 +20,9 @@
 #define TUNER_DIM 2
 #define TUNER_BATCH 12          /* the regression fit needs (d+1)(d+2)/2 = 6 */
 #define TUNER_CHECKPOINT_CAP 4096 /* bytes per slot, checked in tuner_init */
+/* Multiply-adds of the fit's work per period (npgpe_set_step_work): the
+ * step's eigen-decomposition is spread over a few periods, each bounded. */
+#define TUNER_STEP_WORK 200
 
 typedef struct {
     size_t len;      /* 0: empty */

@@ -3,7 +3,7 @@
  * to budget: npgpe_sample, npgpe_report_return and npgpe_step of Newton PGPE
  * for d = 2, 6, 20, each step control, each estimator. Not a pass/fail test.
  *
- *   npgpe-latency [--calls N] [--dim D] [--fifo] [--stack-only]
+ *   npgpe-latency [--calls N] [--dim D] [--step-work W] [--fifo] [--stack-only]
  *
  * Latency: each call is timed alone (CLOCK_MONOTONIC around it, the timer's
  * own cost measured and reported as the floor); the median, 99.9th
@@ -21,7 +21,10 @@
  * LD_BIND_NOW=1 (run.sh does), else the first call into a lazily bound
  * function counts the dynamic linker's resolver.
  *
- * --dim D runs the rows of one d only.
+ * --dim D runs the rows of one d only. --step-work W divides the regression
+ * fit's work over npgpe_step calls of at most about W multiply-adds each
+ * (npgpe_set_step_work). The rows "recommended" are the handle of
+ * npgpe_create_recommended (regression with sample reuse, line search).
  *
  * Prints Markdown tables (docs/embedded.md holds a run of them).
  */
@@ -52,7 +55,9 @@ typedef struct {
 enum { SAMPLE, REPORT, STEP, N_CALLS };
 static const char *const call_names[N_CALLS] = {"npgpe_sample", "npgpe_report_return", "npgpe_step"};
 static const char *const control_names[] = {"unit", "line search", "trust region"};
-static const char *const estimator_names[] = {"score", "regression"};
+static const char *const estimator_names[] = {"score", "regression", "recommended"};
+enum { RECOMMENDED = 2 };
+static size_t step_work; /* --step-work */
 
 /* The same concave quadratic for every d: J = -sum (i+1) (theta_i - 1)^2. */
 static double objective(const double *theta, size_t d)
@@ -65,6 +70,8 @@ static double objective(const double *theta, size_t d)
 
 static size_t batch_of(const config *c)
 {
+    if ((int)c->estimator == RECOMMENDED)
+        return c->dim + 1 + (c->dim + 1) % 2; /* what npgpe_create_recommended chooses */
     const size_t p = (c->dim + 1) * (c->dim + 2) / 2; /* the regression fit's unknowns */
     return c->estimator == NPGPE_ESTIMATOR_REGRESSION ? 2 * p : 4 * (c->dim + 1);
 }
@@ -77,9 +84,13 @@ static npgpe *create(const config *c)
         mu[i] = 0.0;
         sigma[i] = 0.2;
     }
-    if (npgpe_create(&h, NPGPE_NEWTON, c->dim, mu, sigma, batch_of(c), 42) != NPGPE_OK ||
-        npgpe_set_estimator(h, c->estimator) != NPGPE_OK ||
-        npgpe_set_step_control(h, c->control) != NPGPE_OK) {
+    const npgpe_status made = (int)c->estimator == RECOMMENDED
+                                  ? npgpe_create_recommended(&h, c->dim, mu, sigma, 42)
+                                  : npgpe_create(&h, NPGPE_NEWTON, c->dim, mu, sigma, batch_of(c), 42);
+    if (made != NPGPE_OK ||
+        ((int)c->estimator != RECOMMENDED && (npgpe_set_estimator(h, c->estimator) != NPGPE_OK ||
+                                              npgpe_set_step_control(h, c->control) != NPGPE_OK)) ||
+        npgpe_set_step_work(h, step_work) != NPGPE_OK) {
         npgpe_destroy(h);
         return NULL;
     }
@@ -168,7 +179,9 @@ static int next_call(npgpe *h, int last)
 }
 
 /* Runs the loop until `steps` step calls (or every count reaches the
- * record's capacity), timing each call, or measuring its stack. */
+ * record's capacity), timing each call; or, measuring the stack, until
+ * STACK_ITERATIONS iterations are complete (every phase of a step, divided
+ * or not, has run). */
 static int drive(const config *c, record *r, size_t steps, int measure_stack, long long floor_ns)
 {
     call k = {.h = create(c), .which = -1};
@@ -176,7 +189,8 @@ static int drive(const config *c, record *r, size_t steps, int measure_stack, lo
         return 1;
     size_t step_calls = 0;
     const long long deadline = now_ns() + ROW_SECONDS * 1000000000LL;
-    while (step_calls < steps && (measure_stack || step_calls % 64 != 0 || now_ns() < deadline)) {
+    while (measure_stack ? npgpe_iteration(k.h) < STACK_ITERATIONS
+                         : step_calls < steps && (step_calls % 64 != 0 || now_ns() < deadline)) {
         k.which = next_call(k.h, k.which);
         if (k.which == REPORT)
             k.ret = objective(k.theta, c->dim);
@@ -241,8 +255,10 @@ int main(int argc, char **argv)
             stack_only = 1;
         else if (strcmp(argv[i], "--dim") == 0 && i + 1 < argc)
             only_dim = (size_t)strtoul(argv[++i], NULL, 10);
+        else if (strcmp(argv[i], "--step-work") == 0 && i + 1 < argc)
+            step_work = (size_t)strtoul(argv[++i], NULL, 10);
         else {
-            fprintf(stderr, "usage: %s [--calls N] [--dim D] [--fifo] [--stack-only]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--calls N] [--dim D] [--step-work W] [--fifo] [--stack-only]\n", argv[0]);
             return 2;
         }
     }
@@ -266,18 +282,21 @@ int main(int argc, char **argv)
     const long long floor_ns = timer_floor();
 
     const size_t dims[] = {2, 6, 20};
-    printf("CLOCK_MONOTONIC, its floor (subtracted) %lld ns; up to %zu calls of each function per row%s.\n\n",
-           floor_ns, calls, fifo ? ", SCHED_FIFO" : "");
+    printf("CLOCK_MONOTONIC, its floor (subtracted) %lld ns; up to %zu calls of each function per row%s; "
+           "step work per call %zu multiply-adds (0: undivided).\n\n",
+           floor_ns, calls, fifo ? ", SCHED_FIFO" : "", step_work);
     printf("| d | estimator | step control | batch | call | calls | median (us) | 99.9%% (us) | "
            "max (us) | stack (bytes) |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for (size_t di = 0; di < sizeof dims / sizeof dims[0]; ++di)
-        for (int e = 0; e < 2 && (only_dim == 0 || only_dim == dims[di]); ++e)
+        for (int e = 0; e < 3 && (only_dim == 0 || only_dim == dims[di]); ++e)
             for (int ctl = 0; ctl < 3; ++ctl) {
+                if (e == RECOMMENDED && ctl != NPGPE_STEP_LINE_SEARCH)
+                    continue; /* its own step control */
                 const config c = {dims[di], (npgpe_estimator)e, (npgpe_step_control)ctl};
                 memset(r.n, 0, sizeof r.n);
                 memset(r.stack, 0, sizeof r.stack);
                 /* Stack: all calls of the first iterations (every phase occurs). */
-                if (drive(&c, &r, STACK_ITERATIONS * 4, 1, 0))
+                if (drive(&c, &r, 0, 1, 0))
                     return 1;
                 if (!stack_only && drive(&c, &r, calls, 0, floor_ns))
                     return 1;
