@@ -437,16 +437,16 @@ NPGPE_API npgpe_status npgpe_set_adaptive_sampling(npgpe *h, int on);
  * estimator only matters; default 0: no limit; may change at any time).
  * That part is the regression fit's: the eigen-decomposition of its Gram
  * matrix, O(p^3) for p = (dim+1)(dim+2)/2 coefficients, and under sample
- * reuse the refit from the ring, O(p^2) per reused sample. With a limit,
+ * reuse the refit from the ring, O(p^2) per reused sample, or the fit from
+ * fewer than p reused samples, O(n^3 / 6) for n of them. With a limit,
  * each npgpe_step call that ends a batch does at most about `madds`
  * multiply-adds of it, plus one piece of at most 4 p^2, and returns
  * NPGPE_OK with the batch still complete: npgpe_asks_left stays 0 and
- * npgpe_get_iteration unchanged until the call that finishes the step, so a
+ * npgpe_iteration unchanged until the call that finishes the step, so a
  * loop that steps whenever npgpe_asks_left is 0 needs no change. The result
  * is bit for bit that of the undivided step. What remains for the last call
- * is O(p^2 + m p + dim^3) (m the reused samples; the fit from fewer than p
- * of them, while no noise is seen, is O(p^3 / 6) and not divided). A
- * checkpoint taken between the calls resumes the step from its start.
+ * is O(p^2 + m p + dim^3), m the reused samples. A checkpoint taken between
+ * the calls resumes the step from its start.
  * Returns NPGPE_EINVAL (madds > 2^30), NPGPE_ESTATE for other methods.
  */
 NPGPE_API npgpe_status npgpe_set_step_work(npgpe *h, size_t madds);

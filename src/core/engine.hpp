@@ -35,6 +35,8 @@
 
 namespace libnpgpe {
 
+struct EstimatorInputs; // core/estimator.hpp
+
 class Engine {
 public:
     // Checks the arguments of create; NPGPE_OK or a status with its message.
@@ -119,6 +121,7 @@ private:
     bool started() const noexcept { return asked_ > 0 || phase_ != sampling; }
     std::size_t phase_size() const noexcept;
     bool prepare_fit() noexcept;
+    EstimatorInputs estimator_inputs() noexcept;
     npgpe_status step_sampling(Error &err) noexcept;
     npgpe_status step_candidates(Error &err) noexcept;
     npgpe_status move_mean(const Eigen::VectorXd &move, unsigned flags, const Eigen::MatrixXd &hess,

@@ -45,12 +45,12 @@ bool Engine::prepare_fit() noexcept
     if (opt_.step_work == 0 || !newton() || opt_.estimator != NPGPE_ESTIMATOR_REGRESSION)
         return true;
     WorkBudget budget = WorkBudget::of(static_cast<double>(opt_.step_work));
-    return regr_.prepare(reuse(), ring_, dist_, reuse_radius(), budget);
+    EstimatorInputs in = estimator_inputs();
+    return prepare_regression(in, budget);
 }
 
-// The end of a batch: estimate, then move (unit step) or start the search for
-// the step length.
-npgpe_status Engine::step_sampling(Error &err) noexcept
+// What the estimator strategies read and write.
+EstimatorInputs Engine::estimator_inputs() noexcept
 {
     // Under antithetic sampling the pair difference already cancels any
     // constant baseline.
@@ -59,6 +59,14 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
                        newton(), split_baselines(), reuse_radius(), est_,
                        floor_factor_};
     in.prior_hessian = &last_.hessian;
+    return in;
+}
+
+// The end of a batch: estimate, then move (unit step) or start the search for
+// the step length.
+npgpe_status Engine::step_sampling(Error &err) noexcept
+{
+    EstimatorInputs in = estimator_inputs();
     Estimate est;
     if (estimator(newton() ? opt_.estimator : NPGPE_ESTIMATOR_SCORE).estimate(in, est) ==
         Estimator::Result::more_samples) {

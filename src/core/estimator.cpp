@@ -9,6 +9,15 @@ namespace libnpgpe {
 
 namespace {
 
+// Too few reused samples for the least-squares fit: they are interpolated by
+// the least Frobenius norm change of the last Hessian, while no noise has
+// been seen (under noise an interpolant fits the noise, and only an
+// overdetermined fit estimates it). The prior of that fit, or null.
+const Eigen::MatrixXd *interpolation_prior(const EstimatorInputs &in) noexcept
+{
+    return in.ring.capacity() > 0 && in.prior_hessian && !(in.noise.sd() > 0.0) ? in.prior_hessian : nullptr;
+}
+
 class ScoreEstimate final : public Estimator {
 public:
     Result estimate(EstimatorInputs &in, Estimate &out) const noexcept override
@@ -45,16 +54,11 @@ public:
     }
 
 private:
-    // Too few reused samples for the least-squares fit: interpolate them by
-    // the least Frobenius norm change of the last Hessian, while no noise
-    // has been seen (under noise an interpolant fits the noise, and only an
-    // overdetermined fit estimates it).
     static bool interpolate(EstimatorInputs &in, double &c) noexcept
     {
-        if (in.prior_hessian == nullptr || in.noise.sd() > 0.0)
-            return false;
-        return in.regr.interpolate(in.ring, in.dist, in.reuse_radius, *in.prior_hessian, in.out.grad, in.out.hess,
-                                   c) == RegressionEstimator::Fit::ok;
+        const Eigen::MatrixXd *prior = interpolation_prior(in);
+        return prior && in.regr.interpolate(in.ring, in.dist, in.reuse_radius, *prior, in.out.grad, in.out.hess,
+                                            c) == RegressionEstimator::Fit::ok;
     }
 
     // The fit, from the ring under sample reuse; on success it updates the
@@ -63,7 +67,7 @@ private:
     {
         const bool reuse = in.ring.capacity() > 0;
         WorkBudget all = WorkBudget::unlimited(); // what the engine's divided step left
-        in.regr.prepare(reuse, in.ring, in.dist, in.reuse_radius, all);
+        prepare_regression(in, all);
         const bool fitted = in.regr.estimate(in.dist, in.out.grad, in.out.hess, c) == RegressionEstimator::Fit::ok;
         if (!fitted && !(reuse && interpolate(in, c)))
             return false;
@@ -83,6 +87,11 @@ private:
 const RegressionEstimate regression;
 
 } // namespace
+
+bool prepare_regression(EstimatorInputs &in, WorkBudget &budget) noexcept
+{
+    return in.regr.prepare(in.ring.capacity() > 0, in.ring, in.dist, in.reuse_radius, interpolation_prior(in), budget);
+}
 
 const Estimator &estimator(npgpe_estimator e) noexcept
 {

@@ -17,6 +17,7 @@
 #include "core/regression_estimator.hpp"
 #include "core/sample_ring.hpp"
 #include "core/score_estimator.hpp"
+#include "core/work_budget.hpp"
 
 namespace libnpgpe {
 
@@ -75,5 +76,10 @@ public:
 
 // The strategy of an estimator value (never null).
 const Estimator &estimator(npgpe_estimator e) noexcept;
+
+// The regression strategy's costly part under a work budget
+// (NPGPE_OPTION_STEP_WORK): true once it is done, and its estimate() then
+// finds it prepared; false when the budget ran out first.
+bool prepare_regression(EstimatorInputs &in, WorkBudget &budget) noexcept;
 
 } // namespace libnpgpe

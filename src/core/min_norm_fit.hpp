@@ -15,12 +15,17 @@
 // solved through B = A + L L^T, which is positive definite exactly when the
 // points can be interpolated by some quadratic (the rows of the quadratic
 // basis are independent), by two Cholesky factorizations (n x n and
-// (d+2) x (d+2)) in workspace allocated once.
+// (d+2) x (d+2)) in workspace allocated once. The solve can be divided over
+// calls (begin, advance under a WorkBudget, result), bit for bit the
+// undivided one: its pieces are one point of the factorization and one
+// column of the solves.
 #pragma once
 
 #include <cstddef>
 
 #include <Eigen/Core>
+
+#include "core/work_budget.hpp"
 
 namespace libnpgpe {
 
@@ -50,7 +55,20 @@ public:
     // then unspecified).
     bool solve(const Eigen::MatrixXd &C0, double &c, Eigen::VectorXd &b, Eigen::MatrixXd &C) noexcept;
 
+    // solve() divided: begin() with the prior (which must outlive the
+    // solve), advance() until it returns done or failed, then result().
+    // Points may not be added in between.
+    void begin(const Eigen::MatrixXd &C0) noexcept;
+    Progress advance(WorkBudget &budget) noexcept;
+    bool result(double &c, Eigen::VectorXd &b, Eigen::MatrixXd &C) const noexcept;
+
 private:
+    enum class Stage { factor, solve, finish, done, failed };
+    void factor_point(Eigen::Index j) noexcept;
+    void begin_solves() noexcept;
+    bool finish() noexcept;
+    double ell(Eigen::Index k, Eigen::Index i) const noexcept; // L_ki
+
     Eigen::Index dim_;
     Eigen::MatrixXd z_;     // the points, one per column
     Eigen::VectorXd r_;     // their values, then the right-hand side
@@ -60,6 +78,11 @@ private:
     Eigen::VectorXd g_, y_; // [c, b, alpha]; B^-1 (r - 1/2 z^T C0 z), then mu
     Eigen::VectorXd t_;     // C0 z
     std::size_t n_ = 0;
+    // Where a divided solve stands: the next point to factorize and the
+    // points kept so far, then the next column of the solves.
+    Stage stage_ = Stage::failed;
+    const Eigen::MatrixXd *c0_ = nullptr;
+    Eigen::Index next_ = 0, kept_ = 0, col_ = 0;
 };
 
 } // namespace libnpgpe

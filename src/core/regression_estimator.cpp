@@ -41,6 +41,12 @@ void RegressionEstimator::basis(const Eigen::Ref<const Eigen::VectorXd> &z, doub
 
 void RegressionEstimator::add(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double ret) noexcept
 {
+    stage_ = Stage::idle; // the sums change: a preparation under way is stale
+    add_sample(z, sign, ret);
+}
+
+void RegressionEstimator::add_sample(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double ret) noexcept
+{
     basis(z, sign);
     const double weight = std::fmax(1.0, phi_.cwiseAbs().maxCoeff());
     if (const int k = scale_.admit(ret, weight, n_)) {
@@ -65,16 +71,15 @@ bool RegressionEstimator::near(const SampleRing &ring, std::size_t k, const Gaus
 
 std::size_t RegressionEstimator::refit_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept
 {
-    WorkBudget all = WorkBudget::unlimited();
     reset();
-    stage_ = Stage::refit;
-    cursor_ = 0;
-    prepare(true, ring, dist, radius, all);
+    for (std::size_t k = 0; k < ring.size(); ++k)
+        if (near(ring, k, dist, radius))
+            add_sample(z_, 1.0, ring.ret(k));
     return n_;
 }
 
 bool RegressionEstimator::prepare(bool reuse, const SampleRing &ring, const Gaussian &dist, double radius,
-                                  WorkBudget &budget) noexcept
+                                  const Eigen::MatrixXd *prior, WorkBudget &budget) noexcept
 {
     if (stage_ == Stage::idle) {
         if (reuse) {
@@ -88,37 +93,41 @@ bool RegressionEstimator::prepare(bool reuse, const SampleRing &ring, const Gaus
     const double per_sample = double(phi_.size()) * double(phi_.size() + 3) / 2.0;
     while (stage_ == Stage::refit) {
         if (cursor_ == ring.size()) {
-            begin_decomposition(budget);
+            // Fewer samples than coefficients: the interpolant, if a prior allows it.
+            if (n_ < static_cast<std::size_t>(gram_.rows()) && prior) {
+                stage_ = Stage::ready;
+                decomposed_ = interpolated_ = false;
+                tried_ = true;
+                if (begin_interpolation(ring, dist, radius, *prior))
+                    stage_ = Stage::interpolate;
+            } else {
+                begin_decomposition(budget);
+            }
             break;
         }
         if (budget.spent())
             return false;
         if (near(ring, cursor_, dist, radius)) {
-            add(z_, 1.0, ring.ret(cursor_));
+            add_sample(z_, 1.0, ring.ret(cursor_));
             budget.spend(per_sample);
         } else {
             budget.spend(double(dim_));
         }
         ++cursor_;
     }
-    return decompose(budget);
+    return finish_stage(budget);
 }
 
-// The decomposition stage of prepare(): true once ready.
-bool RegressionEstimator::decompose(WorkBudget &budget) noexcept
+// The decomposition or the interpolant of prepare(): true once ready.
+bool RegressionEstimator::finish_stage(WorkBudget &budget) noexcept
 {
-    if (stage_ != Stage::decompose)
+    if (stage_ != Stage::decompose && stage_ != Stage::interpolate)
         return stage_ == Stage::ready;
-    switch (eig_.advance(budget)) {
-    case SymmetricEigen::Progress::running:
+    const bool decomposing = stage_ == Stage::decompose;
+    const Progress p = decomposing ? eig_.advance(budget) : interp_.advance(budget);
+    if (p == Progress::running)
         return false;
-    case SymmetricEigen::Progress::done:
-        decomposed_ = true;
-        break;
-    case SymmetricEigen::Progress::failed:
-        decomposed_ = false;
-        break;
-    }
+    (decomposing ? decomposed_ : interpolated_) = p == Progress::done;
     stage_ = Stage::ready;
     return true;
 }
@@ -128,7 +137,7 @@ bool RegressionEstimator::decompose(WorkBudget &budget) noexcept
 void RegressionEstimator::begin_decomposition(WorkBudget &budget) noexcept
 {
     const Eigen::Index p = gram_.rows();
-    decomposed_ = false;
+    decomposed_ = tried_ = false;
     stage_ = Stage::ready;
     if (n_ < static_cast<std::size_t>(p))
         return;
@@ -138,12 +147,6 @@ void RegressionEstimator::begin_decomposition(WorkBudget &budget) noexcept
             gram_(i, j) = gram_(j, i);
     eig_.begin(gram_, budget);
     stage_ = Stage::decompose;
-}
-
-double RegressionEstimator::largest_piece() const noexcept
-{
-    const double p = double(phi_.size());
-    return std::fmax(p * (p + 3) / 2.0, SymmetricEigen::largest_piece(phi_.size()));
 }
 
 void RegressionEstimator::residuals_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept
@@ -165,8 +168,7 @@ RegressionEstimator::Fit RegressionEstimator::estimate(const Gaussian &dist, Eig
     WorkBudget all = WorkBudget::unlimited();
     if (stage_ != Stage::ready && stage_ != Stage::decompose)
         begin_decomposition(all);
-    decompose(all);
-    stage_ = Stage::idle;
+    finish_stage(all);
     if (!decomposed_)
         return Fit::rank_deficient;
     const Eigen::VectorXd &lambda = eig_.eigenvalues();
@@ -197,24 +199,41 @@ void RegressionEstimator::to_theta(const Gaussian &dist, double c_scaled, Eigen:
     }
 }
 
-RegressionEstimator::Fit RegressionEstimator::interpolate(const SampleRing &ring, const Gaussian &dist, double radius,
-                                                          const Eigen::MatrixXd &prior, Eigen::VectorXd &grad,
-                                                          Eigen::MatrixXd &hess, double &c) noexcept
+// The points of interpolate()'s fit and its prior in z and in the returns'
+// scale, C0_ij = sigma_i sigma_j H_ij 2^-exponent; false if the fit does not
+// apply (at least p, or fewer than MinNormFit::min_points, samples).
+bool RegressionEstimator::begin_interpolation(const SampleRing &ring, const Gaussian &dist, double radius,
+                                              const Eigen::MatrixXd &prior) noexcept
 {
     if (!allocated() || n_ >= static_cast<std::size_t>(gram_.rows()) ||
         n_ < MinNormFit::min_points(static_cast<std::size_t>(dim_)))
-        return Fit::rank_deficient;
+        return false;
     interp_.clear();
     for (std::size_t k = 0; k < ring.size(); ++k)
         if (near(ring, k, dist, radius))
             interp_.add(z_, scale_.scaled(ring.ret(k)));
-    // The prior in z and in the returns' scale: C0_ij = sigma_i sigma_j H_ij 2^-exponent.
     const Eigen::VectorXd &sigma = dist.sigma;
     for (Eigen::Index j = 0; j < dim_; ++j)
         for (Eigen::Index i = 0; i < dim_; ++i)
             prior_z_(i, j) = std::ldexp(sigma[i] * sigma[j] * prior(i, j), -scale_.exponent());
+    if (!prior_z_.allFinite())
+        return false;
+    interp_.begin(prior_z_);
+    return true;
+}
+
+RegressionEstimator::Fit RegressionEstimator::interpolate(const SampleRing &ring, const Gaussian &dist, double radius,
+                                                          const Eigen::MatrixXd &prior, Eigen::VectorXd &grad,
+                                                          Eigen::MatrixXd &hess, double &c) noexcept
+{
+    if (stage_ != Stage::ready || !tried_) { // not prepared: at once
+        WorkBudget all = WorkBudget::unlimited();
+        tried_ = true;
+        interpolated_ = begin_interpolation(ring, dist, radius, prior) && interp_.advance(all) == Progress::done;
+        stage_ = Stage::ready;
+    }
     double c_scaled = 0.0;
-    if (!prior_z_.allFinite() || !interp_.solve(prior_z_, c_scaled, z_, curv_z_))
+    if (!interpolated_ || !interp_.result(c_scaled, z_, curv_z_))
         return Fit::rank_deficient;
     // Into beta_'s layout, so that the fit reads back as estimate()'s.
     beta_[0] = c_scaled;

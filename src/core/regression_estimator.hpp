@@ -44,15 +44,15 @@ public:
     std::size_t refit_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept;
     // The fit's costly part, divisible over calls: under sample reuse
     // (`reuse`) refit_from()'s O(p^2) per sample, then the eigen-decomposition
-    // of the Gram matrix, O(p^3). Returns true once both are done, false when
-    // the budget is spent first (call again, with the same arguments, to go
-    // on). estimate() then solves; without prepare() it does all at once.
+    // of the Gram matrix, O(p^3), or, with fewer than p samples and a
+    // `prior` (else null), the factorization of interpolate()'s fit. Returns
+    // true once done, false when the budget is spent first (call again, with
+    // the same arguments, to go on). estimate() and interpolate() then
+    // solve; without prepare() they do all at once.
     bool prepare(bool reuse, const SampleRing &ring, const Gaussian &dist, double radius,
-                 WorkBudget &budget) noexcept;
+                 const Eigen::MatrixXd *prior, WorkBudget &budget) noexcept;
     // Abandons a prepare() under way; the next starts again.
     void cancel() noexcept { stage_ = Stage::idle; }
-    // The most work one piece of prepare() spends between checks of its budget.
-    double largest_piece() const noexcept;
     // After a successful estimate() on refit_from's samples (same arguments):
     // the residual sum of squares from the residuals themselves.
     void residuals_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept;
@@ -112,16 +112,20 @@ private:
     void to_theta(const Gaussian &dist, double c_scaled, Eigen::VectorXd &grad, Eigen::MatrixXd &hess,
                   double &c) const noexcept; // from beta_
     bool near(const SampleRing &ring, std::size_t k, const Gaussian &dist, double radius) noexcept;
+    void add_sample(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double ret) noexcept;
     void begin_decomposition(WorkBudget &budget) noexcept;
-    bool decompose(WorkBudget &budget) noexcept;
+    bool begin_interpolation(const SampleRing &ring, const Gaussian &dist, double radius,
+                             const Eigen::MatrixXd &prior) noexcept;
+    bool finish_stage(WorkBudget &budget) noexcept;
 
     // Where a divided prepare() stands: refitting from ring sample cursor_,
-    // decomposing, or ready for estimate() (decomposed_: the decomposition
-    // succeeded; false with fewer than p samples).
-    enum class Stage { idle, refit, decompose, ready };
+    // decomposing or interpolating, or ready for estimate() (decomposed_:
+    // the decomposition succeeded; false with fewer than p samples) and
+    // interpolate() (interpolated_: its solve succeeded, tried_: it ran).
+    enum class Stage { idle, refit, decompose, interpolate, ready };
     Stage stage_ = Stage::idle;
     std::size_t cursor_ = 0;
-    bool decomposed_ = false;
+    bool decomposed_ = false, interpolated_ = false, tried_ = false;
 
     Eigen::Index dim_;
     Eigen::MatrixXd gram_; // sum phi phi^T, upper triangle

@@ -72,7 +72,7 @@ void SymmetricEigen::begin(const Eigen::MatrixXd &A, WorkBudget &budget) noexcep
     i_ = n - 1;
 }
 
-SymmetricEigen::Progress SymmetricEigen::advance(WorkBudget &budget) noexcept
+Progress SymmetricEigen::advance(WorkBudget &budget) noexcept
 {
     const Eigen::Index n = v_.rows();
     for (;;) {

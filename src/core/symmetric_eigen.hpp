@@ -28,7 +28,6 @@ public:
     // goes on until the decomposition is done or failed, or returns
     // `running` once the budget is spent, to be called again. A new begin()
     // abandons a decomposition under way.
-    enum class Progress { running, done, failed };
     void begin(const Eigen::MatrixXd &A, WorkBudget &budget) noexcept;
     Progress advance(WorkBudget &budget) noexcept;
     // The most work one piece of an n x n decomposition spends: a QL

@@ -9,6 +9,9 @@
 
 namespace libnpgpe {
 
+// Where a divided computation stands after a call.
+enum class Progress { running, done, failed };
+
 struct WorkBudget {
     double left = std::numeric_limits<double>::infinity(); // +infinity: no limit
 

@@ -6,7 +6,8 @@
 // and no off-diagonal; an isotropic quadratic is exact from d + 2 points;
 // random points give the solution of the KKT system written out densely in
 // the test and solved by complete orthogonal decomposition; and with a prior
-// Hessian the fit changes it least, modulo a multiple of the identity.
+// Hessian the fit changes it least, modulo a multiple of the identity. The
+// solve divided over calls is bit for bit the undivided one.
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
@@ -196,6 +197,24 @@ static void check_against_dense(int d, int n, bool prior)
     assert_true(std::fabs(c - lin[0]) < 1e-8);
     for (int k = 0; k < n; ++k) // and it interpolates
         assert_true(std::fabs(c + g.dot(Z.col(k)) + 0.5 * Z.col(k).dot(C * Z.col(k)) - r[k]) < 1e-8);
+    // Divided over calls of one multiply-add (one piece each): the same bits,
+    // after at least one call per point and per column of the solves.
+    libnpgpe::MinNormFit part(d, n);
+    for (int k = 0; k < n; ++k)
+        part.add(Z.col(k), r[k]);
+    part.begin(C0);
+    int calls = 1;
+    for (libnpgpe::WorkBudget b = libnpgpe::WorkBudget::of(1.0); part.advance(b) == libnpgpe::Progress::running;
+         b = libnpgpe::WorkBudget::of(1.0))
+        ++calls;
+    assert_true(calls >= n + d + 3);
+    MatrixXd C2(d, d);
+    VectorXd g2(d);
+    double c2 = 0.0;
+    assert_true(part.result(c2, g2, C2));
+    assert_true(c2 == c);
+    assert_memory_equal(g2.data(), g.data(), sizeof(double) * d);
+    assert_memory_equal(C2.data(), C.data(), sizeof(double) * d * d);
 }
 
 static void test_random_points_match_the_dense_kkt_solution(void **state)

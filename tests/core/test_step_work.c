@@ -18,12 +18,12 @@
 #include "alloc_counter.h"
 #include "helpers.h"
 
-#define DMAX 4
+#define DMAX 5
 #define EVALS 1500
 
-/* The quadratic of helpers.h with a noise of sd ~0.006 that is a function
- * of theta's bits, so that two handles asking the same theta get the same
- * return. */
+/* The quadratic of helpers.h, exact or with a noise of sd ~0.006 that is a
+ * function of theta's bits, so that two handles asking the same theta get
+ * the same return. */
 static double noisy(const void *ctx, const double *theta)
 {
     const quadratic *q = ctx;
@@ -37,15 +37,25 @@ static double noisy(const void *ctx, const double *theta)
     return quadratic_value(q, theta) + 0.02 * ((double)(h >> 11) / 9007199254740992.0 - 0.5);
 }
 
+
 typedef struct {
     int recommended; /* npgpe_create_recommended, else the fit without reuse */
     npgpe_step_control control;
     size_t dim;
+    int exact; /* no noise: the recommended handle's first fits interpolate fewer than p samples */
 } config;
+
+static const config *current; /* whose objective drive() evaluates */
+
+static double return_of(const quadratic *q, const double *theta)
+{
+    return current->exact ? quadratic_value(q, theta) : noisy(q, theta);
+}
 
 static npgpe *make(const config *c, size_t work)
 {
-    const double mu0[DMAX] = {0.4, -0.3, 0.2, 0.1}, sigma[DMAX] = {0.3, 0.3, 0.3, 0.3};
+    current = c;
+    const double mu0[DMAX] = {0.4, -0.3, 0.2, 0.1, -0.2}, sigma[DMAX] = {0.3, 0.3, 0.3, 0.3, 0.3};
     npgpe *h = NULL;
     if (c->recommended) {
         assert_int_equal(npgpe_create_recommended(&h, c->dim, mu0, sigma, 5), NPGPE_OK);
@@ -82,17 +92,18 @@ static size_t drive(npgpe *h, const quadratic *q, size_t *evals, double *thetas,
         assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
         if (thetas)
             memcpy(thetas + n * q->dim, theta, q->dim * sizeof *theta);
-        assert_int_equal(npgpe_report_return(h, id, noisy(q, theta)), NPGPE_OK);
+        assert_int_equal(npgpe_report_return(h, id, return_of(q, theta)), NPGPE_OK);
         ++n;
     }
     return calls;
 }
 
 static const config configs[] = {
-    {0, NPGPE_STEP_UNIT, 3},
-    {0, NPGPE_STEP_LINE_SEARCH, 3},
-    {0, NPGPE_STEP_TRUST_REGION, 2},
-    {1, NPGPE_STEP_LINE_SEARCH, 4},
+    {0, NPGPE_STEP_UNIT, 3, 0},
+    {0, NPGPE_STEP_LINE_SEARCH, 3, 0},
+    {0, NPGPE_STEP_TRUST_REGION, 2, 0},
+    {1, NPGPE_STEP_LINE_SEARCH, 4, 0},
+    {1, NPGPE_STEP_LINE_SEARCH, 5, 1},
 };
 #define CONFIGS (sizeof configs / sizeof *configs)
 

@@ -250,17 +250,17 @@ static void test_divided_decomposition_is_bit_identical_and_bounded_per_call(voi
             libnpgpe::WorkBudget b = libnpgpe::WorkBudget::of(budget);
             part.begin(A, b);
             int calls = 0;
-            libnpgpe::SymmetricEigen::Progress p;
+            libnpgpe::Progress p;
             for (;;) {
                 p = part.advance(b);
                 ++calls;
                 assert_true(b.left >= -libnpgpe::SymmetricEigen::largest_piece(d));
-                if (p != libnpgpe::SymmetricEigen::Progress::running)
+                if (p != libnpgpe::Progress::running)
                     break;
                 assert_true(calls < 1000000);
                 b = libnpgpe::WorkBudget::of(budget);
             }
-            assert_true(p == libnpgpe::SymmetricEigen::Progress::done);
+            assert_true(p == libnpgpe::Progress::done);
             // A budget of one multiply-add does one piece per call: d > 2 needs
             // more calls than there are Householder columns.
             if (budget == 1.0 && d > 2)
@@ -276,7 +276,7 @@ static void test_divided_decomposition_is_bit_identical_and_bounded_per_call(voi
     bad(1, 2) = std::numeric_limits<double>::quiet_NaN();
     libnpgpe::WorkBudget b = libnpgpe::WorkBudget::of(1.0);
     e.begin(bad, b);
-    assert_true(e.advance(b) == libnpgpe::SymmetricEigen::Progress::failed);
+    assert_true(e.advance(b) == libnpgpe::Progress::failed);
 }
 
 NPGPE_TEST_MAIN(
