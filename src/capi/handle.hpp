@@ -5,6 +5,7 @@
 
 #include <utility>
 
+#include "capi/guard.hpp"
 #include "core/engine.hpp"
 #include "core/error.hpp"
 
@@ -31,3 +32,20 @@ struct npgpe {
     template <class... Args>
     explicit npgpe(Args &&...args) : engine(std::forward<Args>(args)...) {}
 };
+
+namespace libnpgpe {
+
+// A getter of one value of the optimizer: *out = read(engine), NPGPE_EINVAL
+// for NULL.
+template <class T, class Read>
+npgpe_status get_value(const npgpe *h, T *out, const char *name, Read &&read)
+{
+    return with_handle(h, &npgpe::engine, [&](const Engine &e, Error &err) {
+        if (!out)
+            return null_argument(err, name);
+        *out = read(e);
+        return NPGPE_OK;
+    });
+}
+
+} // namespace libnpgpe
