@@ -2,6 +2,7 @@
 // turned into a status and a message.
 #pragma once
 
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -92,6 +93,21 @@ long raw_enum(const E &e) noexcept
     std::underlying_type_t<E> raw;
     std::memcpy(&raw, &e, sizeof raw);
     return long(raw);
+}
+
+// The text of an enumeration value (raw_enum), from a table of its values.
+struct Name {
+    long value;
+    const char *text;
+};
+
+template <std::size_t N>
+const char *name_of(long value, const Name (&table)[N], const char *unknown) noexcept
+{
+    for (const Name &n : table)
+        if (n.value == value)
+            return n.text;
+    return unknown;
 }
 
 } // namespace libnpgpe

@@ -321,17 +321,17 @@ size_t npgpe_pending(const npgpe *h) { return h ? h->engine.pending() : 0; }
 
 const char *npgpe_status_string(npgpe_status s)
 {
-    switch (raw_enum(s)) {
-    case NPGPE_OK: return "success";
-    case NPGPE_EINVAL: return "invalid argument";
-    case NPGPE_ESTATE: return "call not valid in the current state";
-    case NPGPE_ENOMEM: return "out of memory";
-    case NPGPE_ENUMERIC: return "non-finite value or degenerate estimate";
-    case NPGPE_EUNKNOWN_ID: return "unknown sample id";
-    case NPGPE_ECORRUPT: return "corrupt or foreign checkpoint";
-    case NPGPE_EINTERNAL: return "internal error";
-    }
-    return "unknown status";
+    static const libnpgpe::Name names[] = {
+        {NPGPE_OK, "success"},
+        {NPGPE_EINVAL, "invalid argument"},
+        {NPGPE_ESTATE, "call not valid in the current state"},
+        {NPGPE_ENOMEM, "out of memory"},
+        {NPGPE_ENUMERIC, "non-finite value or degenerate estimate"},
+        {NPGPE_EUNKNOWN_ID, "unknown sample id"},
+        {NPGPE_ECORRUPT, "corrupt or foreign checkpoint"},
+        {NPGPE_EINTERNAL, "internal error"},
+    };
+    return libnpgpe::name_of(raw_enum(s), names, "unknown status");
 }
 
 const char *npgpe_last_error(const npgpe *h) { return h ? h->err.text() : null_handle_message; }

@@ -70,14 +70,14 @@ npgpe_stop_reason npgpe_should_stop(const npgpe *h)
 
 const char *npgpe_stop_reason_string(npgpe_stop_reason r)
 {
-    switch (raw_enum(r)) {
-    case NPGPE_STOP_NONE: return "no stop criterion holds";
-    case NPGPE_STOP_MAX_EVALUATIONS: return "the evaluation budget is spent";
-    case NPGPE_STOP_TARGET: return "a return reached the target";
-    case NPGPE_STOP_XTOL: return "the last step was below xtol";
-    case NPGPE_STOP_NO_PROGRESS: return "the best return stopped improving";
-    }
-    return "unknown stop reason";
+    static const libnpgpe::Name names[] = {
+        {NPGPE_STOP_NONE, "no stop criterion holds"},
+        {NPGPE_STOP_MAX_EVALUATIONS, "the evaluation budget is spent"},
+        {NPGPE_STOP_TARGET, "a return reached the target"},
+        {NPGPE_STOP_XTOL, "the last step was below xtol"},
+        {NPGPE_STOP_NO_PROGRESS, "the best return stopped improving"},
+    };
+    return libnpgpe::name_of(raw_enum(r), names, "unknown stop reason");
 }
 
 uint64_t npgpe_evaluations(const npgpe *h) { return h ? h->engine.stop_criteria().evaluations() : 0; }

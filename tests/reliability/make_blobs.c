@@ -72,8 +72,8 @@ int main(void)
         unsigned char *blob = malloc(n);
         npgpe_save(h, blob, n, &n);
         printf("static const unsigned char v%d_blob_%s[%zu] = {", v, names[c], n);
-        for (size_t i = 0; i < n; ++i)
-            printf("%s%u", i == 0 ? "\n    " : i % 20 ? "," : ",\n    ", blob[i]);
+        for (size_t i = 0; i < n; ++i) /* one line per array: data, not code to read */
+            printf("%s%u", i == 0 ? "" : ",", blob[i]);
         printf("};\n");
         double th[AFTER][D], mu[D];
         for (int k = 0; k < AFTER; ++k)
