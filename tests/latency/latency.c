@@ -23,7 +23,9 @@
  *
  * --dim D runs the rows of one d only. --step-work W divides the regression
  * fit's work over npgpe_step calls of at most about W multiply-adds each
- * (npgpe_set_step_work). The rows "recommended" are the handle of
+ * (npgpe_set_step_work), and adds a row of the step calls that end a phase
+ * (asks are left after them), which do the undivided rest of the step.
+ * The rows "recommended" are the handle of
  * npgpe_create_recommended (regression with sample reuse, line search).
  *
  * Prints Markdown tables (docs/embedded.md holds a run of them).
@@ -53,7 +55,11 @@ typedef struct {
 } config;
 
 enum { SAMPLE, REPORT, STEP, N_CALLS };
-static const char *const call_names[N_CALLS] = {"npgpe_sample", "npgpe_report_return", "npgpe_step"};
+/* Under --step-work, the step calls that end a phase (asks are left after
+ * them) are also recorded apart: they hold the undivided rest of the step. */
+enum { STEP_END = N_CALLS, N_RECORDS };
+static const char *const call_names[N_RECORDS] = {"npgpe_sample", "npgpe_report_return", "npgpe_step",
+                                                  "npgpe_step ending a phase"};
 static const char *const control_names[] = {"unit", "line search", "trust region"};
 static const char *const estimator_names[] = {"score", "regression", "recommended"};
 enum { RECOMMENDED = 2 };
@@ -165,9 +171,9 @@ static size_t stack_used(call *k)
 /* ---- the loop, one call at a time ------------------------------------------ */
 
 typedef struct {
-    long long *ns[N_CALLS];
-    size_t n[N_CALLS], cap;
-    size_t stack[N_CALLS];
+    long long *ns[N_RECORDS];
+    size_t n[N_RECORDS], cap;
+    size_t stack[N_RECORDS];
 } record;
 
 /* The next call the loop makes: a tell after each ask, a step when due. */
@@ -204,6 +210,8 @@ static int drive(const config *c, record *r, size_t steps, int measure_stack, lo
             const long long t = now_ns() - t0 - floor_ns;
             if (r->n[k.which] < r->cap)
                 r->ns[k.which][r->n[k.which]++] = t > 0 ? t : 0;
+            if (k.which == STEP && npgpe_asks_left(k.h) > 0 && r->n[STEP_END] < r->cap)
+                r->ns[STEP_END][r->n[STEP_END]++] = t > 0 ? t : 0;
         }
         if (k.status != NPGPE_OK && k.status != NPGPE_ENUMERIC) {
             fprintf(stderr, "d = %zu: %s: %s\n", c->dim, call_names[k.which], npgpe_last_error(k.h));
@@ -271,9 +279,9 @@ int main(int argc, char **argv)
     }
     stack_area = aligned_alloc(4096, STACK_BYTES);
     record r = {.cap = calls};
-    for (int w = 0; w < N_CALLS; ++w)
+    for (int w = 0; w < N_RECORDS; ++w)
         r.ns[w] = malloc(calls * sizeof *r.ns[w]);
-    if (!stack_area || !r.ns[SAMPLE] || !r.ns[REPORT] || !r.ns[STEP])
+    if (!stack_area || !r.ns[SAMPLE] || !r.ns[REPORT] || !r.ns[STEP] || !r.ns[STEP_END])
         return 1;
 
     /* The stack depth of a thread that makes no call. */
@@ -300,7 +308,8 @@ int main(int argc, char **argv)
                     return 1;
                 if (!stack_only && drive(&c, &r, calls, 0, floor_ns))
                     return 1;
-                for (int w = 0; w < N_CALLS; ++w) {
+                r.stack[STEP_END] = r.stack[STEP];
+                for (int w = 0; w < (step_work ? N_RECORDS : N_CALLS); ++w) {
                     const size_t n = r.n[w];
                     printf("| %zu | %s | %s | %zu | `%s` |", c.dim, estimator_names[e], control_names[ctl],
                            batch_of(&c), call_names[w]);
