@@ -182,12 +182,17 @@ NewtonDirection::Outcome Engine::newton_step(int e_grad, int e_hess, bool regres
 
 // Adaptive sampling (after ASTRO-DF): m returns per candidate, so that the
 // difference of two candidate means, sd s sqrt(2/m), is at most kappa times
-// the increase the model predicts.
+// the increase the model predicts. While only fits' residuals have measured
+// the noise, they may be model misfit: two returns per candidate tell.
 void Engine::choose_evaluations(double predicted) noexcept
 {
     search_.evaluations = 0;
     if (!opt_.adaptive_sampling || !noise_.known())
         return;
+    if (!noise_.replicated() && noise_.sd() > 0.0) {
+        search_.evaluations = std::max<std::size_t>(opt_.candidate_evaluations, 2);
+        return;
+    }
     constexpr double kappa = 0.5;
     constexpr std::size_t most = max_adaptive_evaluations;
     const double ratio = noise_.sd() / (kappa * predicted);

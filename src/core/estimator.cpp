@@ -2,6 +2,7 @@
 
 #include <cfloat>
 #include <cmath>
+#include <limits>
 
 #include "core/sigma_adaptation.hpp"
 
@@ -78,7 +79,10 @@ private:
             const double sd = in.regr.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
             in.noise.observe_residuals(sd > resolution ? sd : 0.0, in.regr.residual_dof());
         }
-        in.regr.standard_errors(in.dist, in.out.grad_se, in.out.hess_se);
+        // The misfit of a non-quadratic J is in the residuals too; where
+        // replicates measured the noise alone, that sets the errors.
+        in.regr.standard_errors(in.dist, in.out.grad_se, in.out.hess_se,
+                                in.noise.replicated() ? in.noise.sd() : std::numeric_limits<double>::infinity());
         SigmaAdaptation::floor_factor(in.out.hess, in.out.hess_se, in.regr.exponent(), in.floor_factor);
         return true;
     }

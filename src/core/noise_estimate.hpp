@@ -7,6 +7,9 @@
 // fits with small dof do not make it jump. Repeated evaluations of one
 // candidate mean measure the noise alone, without the misfit: once there are
 // any, their pooled variance (weight 0.9 per search of age) is the estimate.
+// On a deterministic J the residuals are misfit alone and the replicates'
+// variance is 0: the estimate then says so, and the fit's standard errors
+// take the replicates' sd where it is smaller than the residuals'.
 #pragma once
 
 #include <cmath>
@@ -27,6 +30,8 @@ public:
             replicates_.add(forget_replicates, std::sqrt(sum_sq / static_cast<double>(m - 1)), m - 1);
     }
     bool known() const noexcept { return fits_.dof > 0.0 || replicates_.dof > 0.0; }
+    // Whether repeated evaluations measured the noise apart from the misfit.
+    bool replicated() const noexcept { return replicates_.dof > 0.0; }
     double sd() const noexcept { return replicates_.dof > 0.0 ? replicates_.sd() : fits_.sd(); }
 
     template <class Io>

@@ -262,7 +262,7 @@ double RegressionEstimator::noise_sd() const noexcept
 }
 
 void RegressionEstimator::standard_errors(const Gaussian &dist, Eigen::VectorXd &grad_se,
-                                          Eigen::MatrixXd &hess_se) const noexcept
+                                          Eigen::MatrixXd &hess_se, double noise_sd) const noexcept
 {
     const std::size_t dof = residual_dof();
     if (dof == 0) {
@@ -270,7 +270,8 @@ void RegressionEstimator::standard_errors(const Gaussian &dist, Eigen::VectorXd 
         hess_se.setConstant(std::numeric_limits<double>::infinity());
         return;
     }
-    const double s2 = rss_ / static_cast<double>(dof);
+    const double noise = std::ldexp(noise_sd, -scale_.exponent()); // in the scaled returns
+    const double s2 = std::fmin(rss_ / static_cast<double>(dof), noise * noise);
     const Eigen::MatrixXd &v = eig_.eigenvectors();
     const Eigen::VectorXd &lambda = eig_.eigenvalues();
     // Var beta_k = s^2 [(Phi^T Phi)^-1]_kk = s^2 sum_l V_kl^2 / lambda_l.

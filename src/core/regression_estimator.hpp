@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -80,7 +81,10 @@ public:
     // Hessian entries from the residuals (s^2 (Phi^T Phi)^-1), in theta
     // coordinates and scaled by 2^-exponent() as estimate()'s outputs;
     // +infinity when the fit has no residual degree of freedom (n = p).
-    void standard_errors(const Gaussian &dist, Eigen::VectorXd &grad_se, Eigen::MatrixXd &hess_se) const noexcept;
+    // `noise_sd` (unscaled), when below the residual sd s, replaces s: the
+    // noise measured apart from the model misfit that s also holds.
+    void standard_errors(const Gaussian &dist, Eigen::VectorXd &grad_se, Eigen::MatrixXd &hess_se,
+                         double noise_sd = std::numeric_limits<double>::infinity()) const noexcept;
     // After a successful estimate(): the residual standard deviation s of
     // the returns, unscaled, and its degrees of freedom n - p (0: unknown, s NaN).
     double noise_sd() const noexcept;

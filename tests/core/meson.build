@@ -12,6 +12,7 @@ core_tests = [
   'test_sample_reuse',
   'test_sigma_adaptation',
   'test_options',
+  'test_misfit',
 ]
 foreach t : core_tests
   exe = executable(t, t + '.c', 'helpers.c',
