@@ -427,6 +427,9 @@ NPGPE_API npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m);
  * sampling after ASTRO-DF, Shashaani, Hashemi & Pasupathy 2018). While m > 1
  * the line search measures f(0) again instead of keeping the value of the
  * last accepted step, which a comparison under noise biases upwards.
+ * While only the fits' residuals, which also hold the quadratic model's
+ * misfit, have measured the noise (s > 0, no candidate repeated yet), m =
+ * max(m0, 2) instead: the repeats tell noise from misfit.
  * Returns NPGPE_ESTATE for other methods.
  */
 NPGPE_API npgpe_status npgpe_set_adaptive_sampling(npgpe *h, int on);
@@ -458,7 +461,9 @@ NPGPE_API npgpe_status npgpe_set_step_work(npgpe *h, size_t madds);
  * weight 1/2 per step of age. On a non-quadratic objective it also holds
  * the model's misfit, which shrinks with sigma; once candidates have been
  * evaluated repeatedly (adaptive sampling), the pooled variance of those
- * repeats, which is free of misfit, replaces it. It sets the noise floor of
+ * repeats, which is free of misfit, replaces it, and where it is at most
+ * half a fit's residual sd (the misfit dominates) it also replaces that sd
+ * in the fit's standard errors (npgpe_get_hessian_stderr). It sets the noise floor of
  * sigma adaptation (see npgpe_set_sigma_adaptation) and adaptive sampling. Writes it to *sd. NPGPE_ESTATE (nothing written) before a
  * regression fit with more samples than coefficients, and for handles
  * without the regression estimator; NPGPE_EINVAL for NULL.

@@ -19,6 +19,20 @@ const Eigen::MatrixXd *interpolation_prior(const EstimatorInputs &in) noexcept
     return in.ring.capacity() > 0 && in.prior_hessian && !(in.noise.sd() > 0.0) ? in.prior_hessian : nullptr;
 }
 
+// The residuals of a fit hold the misfit of the quadratic model besides the
+// noise, and misfit is no noise: where the replicates (noise alone) have at
+// most a quarter of the residual variance, the misfit dominates and their
+// sd, not the residuals', sets the fit's standard errors; else +infinity
+// (the residuals do: without misfit the smaller of two estimates of one
+// noise would understate it).
+double noise_alone(const EstimatorInputs &in) noexcept
+{
+    constexpr double nearly_noise_free = 0.5; // in sd
+    const double s = in.noise.sd();
+    return in.noise.replicated() && s <= nearly_noise_free * in.regr.noise_sd() ? s
+                                                                                 : std::numeric_limits<double>::infinity();
+}
+
 class ScoreEstimate final : public Estimator {
 public:
     Result estimate(EstimatorInputs &in, Estimate &out) const noexcept override
@@ -79,10 +93,7 @@ private:
             const double sd = in.regr.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
             in.noise.observe_residuals(sd > resolution ? sd : 0.0, in.regr.residual_dof());
         }
-        // The misfit of a non-quadratic J is in the residuals too; where
-        // replicates measured the noise alone, that sets the errors.
-        in.regr.standard_errors(in.dist, in.out.grad_se, in.out.hess_se,
-                                in.noise.replicated() ? in.noise.sd() : std::numeric_limits<double>::infinity());
+        in.regr.standard_errors(in.dist, in.out.grad_se, in.out.hess_se, noise_alone(in));
         SigmaAdaptation::floor_factor(in.out.hess, in.out.hess_se, in.regr.exponent(), in.floor_factor);
         return true;
     }

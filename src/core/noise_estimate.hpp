@@ -9,7 +9,7 @@
 // any, their pooled variance (weight 0.9 per search of age) is the estimate.
 // On a deterministic J the residuals are misfit alone and the replicates'
 // variance is 0: the estimate then says so, and the fit's standard errors
-// take the replicates' sd where it is smaller than the residuals'.
+// take the replicates' sd where it is well below the residuals' (estimator.cpp).
 #pragma once
 
 #include <cmath>

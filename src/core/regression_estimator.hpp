@@ -82,7 +82,8 @@ public:
     // coordinates and scaled by 2^-exponent() as estimate()'s outputs;
     // +infinity when the fit has no residual degree of freedom (n = p).
     // `noise_sd` (unscaled), when below the residual sd s, replaces s: the
-    // noise measured apart from the model misfit that s also holds.
+    // noise measured apart from the model misfit that s also holds
+    // (+infinity: s).
     void standard_errors(const Gaussian &dist, Eigen::VectorXd &grad_se, Eigen::MatrixXd &hess_se,
                          double noise_sd = std::numeric_limits<double>::infinity()) const noexcept;
     // After a successful estimate(): the residual standard deviation s of

@@ -104,7 +104,9 @@ static void test_deterministic_misfit_is_no_noise(void **state)
     }
 }
 
-/* Noise of sd 0.05, five times what the misfit adds at sigma0. The estimate
+/* Noise of sd 0.05, where at mu0 and sigma0 the misfit alone leaves the
+ * least-squares quadratic residuals of sd 1.27 (a fit to 4000 samples there,
+ * computed apart): an estimate from residuals would be far off. The estimate
  * pools the replicates of the candidates with weight 0.9 per candidate of
  * age: with one degree of freedom each (m >= 2 returns per candidate) that is
  * at least (1/0.1)^2 / (1/0.19) = 19 effective degrees of freedom, a
