@@ -22,15 +22,15 @@ const Eigen::MatrixXd *interpolation_prior(const EstimatorInputs &in) noexcept
 // The residuals of a fit hold the misfit of the quadratic model besides the
 // noise, and misfit is no noise: where the replicates (noise alone) have at
 // most a quarter of the residual variance, the misfit dominates and their
-// sd, not the residuals', sets the fit's standard errors; else +infinity
-// (the residuals do: without misfit the smaller of two estimates of one
-// noise would understate it).
+// sd, not the residuals', sets the standard errors the step sees; else
+// +infinity (the residuals do: without misfit the smaller of two estimates
+// of one noise would understate it).
 double noise_alone(const EstimatorInputs &in) noexcept
 {
-    constexpr double nearly_noise_free = 0.5; // in sd
+    constexpr double misfit_dominates = 0.5; // the replicates' sd over the residuals'
     const double s = in.noise.sd();
-    return in.noise.replicated() && s <= nearly_noise_free * in.regr.noise_sd() ? s
-                                                                                 : std::numeric_limits<double>::infinity();
+    return in.noise.replicated() && s <= misfit_dominates * in.regr.noise_sd() ? s
+                                                                                : std::numeric_limits<double>::infinity();
 }
 
 class ScoreEstimate final : public Estimator {
@@ -93,8 +93,14 @@ private:
             const double sd = in.regr.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
             in.noise.observe_residuals(sd > resolution ? sd : 0.0, in.regr.residual_dof());
         }
-        in.regr.standard_errors(in.dist, in.out.grad_se, in.out.hess_se, noise_alone(in));
+        // sigma's noise floor takes the curvature at the low end of its
+        // interval, and the misfit is an error of the curvature too: it
+        // widens that interval; the step's safeguard sees the noise alone.
+        in.regr.standard_errors(in.dist, in.out.grad_se, in.out.hess_se);
         SigmaAdaptation::floor_factor(in.out.hess, in.out.hess_se, in.regr.exponent(), in.floor_factor);
+        const double noise = noise_alone(in);
+        if (noise < std::numeric_limits<double>::infinity())
+            in.regr.standard_errors(in.dist, in.out.grad_se, in.out.hess_se, noise);
         return true;
     }
 };
