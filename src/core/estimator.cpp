@@ -2,6 +2,7 @@
 
 #include <cfloat>
 #include <cmath>
+#include <limits>
 
 #include "core/sigma_adaptation.hpp"
 
@@ -16,6 +17,20 @@ namespace {
 const Eigen::MatrixXd *interpolation_prior(const EstimatorInputs &in) noexcept
 {
     return in.ring.capacity() > 0 && in.prior_hessian && !(in.noise.sd() > 0.0) ? in.prior_hessian : nullptr;
+}
+
+// The residuals of a fit hold the misfit of the quadratic model besides the
+// noise, and misfit is no noise: where the replicates (noise alone) have at
+// most a quarter of the residual variance, the misfit dominates and their
+// sd, not the residuals', sets the standard errors the step sees; else
+// +infinity (the residuals do: without misfit the smaller of two estimates
+// of one noise would understate it).
+double noise_alone(const EstimatorInputs &in) noexcept
+{
+    constexpr double misfit_dominates = 0.5; // the replicates' sd over the residuals'
+    const double s = in.noise.sd();
+    return in.noise.replicated() && s <= misfit_dominates * in.regr.noise_sd() ? s
+                                                                                : std::numeric_limits<double>::infinity();
 }
 
 class ScoreEstimate final : public Estimator {
@@ -78,8 +93,14 @@ private:
             const double sd = in.regr.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
             in.noise.observe_residuals(sd > resolution ? sd : 0.0, in.regr.residual_dof());
         }
+        // sigma's noise floor takes the curvature at the low end of its
+        // interval, and the misfit is an error of the curvature too: it
+        // widens that interval; the step's safeguard sees the noise alone.
         in.regr.standard_errors(in.dist, in.out.grad_se, in.out.hess_se);
         SigmaAdaptation::floor_factor(in.out.hess, in.out.hess_se, in.regr.exponent(), in.floor_factor);
+        const double noise = noise_alone(in);
+        if (noise < std::numeric_limits<double>::infinity())
+            in.regr.standard_errors(in.dist, in.out.grad_se, in.out.hess_se, noise);
         return true;
     }
 };
