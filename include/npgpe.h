@@ -463,9 +463,10 @@ NPGPE_API npgpe_status npgpe_set_step_work(npgpe *h, size_t madds);
  * evaluated repeatedly (adaptive sampling), the pooled variance of those
  * repeats, which is free of misfit, replaces it, and where it is at most
  * half a fit's residual sd (the misfit dominates) it also replaces that sd
- * in the fit's standard errors (npgpe_get_hessian_stderr). It sets the noise floor of
- * sigma adaptation (see npgpe_set_sigma_adaptation) and adaptive sampling. Writes it to *sd. NPGPE_ESTATE (nothing written) before a
- * regression fit with more samples than coefficients, and for handles
+ * in the fit's standard errors (npgpe_get_hessian_stderr). It sets the
+ * noise floor of sigma adaptation (see npgpe_set_sigma_adaptation) and
+ * adaptive sampling. Writes it to *sd. NPGPE_ESTATE (nothing written) before
+ * a regression fit with more samples than coefficients, and for handles
  * without the regression estimator; NPGPE_EINVAL for NULL.
  */
 NPGPE_API npgpe_status npgpe_get_noise_estimate(const npgpe *h, double *sd);
