@@ -118,18 +118,16 @@ const char *Engine::inconsistency(Error &scratch) const
 const char *Engine::check_options(Error &scratch) const
 {
     const Options &o = opt_;
-    const std::size_t d = dim(), cap = pending_.capacity();
+    const std::size_t d = dim();
     if (validate(o.method, d, dist_.mu.data(), dist_.sigma.data(), batch_, scratch) ||
         validate(o.method, d, dist_.mu.data(), sigma0_.data(), batch_, scratch) ||
-        check_sampling_layout(o.double_sampling, o.antithetic, cap, scratch) || !o.consistent(batch_, scratch))
+        check_configuration(scratch) || !o.consistent(batch_, scratch))
         return scratch.text();
     if (search_.evaluations > (std::size_t(1) << 20) || (!o.adaptive_sampling && search_.evaluations != 0))
         return "adaptive candidate evaluations out of range";
     if (ring_.capacity() != o.sample_reuse ||
         (o.sample_reuse && o.sample_reuse < std::max(batch_, RegressionEstimator::coefficients(d))))
         return "sample ring smaller than a batch or the fit";
-    if (o.estimator == NPGPE_ESTIMATOR_REGRESSION && !reuse() && batch_ < RegressionEstimator::coefficients(d))
-        return "a regression batch smaller than the fit without sample reuse";
     if (!(floor_factor_.array() >= 0.0).all())
         return "noise estimate out of range";
     if (phase_ == candidates && o.step_control == NPGPE_STEP_UNIT)

@@ -132,11 +132,10 @@ private:
     void tell_slot(std::int32_t slot, double ret) noexcept;
     npgpe_status refuse_if_started(const char *what, Error &err) const noexcept;
     npgpe_status apply_option(npgpe_option o, double value, Error &err);
-    npgpe_status resize_pending(std::size_t max_pending, Error &err);
+    npgpe_status resize_pending(std::size_t max_pending);
     npgpe_status prepare_estimator(npgpe_estimator e, Error &err);
     npgpe_status resize_ring(std::size_t m, Error &err);
-    npgpe_status check_sampling_layout(bool double_sampling, bool antithetic, std::size_t max_pending,
-                                       Error &err) const noexcept;
+    npgpe_status check_antithetic_batch(bool antithetic, Error &err) const noexcept;
     std::size_t units() const noexcept { return opt_.antithetic ? batch_ / 2 : batch_; }
     void reset_phase() noexcept;
     std::size_t evaluations() const noexcept

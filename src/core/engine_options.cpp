@@ -67,17 +67,11 @@ npgpe_status Engine::refuse_if_started(const char *what, Error &err) const noexc
     return NPGPE_OK;
 }
 
-npgpe_status Engine::check_sampling_layout(bool double_sampling, bool antithetic,
-                                           std::size_t max_pending, Error &err) const noexcept
+// Antithetic sampling with the batch size create fixed.
+npgpe_status Engine::check_antithetic_batch(bool antithetic, Error &err) const noexcept
 {
     if (antithetic && batch_ % 2 != 0)
         return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even batch_size, got %zu", batch_);
-    if (antithetic && max_pending % 2 != 0)
-        return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even max_pending, got %zu", max_pending);
-    const std::size_t u = antithetic ? batch_ / 2 : batch_;
-    if (newton() && double_sampling && u < 2)
-        return err.fail(NPGPE_EINVAL, "double sampling needs at least one %s in each half of the "
-                        "batch; batch_size %zu is too small", antithetic ? "antithetic pair" : "sample", batch_);
     return NPGPE_OK;
 }
 
@@ -86,8 +80,13 @@ npgpe_status Engine::check_sampling_layout(bool double_sampling, bool antithetic
 // the same state; a checkpoint's options pass them too (check_options).
 npgpe_status Engine::check_configuration(Error &err) const noexcept
 {
-    if (npgpe_status s = check_sampling_layout(opt_.double_sampling, opt_.antithetic, pending_.capacity(), err))
+    if (npgpe_status s = check_antithetic_batch(opt_.antithetic, err))
         return s;
+    if (opt_.antithetic && pending_.capacity() % 2 != 0)
+        return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even max_pending, got %zu", pending_.capacity());
+    if (newton() && opt_.double_sampling && units() < 2)
+        return err.fail(NPGPE_EINVAL, "double sampling needs at least one %s in each half of the "
+                        "batch; batch_size %zu is too small", opt_.antithetic ? "antithetic pair" : "sample", batch_);
     const std::size_t p = RegressionEstimator::coefficients(dim());
     if (opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && batch_ < p && !reuse())
         return err.fail(NPGPE_EINVAL, "the regression estimator needs batch_size >= %zu, the number of "
@@ -101,11 +100,11 @@ npgpe_status Engine::apply_option(npgpe_option o, double value, Error &err)
     const bool on = value != 0.0;
     switch (o) {
     case NPGPE_OPTION_ANTITHETIC: // max_pending and double sampling: check_configuration
-        if (on && batch_ % 2 != 0)
-            return err.fail(NPGPE_EINVAL, "antithetic sampling needs an even batch_size, got %zu", batch_);
+        if (npgpe_status s = check_antithetic_batch(on, err))
+            return s;
         break;
     case NPGPE_OPTION_MAX_PENDING:
-        return resize_pending(static_cast<std::size_t>(value), err);
+        return resize_pending(static_cast<std::size_t>(value));
     case NPGPE_OPTION_ESTIMATOR:
         if (npgpe_status s = prepare_estimator(static_cast<npgpe_estimator>(static_cast<long>(value)), err))
             return s;
@@ -124,9 +123,9 @@ npgpe_status Engine::apply_option(npgpe_option o, double value, Error &err)
     return NPGPE_OK;
 }
 
-npgpe_status Engine::resize_pending(std::size_t max_pending, Error &err)
+// Antithetic sampling's even max_pending is check_configuration's.
+npgpe_status Engine::resize_pending(std::size_t max_pending)
 {
-    (void)err; // antithetic sampling's even max_pending: check_configuration
     PendingSamples fresh(dist_.dim(), max_pending); // may throw: nothing has changed yet
     pending_ = std::move(fresh);
     return NPGPE_OK;

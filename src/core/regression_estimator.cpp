@@ -71,11 +71,30 @@ bool RegressionEstimator::near(const SampleRing &ring, std::size_t k, const Gaus
 
 std::size_t RegressionEstimator::refit_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept
 {
+    WorkBudget all = WorkBudget::unlimited();
     reset();
-    for (std::size_t k = 0; k < ring.size(); ++k)
-        if (near(ring, k, dist, radius))
-            add_sample(z_, 1.0, ring.ret(k));
+    cursor_ = 0;
+    refit(ring, dist, radius, all);
     return n_;
+}
+
+// The sums from ring sample cursor_ on: true once every sample is in,
+// false when the budget is spent first.
+bool RegressionEstimator::refit(const SampleRing &ring, const Gaussian &dist, double radius,
+                                WorkBudget &budget) noexcept
+{
+    const double per_sample = double(phi_.size()) * double(phi_.size() + 3) / 2.0;
+    for (; cursor_ < ring.size(); ++cursor_) {
+        if (budget.spent())
+            return false;
+        if (near(ring, cursor_, dist, radius)) {
+            add_sample(z_, 1.0, ring.ret(cursor_));
+            budget.spend(per_sample);
+        } else {
+            budget.spend(double(dim_));
+        }
+    }
+    return true;
 }
 
 bool RegressionEstimator::prepare(bool reuse, const SampleRing &ring, const Gaussian &dist, double radius,
@@ -90,30 +109,19 @@ bool RegressionEstimator::prepare(bool reuse, const SampleRing &ring, const Gaus
             begin_decomposition(budget);
         }
     }
-    const double per_sample = double(phi_.size()) * double(phi_.size() + 3) / 2.0;
-    while (stage_ == Stage::refit) {
-        if (cursor_ == ring.size()) {
-            // Fewer samples than coefficients: the interpolant, if a prior allows it.
-            if (n_ < static_cast<std::size_t>(gram_.rows()) && prior) {
-                stage_ = Stage::ready;
-                decomposed_ = interpolated_ = false;
-                tried_ = true;
-                if (begin_interpolation(ring, dist, radius, *prior))
-                    stage_ = Stage::interpolate;
-            } else {
-                begin_decomposition(budget);
-            }
-            break;
-        }
-        if (budget.spent())
+    if (stage_ == Stage::refit) {
+        if (!refit(ring, dist, radius, budget))
             return false;
-        if (near(ring, cursor_, dist, radius)) {
-            add_sample(z_, 1.0, ring.ret(cursor_));
-            budget.spend(per_sample);
+        // Fewer samples than coefficients: the interpolant, if a prior allows it.
+        if (n_ < static_cast<std::size_t>(gram_.rows()) && prior) {
+            stage_ = Stage::ready;
+            decomposed_ = interpolated_ = false;
+            tried_ = true;
+            if (begin_interpolation(ring, dist, radius, *prior))
+                stage_ = Stage::interpolate;
         } else {
-            budget.spend(double(dim_));
+            begin_decomposition(budget);
         }
-        ++cursor_;
     }
     return finish_stage(budget);
 }

@@ -52,8 +52,6 @@ public:
     // solve; without prepare() they do all at once.
     bool prepare(bool reuse, const SampleRing &ring, const Gaussian &dist, double radius,
                  const Eigen::MatrixXd *prior, WorkBudget &budget) noexcept;
-    // Abandons a prepare() under way; the next starts again.
-    void cancel() noexcept { stage_ = Stage::idle; }
     // After a successful estimate() on refit_from's samples (same arguments):
     // the residual sum of squares from the residuals themselves.
     void residuals_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept;
@@ -118,6 +116,7 @@ private:
                   double &c) const noexcept; // from beta_
     bool near(const SampleRing &ring, std::size_t k, const Gaussian &dist, double radius) noexcept;
     void add_sample(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double ret) noexcept;
+    bool refit(const SampleRing &ring, const Gaussian &dist, double radius, WorkBudget &budget) noexcept;
     void begin_decomposition(WorkBudget &budget) noexcept;
     bool begin_interpolation(const SampleRing &ring, const Gaussian &dist, double radius,
                              const Eigen::MatrixXd &prior) noexcept;
