@@ -541,10 +541,13 @@ NPGPE_API npgpe_status npgpe_discard_batch(npgpe *h);
 /** dim doubles; with bounds the image T(mu) of the search mean (npgpe_set_bounds). */
 NPGPE_API npgpe_status npgpe_get_mean(const npgpe *h, double *mean);
 NPGPE_API npgpe_status npgpe_get_sigma(const npgpe *h, double *sigma); /**< dim doubles */
-/** Last step's gradient estimate (dim doubles); zeros before the first step. */
+/** Last step's gradient estimate (dim doubles); zeros before the first step.
+ * An entry beyond the double range (returns near it over a tiny sigma) is
+ * +-INFINITY; the step itself works with finite scaled values. */
 NPGPE_API npgpe_status npgpe_get_gradient(const npgpe *h, double *g);
 /** Last step's raw Hessian estimate, before modification, dim*dim row-major;
- * zeros before the first step. Newton only (NPGPE_ESTATE otherwise). */
+ * zeros before the first step; +-INFINITY beyond the double range, as the
+ * gradient. Newton only (NPGPE_ESTATE otherwise). */
 NPGPE_API npgpe_status npgpe_get_hessian(const npgpe *h, double *H);
 /** Baselines used by the last step (0 before the first step, and for a
  * baseline set to NONE). b_hess is 0 for methods without a Hessian. Either

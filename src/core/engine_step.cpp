@@ -5,12 +5,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/estimator.hpp"
 
 namespace libnpgpe {
 
 namespace {
+
+// x, or the largest double of its sign where x is infinite (a NaN counts as
+// +infinity: no increase can meet it).
+double saturated(double x) noexcept
+{
+    constexpr double max = std::numeric_limits<double>::max();
+    return x < -max ? -max : (x <= max ? x : max);
+}
 
 template <class Dense>
 void scale_by_power_of_two(const Dense &in, int e, Dense &out) noexcept
@@ -125,7 +134,10 @@ npgpe_status Engine::step_sampling(Error &err) noexcept
     }
     // The search: evaluate candidate means along the direction.
     search_.direction = delta_;
-    search_.slope = last_.gradient.dot(search_.direction);
+    // g^T direction from the gradient's mantissas: the gradient itself can
+    // exceed the double range (returns near it over a tiny sigma) while the
+    // slope, an increase of the return, does not; saturated if it does too.
+    search_.slope = saturated(std::ldexp(est_.grad.dot(search_.direction), est.e_grad));
     choose_evaluations(control().predict(search_, search_.slope, search_.direction.cwiseQuotient(dist_.sigma).norm()));
     control().begin(search_, search_.slope, search_.evaluations > 1);
     reset_phase();

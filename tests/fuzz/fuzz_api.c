@@ -8,7 +8,12 @@
  *    [1e-50, 1e50], a non-finite theta;
  *  - a checkpoint that does not load, or loads into a different blob.
  * Sizes stay small (dim <= 6 but for refused ones) so that every allocation is
- * one the library legitimately makes. */
+ * one the library legitimately makes.
+ *
+ * An operation is one byte: its value modulo 25, or for the bytes 250 and up
+ * the later operations (npgpe_set_option on every option, the stop criteria,
+ * the bounds, npgpe_create_recommended), so that older inputs of the corpus
+ * keep their meaning. */
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -107,10 +112,11 @@ static size_t snapshot(const npgpe *h, unsigned char *buf)
 
 /* What a handle shows of itself when it cannot be saved: its options, the
  * asks left and the samples pending. */
-#define SHOWN 17
+#define OPTIONS (NPGPE_OPTION_STEP_WORK + 1) /* the last option of npgpe.h */
+#define SHOWN (OPTIONS + 2)
 static void shown(const npgpe *h, double *out)
 {
-    for (int o = 0; o < SHOWN - 2; ++o)
+    for (int o = 0; o < OPTIONS; ++o)
         CHECK(npgpe_get_option(h, (npgpe_option)o, &out[o]) == NPGPE_OK);
     out[SHOWN - 2] = (double)npgpe_asks_left(h);
     out[SHOWN - 1] = (double)npgpe_pending(h);
@@ -149,7 +155,7 @@ static void round_trip(slot *s)
     s->h = g;
 }
 
-static void create(slot *s, input *in)
+static void create(slot *s, input *in, int recommended)
 {
     static const size_t dims[] = {1, 1, 2, 2, 3, 3, 4, 5, 6, 0, 4097, SIZE_MAX};
     static const size_t batches[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 12, 16, 20, 24, 28, 32, 40, 64, 1000, 1u << 20};
@@ -157,7 +163,7 @@ static void create(slot *s, input *in)
     if (u8(in) == 0xff)
         m = (npgpe_method)-1;
     size_t dim = pick(in, dims, sizeof dims / sizeof *dims);
-    if (dim == 4097 && m != NPGPE_NEWTON)
+    if (dim == 4097 && (m != NPGPE_NEWTON || recommended))
         dim = MAXD; /* PGPE would take it, and then every sample costs 4097 draws */
     const size_t batch = pick(in, batches, sizeof batches / sizeof *batches);
     const uint8_t mode = u8(in);
@@ -169,8 +175,11 @@ static void create(slot *s, input *in)
         sigma[i] = (mode & 2) ? f64(in) : 0.05 * (double)(u8(in) % 20 + 1);
     }
     npgpe *h = (npgpe *)s;
-    const npgpe_status st = npgpe_create(mode & 4 ? NULL : &h, m, dim, mode & 8 ? NULL : mu,
-                                         mode & 16 ? NULL : sigma, batch, u64(in));
+    const npgpe_status st =
+        recommended ? npgpe_create_recommended(mode & 4 ? NULL : &h, dim, mode & 8 ? NULL : mu,
+                                               mode & 16 ? NULL : sigma, u64(in))
+                    : npgpe_create(mode & 4 ? NULL : &h, m, dim, mode & 8 ? NULL : mu,
+                                   mode & 16 ? NULL : sigma, batch, u64(in));
     CHECK(valid_status(st));
     if (mode & 4) {
         CHECK(st == NPGPE_EINVAL);
@@ -285,6 +294,30 @@ static npgpe_status call(slot *s, input *in, uint8_t op)
         (void)npgpe_asks_left(h);
         return NPGPE_OK; /* the last getter succeeded */
     }
+    case 250: { /* any option by number, one past the last included */
+        static const double values[] = {0, 1, 2, 3, 4, 5, 6, 8, 10, 21, 28, 100, 1000, 50000, 1u << 20, 1u << 30};
+        const npgpe_option o = (npgpe_option)(u8(in) % (OPTIONS + 1));
+        const uint8_t mode = u8(in);
+        return npgpe_set_option(h, o, mode & 1 ? f64(in) : values[mode / 2 % (sizeof values / sizeof *values)]);
+    }
+    case 251: {
+        static const uint64_t evaluations[] = {0, 1, 2, 10, 100, 1000, UINT64_MAX};
+        switch (u8(in) % 4) {
+        case 0: return npgpe_set_max_evaluations(h, evaluations[u8(in) % (sizeof evaluations / sizeof *evaluations)]);
+        case 1: return npgpe_set_target_return(h, f64(in));
+        case 2: return npgpe_set_xtol(h, f64(in));
+        default: return npgpe_set_no_progress_iterations(h, pick(in, candidates, sizeof candidates / sizeof *candidates));
+        }
+    }
+    case 252: {
+        double lower[MAXD], upper[MAXD];
+        const uint8_t mode = u8(in);
+        for (size_t i = 0; i < s->dim; ++i) {
+            lower[i] = mode & 4 ? f64(in) : -1.0 - 0.25 * (double)(u8(in) % 8);
+            upper[i] = mode & 8 ? f64(in) : 1.0 + 0.25 * (double)(u8(in) % 8);
+        }
+        return npgpe_set_bounds(h, mode & 1 ? NULL : lower, mode & 2 ? NULL : upper);
+    }
     case 23: {
         n = 0;
         const size_t cap = u8(in);
@@ -353,9 +386,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     memset(slots, 0, sizeof slots);
     for (int steps = 0; in.n > 0 && steps < 400; ++steps) {
         slot *s = &slots[u8(&in) % HANDLES];
-        const uint8_t op = u8(&in) % 25;
-        if (op == 0) {
-            create(s, &in);
+        const uint8_t byte = u8(&in);
+        const uint8_t op = byte >= 250 ? byte : byte % 25;
+        if (op == 0 || op == 253) {
+            create(s, &in, op == 253);
             continue;
         }
         if (!s->h) {

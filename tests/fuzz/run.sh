@@ -66,8 +66,16 @@ for t in api load; do
 done
 if [ "$status" -ne 0 ] || ls "$build/artifacts/" 2>/dev/null | grep -q .; then
     echo "fuzz: FINDING — see the logs and inputs below" >&2
-    for t in api load; do grep -E "ERROR|SUMMARY|runtime error|Test unit written" "$build/fuzz_$t.log" >&2 || true; done
+    for t in api load; do
+        # The report from its first line on: the signal, the stack, the input.
+        sed -n '/ERROR: \|runtime error\|==[0-9]*==.*deadly signal/,$p' "$build/fuzz_$t.log" | head -60 >&2 || true
+    done
     ls -l "$build/artifacts/" >&2 || true
+    for f in "$build/artifacts/"*; do
+        [ -f "$f" ] || continue
+        echo "fuzz: $(basename "$f") as base64 (decode with base64 -d into a file, replay as above):" >&2
+        base64 -w 76 "$f" >&2
+    done
     exit 1
 fi
 echo "fuzz: no finding"

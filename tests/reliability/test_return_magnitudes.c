@@ -157,8 +157,55 @@ static void test_newton_trajectory_is_invariant_to_power_of_two_return_scales(vo
         }
 }
 
+/* Returns near 1e299 over a sigma of 1e-50 give a gradient beyond the
+ * double range (reported as +-inf), while the slope g^T direction the step
+ * control works with is an increase of the return, and finite. Under each
+ * searching step control every state along the way saves, loads, and saves
+ * again to the same bytes. */
+static void test_a_gradient_beyond_the_double_range_keeps_the_search_savable(void **state)
+{
+    (void)state;
+    static unsigned char blob[1 << 16], again[1 << 16];
+    const double sigma[D] = {1.0, 1e-50, 0.3};
+    const npgpe_step_control controls[2] = {NPGPE_STEP_LINE_SEARCH, NPGPE_STEP_TRUST_REGION};
+    for (int c = 0; c < 2; ++c) {
+        npgpe *h = NULL;
+        assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, D, mean0, sigma, BATCH, 7), NPGPE_OK);
+        assert_int_equal(npgpe_set_step_control(h, controls[c]), NPGPE_OK);
+        int overflowed = 0;
+        for (int phase = 0; phase < 12; ++phase) {
+            double theta[D];
+            uint64_t id;
+            while (npgpe_asks_left(h) > 0) {
+                assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
+                assert_int_equal(npgpe_report_return(h, id, -4.5e298 * quadratic(theta)), NPGPE_OK);
+            }
+            assert_int_equal(npgpe_step(h), NPGPE_OK);
+            expect_finite(h);
+            double g[D];
+            assert_int_equal(npgpe_get_gradient(h, g), NPGPE_OK);
+            overflowed |= isinf(g[1]);
+            size_t n = 0, m = 0;
+            assert_int_equal(npgpe_save(h, blob, sizeof blob, &n), NPGPE_OK);
+            npgpe *g2 = NULL;
+            char why[256];
+            if (npgpe_load(&g2, blob, n) != NPGPE_OK) {
+                npgpe_validate_checkpoint(blob, n, why, sizeof why);
+                fail_msg("control %d phase %d: the saved state does not load: %s", (int)controls[c], phase, why);
+            }
+            assert_int_equal(npgpe_save(g2, again, sizeof again, &m), NPGPE_OK);
+            assert_true(m == n && memcmp(blob, again, n) == 0);
+            npgpe_destroy(h);
+            h = g2;
+        }
+        assert_true(overflowed); /* the case this test is about did arise */
+        npgpe_destroy(h);
+    }
+}
+
 NPGPE_TEST_MAIN(
     cmocka_unit_test(test_mixed_magnitudes_give_a_finite_step_or_enumeric),
     cmocka_unit_test(test_a_large_batch_of_returns_near_dbl_max_does_not_overflow),
     cmocka_unit_test(test_newton_trajectory_is_invariant_to_power_of_two_return_scales),
+    cmocka_unit_test(test_a_gradient_beyond_the_double_range_keeps_the_search_savable),
 )
