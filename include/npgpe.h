@@ -697,7 +697,9 @@ NPGPE_API npgpe_status npgpe_get_best(const npgpe *h, double *theta, double *ret
  * fixes theta_i. Valid before the first sample of a batch (else NPGPE_ESTATE);
  * NPGPE_EINVAL for NaN, lower_i > upper_i, lower_i = +INFINITY or
  * upper_i = -INFINITY, or a current mean (as npgpe_get_mean gives it) outside
- * the new box. Allocates 2 dim doubles the first time.
+ * the new box. Allocates 2 dim doubles the first time. A best so far
+ * (npgpe_get_best) outside the new box is forgotten: the next return told
+ * is the best.
  *
  * The search runs in unbounded coordinates u and every theta handed to the
  * host is T(u), which lies in the box. T acts on each coordinate alone, as

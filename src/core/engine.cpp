@@ -80,6 +80,8 @@ npgpe_status Engine::set_bounds(const double *lower, const double *upper, Error 
         if (!(x[i] >= fresh.lower()[i] && x[i] <= fresh.upper()[i]))
             return err.fail(NPGPE_EINVAL, "the mean's coordinate %ld = %g lies outside its bounds [%g, %g]",
                             static_cast<long>(i), x[i], fresh.lower()[i], fresh.upper()[i]);
+    if (stop_.has_best() && !fresh.contains(stop_.best_theta().data()))
+        stop_.forget_best(); // a best outside the box is no longer a solution
     fresh.unmap(x.data());
     box_ = std::move(fresh);
     dist_.mu = x;

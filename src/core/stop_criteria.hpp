@@ -46,6 +46,13 @@ public:
     Eigen::VectorXd &best_theta() noexcept { return best_theta_; }
     const Eigen::VectorXd &best_theta() const noexcept { return best_theta_; }
     bool has_best() const noexcept { return has_best_; }
+    // Forgets the best (new bounds that exclude it): the next told return is the best.
+    void forget_best() noexcept
+    {
+        has_best_ = improved_ = false;
+        best_ = -INFINITY;
+        best_theta_.setZero();
+    }
     double best_return() const noexcept { return best_; }
     std::uint64_t evaluations() const noexcept { return evaluations_; }
 

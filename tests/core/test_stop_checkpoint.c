@@ -181,8 +181,51 @@ static void test_a_best_outside_the_bounds_is_corrupt(void **state)
     npgpe_destroy(h);
 }
 
+/* New bounds keep a best so far that lies inside them and forget one that
+ * does not (a point outside the box is no longer a solution); either way the
+ * handle saves and loads. */
+static void test_new_bounds_forget_a_best_outside_them(void **state)
+{
+    (void)state;
+    const double mu0[1] = {0.5}, sigma[1] = {0.3};
+    for (int inside = 0; inside < 2; ++inside) {
+        npgpe *h = NULL;
+        assert_int_equal(npgpe_create(&h, NPGPE_PGPE, 1, mu0, sigma, 4, 3), NPGPE_OK);
+        double theta[1], best[1], r;
+        uint64_t id;
+        assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
+        assert_int_equal(npgpe_report_return(h, id, 1.0), NPGPE_OK);
+        assert_int_equal(npgpe_discard_batch(h), NPGPE_OK);
+        /* A box around the mean 0.5 that holds theta, or one that excludes it. */
+        const double lo[1] = {inside ? fmin(theta[0], 0.5) : theta[0] < 0.5 ? (theta[0] + 0.5) / 2 : 0.0};
+        const double hi[1] = {inside ? fmax(theta[0], 0.5) : theta[0] < 0.5 ? 1.0 : (theta[0] + 0.5) / 2};
+        assert_int_equal(npgpe_set_bounds(h, lo, hi), NPGPE_OK);
+        if (inside) {
+            assert_int_equal(npgpe_get_best(h, best, &r), NPGPE_OK);
+            assert_true(best[0] == theta[0] && r == 1.0);
+        } else {
+            assert_int_equal(npgpe_get_best(h, best, &r), NPGPE_ESTATE);
+        }
+        assert_int_equal(npgpe_evaluations(h), 1); /* the count of returns told stays */
+        size_t len;
+        unsigned char *blob = save(h, &len);
+        npgpe *g = NULL;
+        assert_int_equal(npgpe_load(&g, blob, len), NPGPE_OK);
+        assert_int_equal(npgpe_get_best(g, best, &r), inside ? NPGPE_OK : NPGPE_ESTATE);
+        /* The next return told is the best. */
+        assert_int_equal(npgpe_sample(g, theta, &id), NPGPE_OK);
+        assert_int_equal(npgpe_report_return(g, id, -5.0), NPGPE_OK);
+        assert_int_equal(npgpe_get_best(g, best, &r), NPGPE_OK);
+        assert_true(r == (inside ? 1.0 : -5.0));
+        free(blob);
+        npgpe_destroy(g);
+        npgpe_destroy(h);
+    }
+}
+
 NPGPE_TEST_MAIN(
     cmocka_unit_test(test_settings_best_and_bounds_survive_save_and_load),
     cmocka_unit_test(test_a_version_1_blob_loads_with_default_settings),
     cmocka_unit_test(test_a_best_outside_the_bounds_is_corrupt),
+    cmocka_unit_test(test_new_bounds_forget_a_best_outside_them),
 )
