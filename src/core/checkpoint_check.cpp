@@ -123,7 +123,9 @@ const char *Engine::check_options(Error &scratch) const
         validate(o.method, d, dist_.mu.data(), sigma0_.data(), batch_, scratch) ||
         check_configuration(scratch) || !o.consistent(batch_, scratch))
         return scratch.text();
-    if (search_.evaluations > (std::size_t(1) << 20) || (!o.adaptive_sampling && search_.evaluations != 0))
+    // The count adaptive sampling chose for the last search stays after it,
+    // also when the option is then switched off; the next search sets it.
+    if (search_.evaluations > (std::size_t(1) << 20))
         return "adaptive candidate evaluations out of range";
     if (ring_.capacity() != o.sample_reuse ||
         (o.sample_reuse && o.sample_reuse < std::max(batch_, RegressionEstimator::coefficients(d))))

@@ -310,6 +310,73 @@ static void test_option_info_describes_each_option(void **state)
     assert_string_equal(name, "untouched");
 }
 
+/* After a search whose candidates adaptive sampling evaluated repeatedly
+ * (the recommended handle on a noisy quadratic), before the next batch, the
+ * options may change: whatever a setter accepts there leaves a handle that
+ * npgpe_save writes (or refuses, for options that do not fit together, which
+ * the next batch start refuses too) and npgpe_load takes back to the same
+ * bytes. */
+static void test_options_changed_after_a_search_leave_a_loadable_handle(void **state)
+{
+    (void)state;
+    static unsigned char blob[1 << 16], again[1 << 16];
+    const double mu[D] = {0.5, -1.0}, sigma[D] = {0.2, 0.3};
+    const quadratic q = quadratic_make(D);
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create_recommended(&h, D, mu, sigma, 11), NPGPE_OK);
+    uint64_t lcg = 12345;
+    int repeated = 0, after = 0;
+    for (int phase = 0; phase < 400 && !after; ++phase) {
+        double theta[D];
+        uint64_t id;
+        while (npgpe_asks_left(h) > 0) {
+            assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
+            lcg = lcg * 6364136223846793005u + 1442695040888963407u;
+            const double u = (double)(lcg >> 11) / 9007199254740992.0 - 0.5; /* uniform, sd 0.29 */
+            assert_int_equal(npgpe_report_return(h, id, quadratic_value(&q, theta) + 0.1 * u), NPGPE_OK);
+        }
+        const size_t iteration = npgpe_iteration(h);
+        assert_int_equal(npgpe_step(h), NPGPE_OK);
+        /* A step-length phase whose candidates are each evaluated more than
+         * once, then the end of its iteration. */
+        const int searching = npgpe_iteration(h) == iteration && npgpe_asks_left(h) != npgpe_batch_size(h);
+        after = repeated && npgpe_iteration(h) != iteration;
+        repeated |= searching && npgpe_asks_left(h) > 2;
+    }
+    assert_true(after);
+    size_t n = 0;
+    assert_int_equal(npgpe_save(h, blob, sizeof blob, &n), NPGPE_OK);
+    const double values[] = {0, 1, 2, 3, 8, 64, 1000};
+    int accepted = 0;
+    for (int o = 0; o < OPTIONS; ++o)
+        for (size_t k = 0; k < sizeof values / sizeof *values; ++k) {
+            npgpe *g = NULL;
+            assert_int_equal(npgpe_load(&g, blob, n), NPGPE_OK);
+            if (npgpe_set_option(g, (npgpe_option)o, values[k]) == NPGPE_OK) {
+                ++accepted;
+                size_t m = 0, m2 = 0;
+                const npgpe_status st = npgpe_save(g, again, sizeof again, &m);
+                if (st == NPGPE_OK) {
+                    npgpe *g2 = NULL;
+                    char why[256];
+                    if (npgpe_load(&g2, again, m) != NPGPE_OK) {
+                        npgpe_validate_checkpoint(again, m, why, sizeof why);
+                        fail_msg("%s = %g after a search: the saved handle does not load: %s",
+                                 names[o], values[k], why);
+                    }
+                    assert_int_equal(npgpe_save(g2, blob + n, sizeof blob - n, &m2), NPGPE_OK);
+                    assert_true(m2 == m && memcmp(again, blob + n, m) == 0);
+                    npgpe_destroy(g2);
+                } else {
+                    assert_int_equal(st, NPGPE_EINVAL);
+                }
+            }
+            npgpe_destroy(g);
+        }
+    assert_true(accepted > OPTIONS); /* between batches: most values are accepted */
+    npgpe_destroy(h);
+}
+
 NPGPE_TEST_MAIN(
     cmocka_unit_test(test_new_handles_read_the_documented_defaults),
     cmocka_unit_test(test_getters_return_what_the_typed_setters_set),
@@ -317,4 +384,5 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_options_refuse_change_after_the_first_sample),
     cmocka_unit_test(test_setters_in_any_order_give_the_same_state_and_first_sample),
     cmocka_unit_test(test_option_info_describes_each_option),
+    cmocka_unit_test(test_options_changed_after_a_search_leave_a_loadable_handle),
 )
