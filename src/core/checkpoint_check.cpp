@@ -101,10 +101,11 @@ const char *Engine::inconsistency(Error &scratch) const
         (what = regr_.check(regression_lo, regression_hi)))
         return what;
 
-    // Under step control an estimate precedes its iteration's end, and a
-    // search abandoned by npgpe_discard_batch leaves it behind at iteration 0.
-    const bool unset = iteration_ == 0 && !searching && o.step_control == NPGPE_STEP_UNIT;
-    if ((what = search_.check(searching, o.step_control, dist_.sigma)) || (what = last_.check(newton, unset)) ||
+    // (The last step's estimates may exist at iteration 0: under step control
+    // an estimate precedes its iteration's end, a search abandoned by
+    // npgpe_discard_batch leaves it behind, and the step control may change
+    // after that.)
+    if ((what = search_.check(searching, o.step_control, dist_.sigma)) || (what = last_.check(newton)) ||
         (what = stop_.check()))
         return what;
     const StopCriteria &st = stop_;

@@ -46,10 +46,9 @@ struct LastStep {
         io.f64s("last_hessian_se", hessian_se, "dim*dim");
     }
 
-    // `newton`: the method has a Hessian; `unset`: no step can have been
-    // estimated yet. Overflow to +-inf is possible in a reported estimate,
-    // NaN is not. nullptr, or a reason.
-    const char *check(bool newton, bool unset) const noexcept
+    // `newton`: the method has a Hessian. Overflow to +-inf is possible in a
+    // reported estimate, NaN is not. nullptr, or a reason.
+    const char *check(bool newton) const noexcept
     {
         if (!(t >= 0.0 && t <= LineSearch::max_t))
             return "last step length out of range";
@@ -60,9 +59,6 @@ struct LastStep {
             return "last step's estimates are NaN";
         if (!newton && (b_hess != 0.0 || flags != 0))
             return "a Hessian baseline or step flags on a method without a Hessian";
-        if (unset && (!gradient.isZero(0.0) || !hessian.isZero(0.0) || !gradient_se.isZero(0.0) ||
-                      !hessian_se.isZero(0.0) || b_grad != 0.0 || b_hess != 0.0 || flags != 0 || t != 0.0))
-            return "last step's estimates before any step";
         return nullptr;
     }
 

@@ -377,6 +377,34 @@ static void test_options_changed_after_a_search_leave_a_loadable_handle(void **s
     npgpe_destroy(h);
 }
 
+/* A search abandoned at iteration 0 leaves its estimates behind (the last
+ * step's getters show them); switching to the unit step after that is a
+ * state npgpe_load takes back. */
+static void test_unit_step_after_an_abandoned_first_search_saves_and_loads(void **state)
+{
+    (void)state;
+    static unsigned char blob[1 << 16];
+    const quadratic q = quadratic_make(D);
+    npgpe *h = make(NPGPE_NEWTON);
+    assert_int_equal(npgpe_set_step_control(h, NPGPE_STEP_LINE_SEARCH), NPGPE_OK);
+    assert_int_equal(run_batch(h, quadratic_objective, &q, NULL, NULL), NPGPE_OK);
+    assert_int_equal(npgpe_iteration(h), 0); /* the search's candidates are due */
+    assert_int_equal(npgpe_discard_batch(h), NPGPE_OK);
+    double g[D];
+    assert_int_equal(npgpe_get_gradient(h, g), NPGPE_OK);
+    assert_false(g[0] == 0.0 && g[1] == 0.0);
+    assert_int_equal(npgpe_set_step_control(h, NPGPE_STEP_UNIT), NPGPE_OK);
+    size_t n = 0;
+    assert_int_equal(npgpe_save(h, blob, sizeof blob, &n), NPGPE_OK);
+    npgpe *g2 = NULL;
+    char why[256] = "";
+    npgpe_validate_checkpoint(blob, n, why, sizeof why);
+    assert_string_equal(why, "");
+    assert_int_equal(npgpe_load(&g2, blob, n), NPGPE_OK);
+    npgpe_destroy(g2);
+    npgpe_destroy(h);
+}
+
 NPGPE_TEST_MAIN(
     cmocka_unit_test(test_new_handles_read_the_documented_defaults),
     cmocka_unit_test(test_getters_return_what_the_typed_setters_set),
@@ -385,4 +413,5 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_setters_in_any_order_give_the_same_state_and_first_sample),
     cmocka_unit_test(test_option_info_describes_each_option),
     cmocka_unit_test(test_options_changed_after_a_search_leave_a_loadable_handle),
+    cmocka_unit_test(test_unit_step_after_an_abandoned_first_search_saves_and_loads),
 )
