@@ -142,14 +142,17 @@ NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim
  *     while (npgpe_asks_left(h) > 0) { ask; evaluate; tell; }  npgpe_step(h);
  * It sets: the regression estimator (NPGPE_ESTIMATOR_REGRESSION) fitted on
  * the samples of a ring of 3 (dim+1)(dim+2)/2 past evaluations
- * (npgpe_set_sample_reuse), antithetic sampling, NPGPE_STEP_LINE_SEARCH with
- * adaptive candidate evaluations (npgpe_set_adaptive_sampling) and sigma
- * adaptation (npgpe_set_sigma_adaptation), bounded below by the noise, and
+ * (npgpe_set_sample_reuse), antithetic sampling without double sampling (the
+ * fit takes the batch whole), NPGPE_STEP_LINE_SEARCH with adaptive
+ * candidate evaluations (npgpe_set_adaptive_sampling) and sigma adaptation
+ * (npgpe_set_sigma_adaptation), bounded below by the noise, and
  * max_pending 128 (a whole phase may be asked at once). The
  * batch is the smallest even number >= max(dim + 1, 4): each step asks for
- * about dim new returns, and a step that finds too few samples near the mean
- * to determine the model asks for another batch without completing an
- * iteration (npgpe_iteration does not advance).
+ * about dim new returns, or one antithetic pair once repeated evaluations
+ * have shown the returns exact (see npgpe_set_adaptive_sampling); a step
+ * that finds too few samples near the mean to determine the model asks for
+ * another batch without completing an iteration (npgpe_iteration does not
+ * advance).
  * Prefer it for black-box objectives, deterministic or noisy, up to dim ~ 20.
  * Prefer the paper's method (npgpe_create with NPGPE_NEWTON and its
  * defaults) to reproduce the paper, for dim > 30 (where the fit's
@@ -430,6 +433,13 @@ NPGPE_API npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m);
  * While only the fits' residuals, which also hold the quadratic model's
  * misfit, have measured the noise (s > 0, no candidate repeated yet), m =
  * max(m0, 2) instead: the repeats tell noise from misfit.
+ * With sample reuse (npgpe_set_sample_reuse), once the repeats have shown
+ * the returns exact (noise estimate 0 from repeated evaluations), each batch
+ * asks only the fewest samples its split allows (one antithetic pair, two
+ * with double sampling; one sample, two with double sampling, without
+ * antithetic sampling; never more than batch_size): exact returns need no
+ * averaging and the ring holds the rest of the fit. A batch under way keeps
+ * its size; npgpe_asks_left gives it.
  * Returns NPGPE_ESTATE for other methods.
  */
 NPGPE_API npgpe_status npgpe_set_adaptive_sampling(npgpe *h, int on);
@@ -581,7 +591,8 @@ NPGPE_API npgpe_status npgpe_get_hessian_stderr(const npgpe *h, double *se);
 NPGPE_API size_t npgpe_iteration(const npgpe *h);
 /** Parameter dimension; 0 for NULL. */
 NPGPE_API size_t npgpe_dim(const npgpe *h);
-/** Returns per step; 0 for NULL. */
+/** Returns per step as created (a batch may ask fewer under adaptive
+ * sampling, see npgpe_set_adaptive_sampling); 0 for NULL. */
 NPGPE_API size_t npgpe_batch_size(const npgpe *h);
 /** Samples asked and not yet fully told; 0 for NULL. */
 NPGPE_API size_t npgpe_pending(const npgpe *h);

@@ -39,7 +39,7 @@ const char *Engine::inconsistency(Error &scratch) const
     // Pending table against the counters. Antithetic pairs (2k, 2k+1) both
     // stay pending until both are told.
     std::size_t told_waiting = 0, pending_pairs = 0, pending_pairs_below_half = 0, pending_below_half = 0;
-    const std::size_t units = o.antithetic ? batch_ / 2 : batch_, half = units / 2;
+    const std::size_t half = units() / 2;
     for (std::size_t u = 0; u < cap; ++u) {
         const std::int32_t s = static_cast<std::int32_t>(u);
         if (p.id(s) == 0)

@@ -111,8 +111,21 @@ bool Engine::first_untold(uint64_t *id, double *theta) const noexcept
 std::size_t Engine::phase_size() const noexcept
 {
     if (phase_ == sampling)
-        return batch_;
+        return sampling_size();
     return control().candidates(search_.line_search) * evaluations();
+}
+
+// The samples of a batch: batch_size; under adaptive sampling with sample
+// reuse, once repeated candidate evaluations have shown the returns exact
+// (their sd is 0), the fewest the batch's split allows. The ring holds the
+// rest of the fit, and exact returns need no averaging. (The noise estimate
+// changes only in a step, so a batch under way keeps its size.)
+std::size_t Engine::sampling_size() const noexcept
+{
+    if (!(opt_.adaptive_sampling && reuse() && noise_.replicated() && noise_.sd() == 0.0))
+        return batch_;
+    const std::size_t per_unit = opt_.antithetic ? 2 : 1, fewest_units = newton() && opt_.double_sampling ? 2 : 1;
+    return std::min(batch_, per_unit * fewest_units);
 }
 
 std::size_t Engine::asks_left() const noexcept

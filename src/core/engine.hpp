@@ -136,7 +136,9 @@ private:
     npgpe_status prepare_estimator(npgpe_estimator e, Error &err);
     npgpe_status resize_ring(std::size_t m, Error &err);
     npgpe_status check_antithetic_batch(bool antithetic, Error &err) const noexcept;
-    std::size_t units() const noexcept { return opt_.antithetic ? batch_ / 2 : batch_; }
+    std::size_t sampling_size() const noexcept;
+    // Samples, or antithetic pairs, of the batch under way.
+    std::size_t units() const noexcept { return opt_.antithetic ? sampling_size() / 2 : sampling_size(); }
     void reset_phase() noexcept;
     std::size_t evaluations() const noexcept
     {

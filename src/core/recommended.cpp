@@ -23,6 +23,10 @@ npgpe_status Recommended::apply(Engine &e, Error &err)
         return s;
     if (npgpe_status s = e.set_option(NPGPE_OPTION_ANTITHETIC, 1, err))
         return s;
+    // The fit takes the batch whole: no halves, so that a batch of exact
+    // returns can be one pair.
+    if (npgpe_status s = e.set_option(NPGPE_OPTION_DOUBLE_SAMPLING, 0, err))
+        return s;
     if (npgpe_status s = e.set_option(NPGPE_OPTION_SAMPLE_REUSE, static_cast<double>(ring_size(e.dim())), err))
         return s;
     if (npgpe_status s = e.set_option(NPGPE_OPTION_ESTIMATOR, NPGPE_ESTIMATOR_REGRESSION, err))

@@ -137,7 +137,69 @@ static void test_noisy_estimate_is_the_noise_alone(void **state)
     assert_true(fabs(mean - 1.0) < 0.19);
 }
 
+/* Batch sizes. Exact returns, once a repeated candidate has shown them
+ * exact, need no averaging and the ring holds the rest of the fit: each
+ * later batch is one antithetic pair. With noise every batch stays
+ * npgpe_batch_size. A checkpoint taken inside a pair's batch resumes it. */
+static void test_exact_returns_shrink_the_batch_to_one_pair(void **state)
+{
+    (void)state;
+    static unsigned char blob[1 << 16];
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 5);
+    for (int with_noise = 0; with_noise < 2; ++with_noise) {
+        const noisy n = {with_noise ? rng : NULL, 0.05};
+        npgpe *h = cosh_handle(3);
+        const size_t batch = npgpe_batch_size(h);
+        assert_int_equal(batch, 4);
+        size_t pairs = 0, full = 0, iteration = 0;
+        int resumed = 0;
+        for (int phase = 0; phase < 200; ++phase) {
+            const size_t asks = npgpe_asks_left(h);
+            if (npgpe_iteration(h) != iteration || phase == 0) { /* a batch starts */
+                iteration = npgpe_iteration(h);
+                double sd = -1.0;
+                const int known = npgpe_get_noise_estimate(h, &sd) == NPGPE_OK;
+                if (asks == 2) {
+                    ++pairs;
+                    assert_true(known && sd == 0.0); /* only exact returns shrink it */
+                } else {
+                    assert_int_equal(asks, batch);
+                    ++full;
+                }
+                if (asks == 2 && !resumed) { /* save after the first of the pair */
+                    double theta[D], next[D], again[D];
+                    uint64_t id, id2;
+                    assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
+                    assert_int_equal(npgpe_report_return(h, id, cosh_objective(&n, theta)), NPGPE_OK);
+                    size_t len = 0;
+                    assert_int_equal(npgpe_save(h, blob, sizeof blob, &len), NPGPE_OK);
+                    npgpe *g = NULL;
+                    assert_int_equal(npgpe_load(&g, blob, len), NPGPE_OK);
+                    assert_int_equal(npgpe_asks_left(g), 1);
+                    assert_int_equal(npgpe_sample(h, next, &id), NPGPE_OK);
+                    assert_int_equal(npgpe_sample(g, again, &id2), NPGPE_OK);
+                    assert_true(id == id2 && next[0] == again[0] && next[1] == again[1]);
+                    npgpe_destroy(g);
+                    assert_int_equal(npgpe_report_return(h, id, cosh_objective(&n, next)), NPGPE_OK);
+                    resumed = 1;
+                }
+            }
+            assert_int_equal(run_phase(h, cosh_objective, &n, NULL), NPGPE_OK);
+        }
+        if (with_noise)
+            assert_true(pairs == 0 && full > 10);
+        else
+            assert_true(pairs > 10 && resumed); /* and the first batches full, before the repeats */
+        if (!with_noise)
+            assert_true(full >= 1);
+        npgpe_destroy(h);
+    }
+    gsl_rng_free(rng);
+}
+
 NPGPE_TEST_MAIN(
     cmocka_unit_test(test_deterministic_misfit_is_no_noise),
     cmocka_unit_test(test_noisy_estimate_is_the_noise_alone),
+    cmocka_unit_test(test_exact_returns_shrink_the_batch_to_one_pair),
 )
