@@ -433,10 +433,9 @@ NPGPE_API npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m);
  * While only the fits' residuals, which also hold the quadratic model's
  * misfit, have measured the noise (s > 0, no candidate repeated yet), m =
  * max(m0, 2) instead: the repeats tell noise from misfit.
- * With sample reuse (npgpe_set_sample_reuse), once the repeats have shown
- * the returns exact (noise estimate 0 from repeated evaluations), each batch
- * asks only the fewest samples its split allows (one antithetic pair, two
- * with double sampling; one sample, two with double sampling, without
+ * With sample reuse (npgpe_set_sample_reuse) and double sampling off, once
+ * the repeats have shown the returns exact (noise estimate 0 from repeated
+ * evaluations), each batch asks only one antithetic pair (one sample without
  * antithetic sampling; never more than batch_size): exact returns need no
  * averaging and the ring holds the rest of the fit. A batch under way keeps
  * its size; npgpe_asks_left gives it.

@@ -116,16 +116,19 @@ std::size_t Engine::phase_size() const noexcept
 }
 
 // The samples of a batch: batch_size; under adaptive sampling with sample
-// reuse, once repeated candidate evaluations have shown the returns exact
-// (their sd is 0), the fewest the batch's split allows. The ring holds the
-// rest of the fit, and exact returns need no averaging. (The noise estimate
-// changes only in a step, so a batch under way keeps its size.)
+// reuse and a batch taken whole (no double sampling), once repeated
+// candidate evaluations have shown the returns exact (their sd is 0), one
+// antithetic pair or one sample. The ring holds the rest of the fit, and
+// exact returns need no averaging. (The noise estimate changes only in a
+// step, so a batch under way keeps its size. Handles with double sampling,
+// among them every recommended handle of the libraries before this rule,
+// keep their batches.)
 std::size_t Engine::sampling_size() const noexcept
 {
-    if (!(opt_.adaptive_sampling && reuse() && noise_.replicated() && noise_.sd() == 0.0))
+    if (!(opt_.adaptive_sampling && reuse() && !opt_.double_sampling && noise_.replicated() &&
+          noise_.sd() == 0.0))
         return batch_;
-    const std::size_t per_unit = opt_.antithetic ? 2 : 1, fewest_units = newton() && opt_.double_sampling ? 2 : 1;
-    return std::min(batch_, per_unit * fewest_units);
+    return std::min<std::size_t>(batch_, opt_.antithetic ? 2 : 1);
 }
 
 std::size_t Engine::asks_left() const noexcept
