@@ -139,17 +139,21 @@ static void test_noisy_estimate_is_the_noise_alone(void **state)
 
 /* Batch sizes. Exact returns, once a repeated candidate has shown them
  * exact, need no averaging and the ring holds the rest of the fit: each
- * later batch is one antithetic pair. With noise every batch stays
- * npgpe_batch_size. A checkpoint taken inside a pair's batch resumes it. */
+ * later batch is one antithetic pair. With noise, or with double sampling
+ * (which splits a batch into halves), every batch stays npgpe_batch_size.
+ * A checkpoint taken inside a pair's batch resumes it. */
 static void test_exact_returns_shrink_the_batch_to_one_pair(void **state)
 {
     (void)state;
     static unsigned char blob[1 << 16];
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(rng, 5);
-    for (int with_noise = 0; with_noise < 2; ++with_noise) {
+    for (int variant = 0; variant < 3; ++variant) {
+        const int with_noise = variant == 1, halves = variant == 2;
         const noisy n = {with_noise ? rng : NULL, 0.05};
         npgpe *h = cosh_handle(3);
+        if (halves)
+            assert_int_equal(npgpe_set_double_sampling(h, 1), NPGPE_OK);
         const size_t batch = npgpe_batch_size(h);
         assert_int_equal(batch, 4);
         size_t pairs = 0, full = 0, iteration = 0;
@@ -187,11 +191,11 @@ static void test_exact_returns_shrink_the_batch_to_one_pair(void **state)
             }
             assert_int_equal(run_phase(h, cosh_objective, &n, NULL), NPGPE_OK);
         }
-        if (with_noise)
+        if (with_noise || halves)
             assert_true(pairs == 0 && full > 10);
         else
             assert_true(pairs > 10 && resumed); /* and the first batches full, before the repeats */
-        if (!with_noise)
+        if (variant == 0)
             assert_true(full >= 1);
         npgpe_destroy(h);
     }
