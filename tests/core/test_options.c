@@ -319,7 +319,7 @@ static void test_option_info_describes_each_option(void **state)
 static void test_options_changed_after_a_search_leave_a_loadable_handle(void **state)
 {
     (void)state;
-    static unsigned char blob[1 << 16], again[1 << 16];
+    static unsigned char blob[1 << 16], again[1 << 16], third[1 << 16];
     const double mu[D] = {0.5, -1.0}, sigma[D] = {0.2, 0.3};
     const quadratic q = quadratic_make(D);
     npgpe *h = NULL;
@@ -364,8 +364,8 @@ static void test_options_changed_after_a_search_leave_a_loadable_handle(void **s
                         fail_msg("%s = %g after a search: the saved handle does not load: %s",
                                  names[o], values[k], why);
                     }
-                    assert_int_equal(npgpe_save(g2, blob + n, sizeof blob - n, &m2), NPGPE_OK);
-                    assert_true(m2 == m && memcmp(again, blob + n, m) == 0);
+                    assert_int_equal(npgpe_save(g2, third, sizeof third, &m2), NPGPE_OK);
+                    assert_true(m2 == m && memcmp(again, third, m) == 0);
                     npgpe_destroy(g2);
                 } else {
                     assert_int_equal(st, NPGPE_EINVAL);
