@@ -1,5 +1,6 @@
 #include "core/checkpoint.hpp"
 
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstring>
@@ -169,6 +170,16 @@ void Engine::reshape(std::size_t max_pending, std::size_t batch_size)
     batch_ = batch_size;
 }
 
+// A candidate's returns told so far: its samples asked, less those pending.
+void Engine::recount_candidates() noexcept
+{
+    const std::size_t m = evaluations();
+    for (std::size_t k = 0; k < 2; ++k) {
+        const std::size_t first = k * m, asked = asked_ > first ? std::min(asked_ - first, m) : 0;
+        search_.candidate_told[k] = phase_ == candidates ? asked - pending_.untold_between(first, first + m) : 0;
+    }
+}
+
 // ---- save -------------------------------------------------------------------
 
 Checkpoint::Shape Checkpoint::shape_of(const Engine &e) noexcept
@@ -272,6 +283,7 @@ npgpe_status Checkpoint::restore(const unsigned char *in, std::size_t len, const
     Error scratch;
     if (const char *what = e.inconsistency(scratch))
         return err.fail(NPGPE_ECORRUPT, "checkpoint is inconsistent: %s", what);
+    e.recount_candidates();
     return NPGPE_OK;
 }
 

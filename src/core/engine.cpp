@@ -243,9 +243,7 @@ void Engine::tell_slot(std::int32_t s, double ret) noexcept
     }
     const bool stream = regression && !reuse(); // with reuse the fit is built from the ring
     if (phase_ == candidates) { // running mean of the candidate's returns
-        const std::size_t k = pending_.index(s) / evaluations();
-        const double n = static_cast<double>(pending_.index(s) % evaluations() + 1);
-        search_.observe_candidate(k, ret, n);
+        search_.observe_candidate(pending_.index(s) / evaluations(), ret);
         pending_.release(s);
     } else if (!opt_.antithetic) {
         accumulate(pending_.index(s), pending_.z(s), ret, ret);

@@ -104,10 +104,13 @@ public:
     // list, which calls each component's fields() (checkpoint.cpp), and after
     // a read the components' check() and what ties them together
     // (checkpoint_check.cpp): nullptr, or the reason, whose text may live in
-    // `scratch`. reshape() sizes the pending table before a read.
+    // `scratch`. reshape() sizes the pending table before a read;
+    // recount_candidates() derives, after it, the returns told to each
+    // candidate, which the format does not store.
     template <class Io> void fields(Io &io);
     const char *inconsistency(Error &scratch) const;
     void reshape(std::size_t max_pending, std::size_t batch_size);
+    void recount_candidates() noexcept;
     std::size_t max_pending() const noexcept { return pending_.capacity(); }
 
     static constexpr std::size_t max_newton_dim = 4096;

@@ -61,6 +61,14 @@ std::int32_t PendingSamples::first_untold() const noexcept
     return best;
 }
 
+std::size_t PendingSamples::untold_between(std::size_t first, std::size_t last) const noexcept
+{
+    std::size_t n = 0;
+    for (std::size_t s = 0; s < capacity(); ++s)
+        n += ids_[s] != 0 && !told_[s] && index_[s] >= first && index_[s] < last;
+    return n;
+}
+
 const char *PendingSamples::check(std::uint64_t first_seq, std::uint64_t next_seq, bool pairs) const
 {
     const std::size_t cap = capacity();

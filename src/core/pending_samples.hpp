@@ -36,6 +36,8 @@ public:
     std::int32_t find_untold(std::uint64_t id) const noexcept;
     // The occupied, untold slot with the lowest place in its batch, or `none`.
     std::int32_t first_untold() const noexcept;
+    // How many occupied, untold slots have a place in [first, last). O(capacity).
+    std::size_t untold_between(std::size_t first, std::size_t last) const noexcept;
 
     std::uint64_t id(std::int32_t s) const noexcept { return ids_[s]; }
     std::size_t index(std::int32_t s) const noexcept { return index_[s]; }

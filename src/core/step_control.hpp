@@ -30,6 +30,7 @@ struct SearchState {
     double f0 = 0.0;
     double candidate_mean[2] = {0.0, 0.0}; // running means of the candidates' returns
     double candidate_m2[2] = {0.0, 0.0};   // their sums of squared deviations
+    std::size_t candidate_told[2] = {0, 0}; // returns in them (not stored: Engine::recount_candidates)
     std::size_t evaluations = 0;           // per candidate in this search (0: the option's)
 
     explicit SearchState(Eigen::Index dim) : direction(Eigen::VectorXd::Zero(dim)) {}
@@ -38,10 +39,13 @@ struct SearchState {
     {
         candidate_mean[0] = candidate_mean[1] = 0.0;
         candidate_m2[0] = candidate_m2[1] = 0.0;
+        candidate_told[0] = candidate_told[1] = 0;
     }
-    // Welford's update of candidate k's running mean and sum of squares.
-    void observe_candidate(std::size_t k, double ret, double n) noexcept
+    // Welford's update of candidate k's running mean and sum of squares, in
+    // whatever order the host tells the candidate's returns.
+    void observe_candidate(std::size_t k, double ret) noexcept
     {
+        const double n = static_cast<double>(++candidate_told[k]);
         const double before = ret - candidate_mean[k];
         candidate_mean[k] += before / n;
         candidate_m2[k] += before * (ret - candidate_mean[k]);

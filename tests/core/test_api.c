@@ -111,6 +111,97 @@ static void test_out_of_order_tell(void **state)
     }
 }
 
+/* Noisy returns for the test below: the quadratic plus a uniform deviate of
+ * sd 0.01 * sqrt(1/3) drawn from the ask's sequence number. */
+static double noisy_return(const quadratic *q, const double *theta, uint64_t k)
+{
+    uint64_t x = k * 0x9E3779B97F4A7C15ull + 1;
+    x ^= x >> 31;
+    x *= 0xBF58476D1CE4E5B9ull;
+    x ^= x >> 29;
+    return quadratic_value(q, theta) + 0.01 * ((double)(x >> 11) / 9007199254740992.0 * 2.0 - 1.0);
+}
+
+/* One phase, its returns told in ask order or in reverse; returns the step's status. */
+static npgpe_status noisy_phase(npgpe *h, const quadratic *q, uint64_t *asked, int reverse)
+{
+    double thetas[64][3], rets[64];
+    uint64_t ids[64];
+    const size_t n = npgpe_asks_left(h);
+    assert_true(n > 0 && n <= 64);
+    for (size_t k = 0; k < n; ++k) {
+        assert_int_equal(npgpe_sample(h, thetas[k], &ids[k]), NPGPE_OK);
+        rets[k] = noisy_return(q, thetas[k], (*asked)++);
+    }
+    for (size_t j = 0; j < n; ++j) {
+        const size_t k = reverse ? n - 1 - j : j;
+        assert_int_equal(npgpe_report_return(h, ids[k], rets[k]), NPGPE_OK);
+    }
+    return npgpe_step(h);
+}
+
+/* A line search's repeated candidate evaluations told in reverse order give
+ * the candidates the means and spreads of ask order: the same steps, the
+ * same noise estimate, also across a checkpoint taken between the returns
+ * of a candidate. */
+static void test_out_of_order_candidate_returns(void **state)
+{
+    (void)state;
+    quadratic q = quadratic_make(3);
+    npgpe *h[2];
+    uint64_t asked[2] = {0, 0};
+    for (int r = 0; r < 2; ++r) {
+        h[r] = newton3(64, 13);
+        assert_int_equal(npgpe_set_step_control(h[r], NPGPE_STEP_LINE_SEARCH), NPGPE_OK);
+        assert_int_equal(npgpe_set_candidate_evaluations(h[r], 4), NPGPE_OK);
+    }
+    int candidate_phases = 0;
+    for (int phase = 0; phase < 30; ++phase) {
+        if (npgpe_asks_left(h[0]) == 4) { /* a candidate's phase: reload the reversed handle halfway */
+            ++candidate_phases;
+            double theta[3];
+            uint64_t ids[2];
+            double rets[2];
+            for (int k = 0; k < 2; ++k) {
+                assert_int_equal(npgpe_sample(h[1], theta, &ids[k]), NPGPE_OK);
+                rets[k] = noisy_return(&q, theta, asked[1]++);
+            }
+            assert_int_equal(npgpe_report_return(h[1], ids[1], rets[1]), NPGPE_OK);
+            unsigned char blob[1 << 16];
+            size_t len = 0;
+            assert_int_equal(npgpe_save(h[1], blob, sizeof blob, &len), NPGPE_OK);
+            npgpe_destroy(h[1]);
+            h[1] = NULL;
+            assert_int_equal(npgpe_load(&h[1], blob, len), NPGPE_OK);
+            assert_int_equal(npgpe_report_return(h[1], ids[0], rets[0]), NPGPE_OK);
+            double thetas[2][3], more[2];
+            uint64_t rest[2];
+            for (int k = 0; k < 2; ++k) {
+                assert_int_equal(npgpe_sample(h[1], thetas[k], &rest[k]), NPGPE_OK);
+                more[k] = noisy_return(&q, thetas[k], asked[1]++);
+            }
+            for (int k = 1; k >= 0; --k)
+                assert_int_equal(npgpe_report_return(h[1], rest[k], more[k]), NPGPE_OK);
+            assert_int_equal(npgpe_step(h[1]), NPGPE_OK);
+        } else {
+            assert_int_equal(noisy_phase(h[1], &q, &asked[1], 1), NPGPE_OK);
+        }
+        assert_int_equal(noisy_phase(h[0], &q, &asked[0], 0), NPGPE_OK);
+        assert_int_equal(npgpe_iteration(h[0]), npgpe_iteration(h[1]));
+        double ma[3], mb[3], na, nb;
+        npgpe_get_mean(h[0], ma);
+        npgpe_get_mean(h[1], mb);
+        for (int i = 0; i < 3; ++i)
+            assert_true(fabs(ma[i] - mb[i]) <= 1e-9 * (1.0 + fabs(ma[i])));
+        assert_int_equal(npgpe_get_noise_estimate(h[0], &na), npgpe_get_noise_estimate(h[1], &nb));
+        if (npgpe_get_noise_estimate(h[0], &na) == NPGPE_OK)
+            assert_true(fabs(na - nb) <= 1e-9 * na);
+    }
+    assert_true(candidate_phases >= 5);
+    npgpe_destroy(h[0]);
+    npgpe_destroy(h[1]);
+}
+
 /* Every status has its own description and anything else is "unknown status",
  * as the header documents; that each misuse gives its status is
  * tests/reliability/test_misuse.c's. */
@@ -168,6 +259,7 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_same_seed_same_trajectory),
     cmocka_unit_test(test_draws_are_gsl_mt19937_ziggurat),
     cmocka_unit_test(test_out_of_order_tell),
+    cmocka_unit_test(test_out_of_order_candidate_returns),
     cmocka_unit_test(test_every_status_has_its_own_description),
     cmocka_unit_test(test_batch_calls_are_all_or_nothing),
 )
