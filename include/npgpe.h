@@ -399,12 +399,16 @@ NPGPE_API npgpe_status npgpe_set_baseline_split(npgpe *h, int on);
 
 /**
  * Sample reuse for the regression estimator (Newton only; valid before the
- * first sample of a batch, else NPGPE_ESTATE). Every evaluation told from
+ * first sample of a batch, else NPGPE_ESTATE). Every point evaluated from
  * now on, batch samples and candidate means alike, is kept in a ring of the
- * last m; each step fits the quadratic model to the samples of the ring that
- * lie within 2 sqrt(dim) + 1 of the mean in units of sigma,
- * |(theta - mu) ./ sigma| (the interpolation-set rule of BOBYQA in the
- * metric of the search distribution), instead of the batch alone. The batch
+ * last m (a candidate evaluated k times once, with the mean of its k
+ * returns, once all k are told); each step fits the quadratic model to the
+ * samples of the ring that lie within 2 sqrt(dim) + 1 of the mean in units
+ * of sigma, |(theta - mu) ./ sigma| (the interpolation-set rule of BOBYQA in
+ * the metric of the search distribution), instead of the batch alone. A mean
+ * of k returns weighs (s^2 + e^2) / (s^2 / k + e^2) samples in that fit,
+ * s the noise the repeats measured and e^2 the residual variance beyond it
+ * (the model's misfit), so 1 while the returns are exact. The batch
  * may then be smaller than the (dim+1)(dim+2)/2 coefficients: a step whose
  * ring holds too few samples near the mean to determine the model keeps them
  * and asks for another batch from the same mean, without completing an

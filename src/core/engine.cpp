@@ -237,13 +237,18 @@ void Engine::tell_slot(std::int32_t s, double ret) noexcept
         box_.map(stop_.best_theta().data());
     }
     const bool regression = opt_.estimator == NPGPE_ESTIMATOR_REGRESSION;
-    if (reuse()) { // every evaluation, candidates included, enters the ring
+    if (reuse() && phase_ != candidates) { // a batch sample enters the ring; a candidate below
         dist_.theta(pending_.z(s), 1.0, theta_ws_.data());
         ring_.push(theta_ws_, ret);
     }
     const bool stream = regression && !reuse(); // with reuse the fit is built from the ring
     if (phase_ == candidates) { // running mean of the candidate's returns
-        search_.observe_candidate(pending_.index(s) / evaluations(), ret);
+        const std::size_t k = pending_.index(s) / evaluations();
+        search_.observe_candidate(k, ret);
+        if (reuse() && search_.candidate_told[k] == evaluations()) { // once, with the mean of its returns
+            dist_.theta(pending_.z(s), 1.0, theta_ws_.data());
+            ring_.push(theta_ws_, search_.candidate_mean[k], evaluations());
+        }
         pending_.release(s);
     } else if (!opt_.antithetic) {
         accumulate(pending_.index(s), pending_.z(s), ret, ret);

@@ -111,6 +111,7 @@ const RegressionEstimate regression;
 
 bool prepare_regression(EstimatorInputs &in, WorkBudget &budget) noexcept
 {
+    in.regr.set_repeat_weight(in.noise.repeat_weight());
     return in.regr.prepare(in.ring.capacity() > 0, in.ring, in.dist, in.reuse_radius, interpolation_prior(in), budget);
 }
 

@@ -17,6 +17,20 @@
 
 namespace libnpgpe {
 
+// The weight in a least-squares fit of a point whose return is the mean of m
+// evaluations, relative to a point evaluated once: the inverse ratio of their
+// errors' variances, noise / m + misfit against noise + misfit. The noise
+// averages out over repeats, the model's misfit does not; exact returns
+// (noise 0) make a repeat worth no more than one evaluation.
+struct RepeatWeight {
+    double noise = 0.0, misfit = 0.0; // variances
+
+    double of(double m) const noexcept
+    {
+        return m > 1.0 && noise > 0.0 ? (noise + misfit) / (noise / m + misfit) : 1.0;
+    }
+};
+
 class NoiseEstimate {
 public:
     static constexpr double forget = 0.5, forget_replicates = 0.9;
@@ -33,6 +47,15 @@ public:
     // Whether repeated evaluations measured the noise apart from the misfit.
     bool replicated() const noexcept { return replicates_.dof > 0.0; }
     double sd() const noexcept { return replicates_.dof > 0.0 ? replicates_.sd() : fits_.sd(); }
+    // Repeats weighed by the replicates' variance and the misfit, the
+    // residuals' variance beyond it; without replicates every point weighs 1.
+    RepeatWeight repeat_weight() const noexcept
+    {
+        if (!replicated())
+            return {};
+        const double noise = replicates_.sd() * replicates_.sd(), residual = fits_.sd() * fits_.sd();
+        return {noise, residual > noise ? residual - noise : 0.0};
+    }
 
     template <class Io>
     void fields(Io &io)

@@ -45,20 +45,21 @@ void RegressionEstimator::add(const Eigen::Ref<const Eigen::VectorXd> &z, double
     add_sample(z, sign, ret);
 }
 
-void RegressionEstimator::add_sample(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double ret) noexcept
+void RegressionEstimator::add_sample(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double ret,
+                                     double w) noexcept
 {
     basis(z, sign);
-    const double weight = std::fmax(1.0, phi_.cwiseAbs().maxCoeff());
+    const double weight = w * std::fmax(1.0, phi_.cwiseAbs().maxCoeff());
     if (const int k = scale_.admit(ret, weight, n_)) {
         rhs_ *= std::ldexp(1.0, -k);
         rr_ = std::ldexp(rr_, -2 * k);
     }
     const double r = scale_.scaled(ret);
-    rr_ += r * r;
+    rr_ += w * r * r;
     const Eigen::Index p = phi_.size();
     for (Eigen::Index j = 0; j < p; ++j) // upper triangle, column by column
-        gram_.col(j).head(j + 1).noalias() += phi_[j] * phi_.head(j + 1);
-    rhs_.noalias() += r * phi_;
+        gram_.col(j).head(j + 1).noalias() += (w * phi_[j]) * phi_.head(j + 1);
+    rhs_.noalias() += (w * r) * phi_;
     ++n_;
 }
 
@@ -88,7 +89,7 @@ bool RegressionEstimator::refit(const SampleRing &ring, const Gaussian &dist, do
         if (budget.spent())
             return false;
         if (near(ring, cursor_, dist, radius)) {
-            add_sample(z_, 1.0, ring.ret(cursor_));
+            add_sample(z_, 1.0, ring.ret(cursor_), repeat_.of(static_cast<double>(ring.evaluations(cursor_))));
             budget.spend(per_sample);
         } else {
             budget.spend(double(dim_));
@@ -165,7 +166,7 @@ void RegressionEstimator::residuals_from(const SampleRing &ring, const Gaussian 
             continue;
         basis(z_, 1.0);
         const double r = scale_.scaled(ring.ret(k)) - phi_.dot(beta_);
-        rss_ += r * r;
+        rss_ += repeat_.of(static_cast<double>(ring.evaluations(k))) * r * r;
     }
 }
 

@@ -9,7 +9,11 @@
 // the Gram matrix that refuses a rank-deficient or ill-conditioned design.
 // The residual sum of squares, RSS = sum r^2 - beta^T Phi^T r, gives the
 // noise variance s^2 = RSS / (n - p) and the standard errors of the
-// coefficients, s^2 (Phi^T Phi)^-1, from the same decomposition.
+// coefficients, s^2 (Phi^T Phi)^-1, from the same decomposition. Under
+// sample reuse a ring sample that averages m evaluations enters with the
+// weight RepeatWeight gives it (weighted least squares: Phi^T W Phi, with
+// RSS = sum w r^2 over the n samples), so that s^2 stays the variance of one
+// evaluation.
 #pragma once
 
 #include <cstddef>
@@ -19,6 +23,7 @@
 
 #include "core/gaussian.hpp"
 #include "core/min_norm_fit.hpp"
+#include "core/noise_estimate.hpp"
 #include "core/return_scale.hpp"
 #include "core/sample_ring.hpp"
 #include "core/symmetric_eigen.hpp"
@@ -56,6 +61,9 @@ public:
     // the residual sum of squares from the residuals themselves.
     void residuals_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept;
     std::size_t count() const noexcept { return n_; }
+    // How the fits from the ring weigh a sample that averages repeated
+    // evaluations (SampleRing::evaluations).
+    void set_repeat_weight(RepeatWeight w) noexcept { repeat_ = w; }
     bool allocated() const noexcept { return gram_.rows() > 0; }
 
     enum class Fit { ok, rank_deficient };
@@ -115,7 +123,8 @@ private:
     void to_theta(const Gaussian &dist, double c_scaled, Eigen::VectorXd &grad, Eigen::MatrixXd &hess,
                   double &c) const noexcept; // from beta_
     bool near(const SampleRing &ring, std::size_t k, const Gaussian &dist, double radius) noexcept;
-    void add_sample(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double ret) noexcept;
+    // A sample of weight w >= 1 (RepeatWeight) into the sums.
+    void add_sample(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double ret, double w = 1.0) noexcept;
     bool refit(const SampleRing &ring, const Gaussian &dist, double radius, WorkBudget &budget) noexcept;
     void begin_decomposition(WorkBudget &budget) noexcept;
     bool begin_interpolation(const SampleRing &ring, const Gaussian &dist, double radius,
@@ -139,6 +148,7 @@ private:
     MinNormFit interp_; // fits from fewer than p samples
     Eigen::MatrixXd prior_z_, curv_z_; // their prior and fitted curvature in z
     ReturnScale scale_;
+    RepeatWeight repeat_;
     std::size_t n_ = 0;
     double rr_ = 0.0;  // sum (R - R_0)^2, scaled by 2^-2 exponent
     double rss_ = 0.0; // residual sum of squares of the last fit, scaled likewise

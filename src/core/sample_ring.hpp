@@ -1,12 +1,15 @@
-// The last M evaluations (theta, R) in a ring of fixed capacity allocated
-// once, for the regression estimator to reuse: a sample stays useful after
-// the mean has moved as long as it lies near the current search
-// distribution, as the points of BOBYQA's interpolation set do.
+// The last M evaluated points (theta, R, m) in a ring of fixed capacity
+// allocated once, for the regression estimator to reuse: a sample stays
+// useful after the mean has moved as long as it lies near the current search
+// distribution, as the points of BOBYQA's interpolation set do. A point
+// evaluated m times (a line search's candidate) is one sample whose return R
+// is the mean of the m, so that repeats do not push the other points out.
 #pragma once
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -15,6 +18,7 @@ namespace libnpgpe {
 class SampleRing {
 public:
     static constexpr std::size_t max_capacity = std::size_t(1) << 20;
+    static constexpr std::size_t max_evaluations = std::size_t(1) << 20; // a candidate's (options.def)
 
     // dim parameters, room for `capacity` samples (0: no ring). Throws std::bad_alloc.
     SampleRing(Eigen::Index dim, std::size_t capacity);
@@ -23,12 +27,14 @@ public:
     std::size_t size() const noexcept { return count_; }
     void clear() noexcept { head_ = count_ = 0; }
 
-    // Stores a sample, overwriting the oldest one when full.
-    void push(const Eigen::Ref<const Eigen::VectorXd> &theta, double ret) noexcept;
+    // Stores a sample, the mean `ret` of `evaluations` >= 1 returns at theta,
+    // overwriting the oldest one when full.
+    void push(const Eigen::Ref<const Eigen::VectorXd> &theta, double ret, std::size_t evaluations = 1) noexcept;
 
     // The k-th newest sample, k < size().
     Eigen::MatrixXd::ConstColXpr theta(std::size_t k) const noexcept { return theta_.col(slot(k)); }
     double ret(std::size_t k) const noexcept { return ret_[slot(k)]; }
+    std::size_t evaluations(std::size_t k) const noexcept { return evaluations_[static_cast<std::size_t>(slot(k))]; }
 
     // The filled slots 0 .. count - 1 (core/checkpoint_io.hpp): the ring is
     // sized by its owner before a read.
@@ -46,6 +52,10 @@ public:
         for (std::uint64_t k = 0, n = io.repeat("count", count_); k < n; ++k) {
             io.f64s("theta", theta_.col(static_cast<Eigen::Index>(k)), "dim");
             io.f64("ret", ret_[static_cast<Eigen::Index>(k)]);
+            if (io.since(4)) // version 3 and before: every sample one evaluation
+                io.count("evaluations", evaluations_[k]);
+            else
+                evaluations_[k] = 1;
         }
         io.end();
     }
@@ -55,6 +65,8 @@ public:
         for (std::size_t k = 0; k < count_; ++k)
             if (!theta(k).allFinite() || !std::isfinite(ret(k)))
                 return "a reused sample is not finite";
+            else if (evaluations(k) < 1 || evaluations(k) > max_evaluations)
+                return "a reused sample's evaluations are out of range";
         return nullptr;
     }
 
@@ -67,6 +79,7 @@ private:
 
     Eigen::MatrixXd theta_; // one column per slot
     Eigen::VectorXd ret_;
+    std::vector<std::size_t> evaluations_;
     std::size_t head_ = 0, count_ = 0; // head_: the slot written next
 };
 

@@ -94,6 +94,10 @@ static const config configs[] = {
     {"Newton regression, sample reuse, trust region, saved after a full ring", NPGPE_NEWTON, 2, 4, 0,
      NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 0, 1, NPGPE_ESTIMATOR_REGRESSION,
      NPGPE_STEP_TRUST_REGION, 2, 14, 1, 0x1},
+    /* Each candidate enters the ring once, with its 3 evaluations. */
+    {"Newton regression, sample reuse, line search, saved in a candidate phase", NPGPE_NEWTON, 3, 4, 0,
+     NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 1, 0, NPGPE_ESTIMATOR_REGRESSION,
+     NPGPE_STEP_LINE_SEARCH, 3, 6, 2, 0x1},
 };
 #define N_CONFIGS (sizeof configs / sizeof configs[0])
 
@@ -609,7 +613,7 @@ static void test_wrong_version_is_corrupt(void **state)
     (void)state;
     size_t len = 0;
     unsigned char *blob = rich_blob(&len, 5);
-    const uint32_t versions[] = {0, 4, 5, 0x7fffffffu, 0xffffffffu}; /* 1 to 3 are read */
+    const uint32_t versions[] = {0, 5, 6, 0x7fffffffu, 0xffffffffu}; /* 1 to 4 are read */
     for (size_t k = 0; k < 5; ++k) {
         put_u32(blob + BLOB_VERSION, versions[k]);
         fix_crc(blob, len);
@@ -733,6 +737,23 @@ static void test_consistent_checksum_but_inconsistent_fields_are_corrupt(void **
     MUTATE("gradient exponent negative", "sums", put_u32(b + AT("gradient.exponent"), 0xffffffffu));
     MUTATE("Hessian count changed", "sums", put_u64(b + AT("hessian.n"), get_u64(orig + AT("hessian.n")) ^ 1));
     MUTATE("Hessian sum inf", "sums", put_f64(b + AT("hessian.sum_wR"), INFINITY));
+    blob_format_free(&F);
+    free(b);
+    free(orig);
+
+    /* The ring's repeated candidates: a count of evaluations the library
+     * cannot have written. */
+    orig = rich_blob(&len, N_CONFIGS - 1);
+    b = malloc(len);
+    assert_non_null(b);
+    assert_int_equal(blob_format_parse(orig, len, &F), 0);
+    const size_t count = blob_value(&F, "ring.count");
+    size_t repeated = 0;
+    for (size_t k = 0; k < count; ++k)
+        repeated += get_u64(orig + AT_K("ring.evaluations", k)) == 3;
+    assert_true(repeated >= 2 && repeated < count); /* candidates beside single batch samples */
+    MUTATE("ring evaluations 0", "evaluations", put_u64(b + AT_K("ring.evaluations", 0), 0));
+    MUTATE("ring evaluations 2^21", "evaluations", put_u64(b + AT_K("ring.evaluations", count - 1), (uint64_t)1 << 21));
 #undef MUTATE
     blob_format_free(&F);
     free(b);
