@@ -237,18 +237,14 @@ void Engine::tell_slot(std::int32_t s, double ret) noexcept
         box_.map(stop_.best_theta().data());
     }
     const bool regression = opt_.estimator == NPGPE_ESTIMATOR_REGRESSION;
-    if (reuse() && phase_ != candidates) { // a batch sample enters the ring; a candidate below
-        dist_.theta(pending_.z(s), 1.0, theta_ws_.data());
-        ring_.push(theta_ws_, ret);
-    }
+    if (phase_ != candidates)
+        keep_in_ring(s, ret, 1);
     const bool stream = regression && !reuse(); // with reuse the fit is built from the ring
     if (phase_ == candidates) { // running mean of the candidate's returns
         const std::size_t k = pending_.index(s) / evaluations();
         search_.observe_candidate(k, ret);
-        if (reuse() && search_.candidate_told[k] == evaluations()) { // once, with the mean of its returns
-            dist_.theta(pending_.z(s), 1.0, theta_ws_.data());
-            ring_.push(theta_ws_, search_.candidate_mean[k], evaluations());
-        }
+        if (search_.candidate_told[k] == evaluations()) // once, with the mean of its returns
+            keep_in_ring(s, search_.candidate_mean[k], evaluations());
         pending_.release(s);
     } else if (!opt_.antithetic) {
         accumulate(pending_.index(s), pending_.z(s), ret, ret);
@@ -276,6 +272,16 @@ void Engine::tell_slot(std::int32_t s, double ret) noexcept
         }
     }
     ++told_;
+}
+
+// Under sample reuse, the point of slot s enters the ring with the mean `ret`
+// of its `evaluations` returns.
+void Engine::keep_in_ring(std::int32_t s, double ret, std::size_t evaluations) noexcept
+{
+    if (!reuse())
+        return;
+    dist_.theta(pending_.z(s), 1.0, theta_ws_.data());
+    ring_.push(theta_ws_, ret, evaluations);
 }
 
 // A unit is a sample, or an antithetic pair whose gradient return is the pair

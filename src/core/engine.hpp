@@ -133,6 +133,7 @@ private:
     npgpe_status check_can_sample(std::size_t k, Error &err) const noexcept;
     npgpe_status check_tell(uint64_t id, double ret, std::int32_t slot, Error &err) const noexcept;
     void tell_slot(std::int32_t slot, double ret) noexcept;
+    void keep_in_ring(std::int32_t slot, double ret, std::size_t evaluations) noexcept;
     npgpe_status refuse_if_started(const char *what, Error &err) const noexcept;
     npgpe_status apply_option(npgpe_option o, double value, Error &err);
     npgpe_status resize_pending(std::size_t max_pending);

@@ -25,9 +25,9 @@ namespace libnpgpe {
 struct RepeatWeight {
     double noise = 0.0, misfit = 0.0; // variances
 
-    double of(double m) const noexcept
+    double of(std::size_t m) const noexcept
     {
-        return m > 1.0 && noise > 0.0 ? (noise + misfit) / (noise / m + misfit) : 1.0;
+        return m > 1 && noise > 0.0 ? (noise + misfit) / (noise / static_cast<double>(m) + misfit) : 1.0;
     }
 };
 

@@ -89,7 +89,7 @@ bool RegressionEstimator::refit(const SampleRing &ring, const Gaussian &dist, do
         if (budget.spent())
             return false;
         if (near(ring, cursor_, dist, radius)) {
-            add_sample(z_, 1.0, ring.ret(cursor_), repeat_.of(static_cast<double>(ring.evaluations(cursor_))));
+            add_sample(z_, 1.0, ring.ret(cursor_), repeat_.of(ring.evaluations(cursor_)));
             budget.spend(per_sample);
         } else {
             budget.spend(double(dim_));
@@ -166,7 +166,7 @@ void RegressionEstimator::residuals_from(const SampleRing &ring, const Gaussian 
             continue;
         basis(z_, 1.0);
         const double r = scale_.scaled(ring.ret(k)) - phi_.dot(beta_);
-        rss_ += repeat_.of(static_cast<double>(ring.evaluations(k))) * r * r;
+        rss_ += repeat_.of(ring.evaluations(k)) * r * r;
     }
 }
 
