@@ -148,8 +148,8 @@ NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim
  * (npgpe_set_sigma_adaptation), bounded below by the noise, and
  * max_pending 128 (a whole phase may be asked at once). The
  * batch is the smallest even number >= max(dim + 1, 4): each step asks for
- * about dim new returns, or one antithetic pair once repeated evaluations
- * have shown the returns exact (see npgpe_set_adaptive_sampling); a step
+ * about dim new returns, or one sample once repeated evaluations have
+ * shown the returns exact (see npgpe_set_adaptive_sampling); a step
  * that finds too few samples near the mean to determine the model asks for
  * another batch without completing an iteration (npgpe_iteration does not
  * advance).
@@ -439,10 +439,12 @@ NPGPE_API npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m);
  * max(m0, 2) instead: the repeats tell noise from misfit.
  * With sample reuse (npgpe_set_sample_reuse) and double sampling off, once
  * the repeats have shown the returns exact (noise estimate 0 from repeated
- * evaluations), each batch asks only one antithetic pair (one sample without
- * antithetic sampling; never more than batch_size): exact returns need no
- * averaging and the ring holds the rest of the fit. A batch under way keeps
- * its size; npgpe_asks_left gives it.
+ * evaluations), each batch asks only one sample, with antithetic sampling
+ * or without: exact returns need no averaging and the ring holds the rest
+ * of the fit. A batch under way keeps its size; npgpe_asks_left gives it.
+ * (A handle loaded from a checkpoint of format version 4 or before asks
+ * one antithetic pair instead under antithetic sampling, as the library
+ * that saved it did.)
  * Returns NPGPE_ESTATE for other methods.
  */
 NPGPE_API npgpe_status npgpe_set_adaptive_sampling(npgpe *h, int on);

@@ -117,6 +117,12 @@ void Engine::fields(Io &io)
     } else {
         options_fields(io, o, OptionBlob::SAFEGUARD); // reading version 1: what its library did
     }
+
+    // Version 5: the samples of a batch of exact returns (Engine::sampling_size).
+    if (io.since(5))
+        io.count("exact_batch", exact_batch_);
+    else
+        exact_batch_ = o.antithetic ? 2 : 1; // what the libraries of versions 1 to 4 asked
 }
 
 // The ring of reused samples, the noise estimate, the noise floor of sigma

@@ -20,6 +20,8 @@ const char *Engine::inconsistency(Error &scratch) const
     if (what)
         return what;
 
+    if (exact_batch_ < 1 || exact_batch_ > 2)
+        return "a batch of exact returns is neither one sample nor a pair";
     // Counters. Samples of the current phase have sequence numbers
     // first_seq, first_seq + 1, ... in the order they were asked.
     if (asked_ > phase_size() || told_ > asked_)
@@ -30,7 +32,7 @@ const char *Engine::inconsistency(Error &scratch) const
         return "open pair slot beyond the table";
     const std::uint64_t first_seq = seq_ - asked_;
 
-    const bool pairs = o.antithetic && !searching; // candidates are never mirrored
+    const bool pairs = paired() && !searching; // candidates are never mirrored
     const PendingSamples &p = pending_;
     if ((what = rng_.check()) || (what = noise_.check()) || (what = ring_.check()) ||
         (what = p.check(first_seq, seq_, pairs)))
@@ -80,7 +82,7 @@ const char *Engine::inconsistency(Error &scratch) const
     // Estimators hold exactly the told units routed to each; a step-length
     // phase holds none. Split baselines: each holds the other half's sums.
     std::size_t told_units = 0, told_below_half = 0, regression_n = 0;
-    if (!searching && !o.antithetic) {
+    if (!searching && !pairs) {
         told_units = asked_ - p.in_use();
         told_below_half = std::min(asked_, half) - pending_below_half;
         regression_n = told_units;

@@ -118,17 +118,17 @@ std::size_t Engine::phase_size() const noexcept
 // The samples of a batch: batch_size; under adaptive sampling with sample
 // reuse and a batch taken whole (no double sampling), once repeated
 // candidate evaluations have shown the returns exact (their sd is 0), one
-// antithetic pair or one sample. The ring holds the rest of the fit, and
-// exact returns need no averaging. (The noise estimate changes only in a
+// sample (exact_batch_). The ring holds the rest of the fit, exact returns
+// need no averaging, and a mirror would spend an evaluation on a point the
+// fit needs no more than any other. (The noise estimate changes only in a
 // step, so a batch under way keeps its size. Handles with double sampling,
 // among them every recommended handle of the libraries before this rule,
 // keep their batches.)
 std::size_t Engine::sampling_size() const noexcept
 {
-    if (!(opt_.adaptive_sampling && reuse() && !opt_.double_sampling && noise_.replicated() &&
-          noise_.sd() == 0.0))
+    if (!(opt_.adaptive_sampling && reuse() && !opt_.double_sampling && returns_exact()))
         return batch_;
-    return std::min<std::size_t>(batch_, opt_.antithetic ? 2 : 1);
+    return std::min(batch_, exact_batch_);
 }
 
 std::size_t Engine::asks_left() const noexcept
@@ -172,7 +172,7 @@ npgpe_status Engine::sample_batch(std::size_t k, double *thetas, uint64_t *ids, 
         if (phase_ == candidates) { // a candidate mean, exactly
             const double t = control().candidate_t(search_.line_search, search_.tried_fraction, asked_ / evaluations());
             z = t * search_.direction.cwiseQuotient(dist_.sigma);
-        } else if (opt_.antithetic && asked_ % 2 == 1) {
+        } else if (paired() && asked_ % 2 == 1) {
             // The mirror of the previous sample, which is still pending: a
             // pair completes only when both are told.
             z = -pending_.z(open_pair_);
@@ -246,7 +246,7 @@ void Engine::tell_slot(std::int32_t s, double ret) noexcept
         if (search_.candidate_told[k] == evaluations()) // once, with the mean of its returns
             keep_in_ring(s, search_.candidate_mean[k], evaluations());
         pending_.release(s);
-    } else if (!opt_.antithetic) {
+    } else if (!paired()) {
         accumulate(pending_.index(s), pending_.z(s), ret, ret);
         if (stream)
             regr_.add(pending_.z(s), 1.0, ret);

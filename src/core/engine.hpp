@@ -141,14 +141,19 @@ private:
     npgpe_status resize_ring(std::size_t m, Error &err);
     npgpe_status check_antithetic_batch(bool antithetic, Error &err) const noexcept;
     std::size_t sampling_size() const noexcept;
+    // Whether the batch under way is made of antithetic pairs: under
+    // antithetic sampling, all but a batch of one sample.
+    bool paired() const noexcept { return opt_.antithetic && sampling_size() % 2 == 0; }
     // Samples, or antithetic pairs, of the batch under way.
-    std::size_t units() const noexcept { return opt_.antithetic ? sampling_size() / 2 : sampling_size(); }
+    std::size_t units() const noexcept { return paired() ? sampling_size() / 2 : sampling_size(); }
     void reset_phase() noexcept;
     std::size_t evaluations() const noexcept
     {
         return search_.evaluations ? search_.evaluations : opt_.candidate_evaluations;
     }
     bool reuse() const noexcept { return ring_.capacity() > 0; }
+    // Repeated evaluations of candidates have shown the returns exact.
+    bool returns_exact() const noexcept { return noise_.replicated() && noise_.sd() == 0.0; }
     void choose_evaluations(double predicted) noexcept;
     const StepControl &control() const noexcept { return step_control(opt_.step_control); }
     // Past samples within this distance of the mean, in units of sigma, enter the fit.
@@ -176,6 +181,10 @@ private:
     SampleRing ring_;
     NoiseEstimate noise_;
     std::size_t batch_;
+    // Samples in a batch once the returns are known exact (sampling_size):
+    // one; an antithetic pair in handles loaded from checkpoints of
+    // version 1 to 4, whose libraries asked pairs.
+    std::size_t exact_batch_ = 1;
     std::size_t asked_ = 0, told_ = 0; // samples of the current batch
     std::uint64_t seq_ = 1;            // sequence number of the next id
     std::int32_t open_pair_ = PendingSamples::none; // antithetic: slot of the last even sample

@@ -1,5 +1,7 @@
 #include "core/line_search.hpp"
 
+#include <algorithm>
+
 namespace libnpgpe {
 
 void LineSearch::start(double slope, bool f0_known, double f0) noexcept
@@ -19,7 +21,7 @@ void LineSearch::start(double slope, bool f0_known, double f0) noexcept
     }
 }
 
-bool LineSearch::observe(const double *values) noexcept
+bool LineSearch::observe(const double *values, bool exact) noexcept
 {
     if (count_ == 2) { // the first phase also measured f(0)
         f0_ = best_f_ = values[0];
@@ -35,7 +37,7 @@ bool LineSearch::observe(const double *values) noexcept
             t_[0] = 2.0 * t;
         } else {
             mode_ = backtracking;
-            t_[0] = 0.5 * t;
+            t_[0] = shorter(t, f, exact);
         }
         return false;
     case expanding:
@@ -52,13 +54,28 @@ bool LineSearch::observe(const double *values) noexcept
             best_t_ = t, best_f_ = f;
             return true;
         }
-        if (0.5 * t >= min_t) {
-            t_[0] = 0.5 * t;
+        if (t > min_t) { // the shorter step, but never below min_t
+            t_[0] = std::max(shorter(t, f, exact), min_t);
             return false;
         }
         return true; // no acceptable step: best_t_ stays 0
     }
     return true;
+}
+
+// After f(t) failed the condition: half of t; for values known exact, the
+// peak of the parabola q(u) = f0 + slope u - c u^2 / 2 through f(t)
+// (quadratic interpolation, Nocedal & Wright 2006, Sec. 3.5), kept within
+// [t/10, t/2]; the condition's failure makes c > 0 and the peak below
+// t / (2 (1 - c1)). (The parabola's curvature is a difference of two values,
+// which noise would set.)
+double LineSearch::shorter(double t, double f, bool exact) const noexcept
+{
+    if (!exact)
+        return 0.5 * t;
+    const double c = 2.0 * (slope_ * t - (f - f0_)) / (t * t);
+    const double peak = c > 0.0 ? slope_ / c : 0.5 * t;
+    return std::min(std::max(peak, 0.1 * t), 0.5 * t);
 }
 
 } // namespace libnpgpe

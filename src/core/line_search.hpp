@@ -3,8 +3,10 @@
 // ask/tell loop. The unit (Newton) step is tried first; while it satisfies the
 // sufficient-increase (Armijo) condition
 //   f(t) >= f(0) + c1 t g^T Delta
-// and improves, the step doubles (up to max_t); otherwise it halves until the
-// condition holds (down to min_t). A step that does not improve on f(0) is
+// and improves, the step doubles (up to max_t); otherwise it shortens until
+// the condition holds (down to min_t): to the peak of the parabola through
+// f(0), the slope and f(t), within [t/10, t/2], when the returns are known
+// exact, else to t/2. A step that does not improve on f(0) is
 // never accepted: the mean then stays where it is.
 #pragma once
 
@@ -25,8 +27,9 @@ public:
     std::size_t candidates() const noexcept { return count_; }
     double candidate(std::size_t k) const noexcept { return t_[k]; }
 
-    // Takes the values of the candidates; true when the search is over.
-    bool observe(const double *values) noexcept;
+    // Takes the values of the candidates, `exact` if the returns are known
+    // to carry no noise; true when the search is over.
+    bool observe(const double *values, bool exact) noexcept;
 
     double accepted_t() const noexcept { return best_t_; }
     double accepted_value() const noexcept { return best_f_; }
@@ -55,6 +58,7 @@ public:
 
 private:
     enum Mode : int { first = 0, expanding = 1, backtracking = 2 };
+    double shorter(double t, double f, bool exact) const noexcept;
     bool sufficient(double t, double f) const noexcept { return f > f0_ && f >= f0_ + c1 * t * slope_; }
 
     double slope_ = 0.0, f0_ = 0.0;

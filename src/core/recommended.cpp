@@ -24,7 +24,7 @@ npgpe_status Recommended::apply(Engine &e, Error &err)
     if (npgpe_status s = e.set_option(NPGPE_OPTION_ANTITHETIC, 1, err))
         return s;
     // The fit takes the batch whole: no halves, so that a batch of exact
-    // returns can be one pair.
+    // returns can be one sample.
     if (npgpe_status s = e.set_option(NPGPE_OPTION_DOUBLE_SAMPLING, 0, err))
         return s;
     if (npgpe_status s = e.set_option(NPGPE_OPTION_SAMPLE_REUSE, static_cast<double>(ring_size(e.dim())), err))

@@ -131,9 +131,10 @@ public:
     virtual double predict(SearchState &s, double slope, double length) const noexcept = 0;
     // Starts the search; `repeated`: candidates are evaluated more than once.
     virtual void begin(SearchState &s, double slope, bool repeated) const noexcept = 0;
-    // Reads the mean returns of the phase's candidates, changing nothing:
-    // commit() applies the outcome once the engine has moved the mean.
-    virtual SearchOutcome observe(const SearchState &s, const double *means) const noexcept = 0;
+    // Reads the mean returns of the phase's candidates (`exact`: repeated
+    // evaluations have shown the returns exact), changing nothing: commit()
+    // applies the outcome once the engine has moved the mean.
+    virtual SearchOutcome observe(const SearchState &s, const double *means, bool exact) const noexcept = 0;
     virtual void commit(SearchState &s, const SearchOutcome &o) const noexcept = 0;
 };
 

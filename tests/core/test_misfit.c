@@ -139,10 +139,12 @@ static void test_noisy_estimate_is_the_noise_alone(void **state)
 
 /* Batch sizes. Exact returns, once a repeated candidate has shown them
  * exact, need no averaging and the ring holds the rest of the fit: each
- * later batch is one antithetic pair. With noise, or with double sampling
- * (which splits a batch into halves), every batch stays npgpe_batch_size.
- * A checkpoint taken inside a pair's batch resumes it. */
-static void test_exact_returns_shrink_the_batch_to_one_pair(void **state)
+ * later batch is one sample, antithetic sampling or not. With noise, or with
+ * double sampling (which splits a batch into halves), every batch stays
+ * npgpe_batch_size. A checkpoint taken with a batch's one sample asked and
+ * untold resumes it: the loaded handle asks nothing more and, told the same
+ * return, takes the same step. */
+static void test_exact_returns_shrink_the_batch_to_one_sample(void **state)
 {
     (void)state;
     static unsigned char blob[1 << 16];
@@ -156,7 +158,7 @@ static void test_exact_returns_shrink_the_batch_to_one_pair(void **state)
             assert_int_equal(npgpe_set_double_sampling(h, 1), NPGPE_OK);
         const size_t batch = npgpe_batch_size(h);
         assert_int_equal(batch, 4);
-        size_t pairs = 0, full = 0, iteration = 0;
+        size_t singles = 0, full = 0, iteration = 0;
         int resumed = 0;
         for (int phase = 0; phase < 200; ++phase) {
             const size_t asks = npgpe_asks_left(h);
@@ -164,37 +166,41 @@ static void test_exact_returns_shrink_the_batch_to_one_pair(void **state)
                 iteration = npgpe_iteration(h);
                 double sd = -1.0;
                 const int known = npgpe_get_noise_estimate(h, &sd) == NPGPE_OK;
-                if (asks == 2) {
-                    ++pairs;
+                if (asks == 1) {
+                    ++singles;
                     assert_true(known && sd == 0.0); /* only exact returns shrink it */
                 } else {
                     assert_int_equal(asks, batch);
                     ++full;
                 }
-                if (asks == 2 && !resumed) { /* save after the first of the pair */
-                    double theta[D], next[D], again[D];
-                    uint64_t id, id2;
+                if (asks == 1 && !resumed) { /* save with the sample asked, untold */
+                    double theta[D], mean_h[D], mean_g[D];
+                    uint64_t id;
                     assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
-                    assert_int_equal(npgpe_report_return(h, id, cosh_objective(&n, theta)), NPGPE_OK);
                     size_t len = 0;
                     assert_int_equal(npgpe_save(h, blob, sizeof blob, &len), NPGPE_OK);
                     npgpe *g = NULL;
                     assert_int_equal(npgpe_load(&g, blob, len), NPGPE_OK);
-                    assert_int_equal(npgpe_asks_left(g), 1);
-                    assert_int_equal(npgpe_sample(h, next, &id), NPGPE_OK);
-                    assert_int_equal(npgpe_sample(g, again, &id2), NPGPE_OK);
-                    assert_true(id == id2 && next[0] == again[0] && next[1] == again[1]);
+                    assert_int_equal(npgpe_asks_left(g), 0);
+                    const double r = cosh_objective(&n, theta);
+                    assert_int_equal(npgpe_report_return(h, id, r), NPGPE_OK);
+                    assert_int_equal(npgpe_report_return(g, id, r), NPGPE_OK);
+                    assert_int_equal(npgpe_step(h), npgpe_step(g));
+                    assert_int_equal(npgpe_get_mean(h, mean_h), NPGPE_OK);
+                    assert_int_equal(npgpe_get_mean(g, mean_g), NPGPE_OK);
+                    assert_true(mean_h[0] == mean_g[0] && mean_h[1] == mean_g[1]);
+                    assert_int_equal(npgpe_asks_left(h), npgpe_asks_left(g));
                     npgpe_destroy(g);
-                    assert_int_equal(npgpe_report_return(h, id, cosh_objective(&n, next)), NPGPE_OK);
                     resumed = 1;
+                    continue;
                 }
             }
             assert_int_equal(run_phase(h, cosh_objective, &n, NULL), NPGPE_OK);
         }
         if (with_noise || halves)
-            assert_true(pairs == 0 && full > 10);
+            assert_true(singles == 0 && full > 10);
         else
-            assert_true(pairs > 10 && resumed); /* and the first batches full, before the repeats */
+            assert_true(singles > 10 && resumed); /* and the first batches full, before the repeats */
         if (variant == 0)
             assert_true(full >= 1);
         npgpe_destroy(h);
@@ -205,5 +211,5 @@ static void test_exact_returns_shrink_the_batch_to_one_pair(void **state)
 NPGPE_TEST_MAIN(
     cmocka_unit_test(test_deterministic_misfit_is_no_noise),
     cmocka_unit_test(test_noisy_estimate_is_the_noise_alone),
-    cmocka_unit_test(test_exact_returns_shrink_the_batch_to_one_pair),
+    cmocka_unit_test(test_exact_returns_shrink_the_batch_to_one_sample),
 )

@@ -98,8 +98,25 @@ static const config configs[] = {
     {"Newton regression, sample reuse, line search, saved in a candidate phase", NPGPE_NEWTON, 3, 4, 0,
      NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 1, 0, NPGPE_ESTIMATOR_REGRESSION,
      NPGPE_STEP_LINE_SEARCH, 3, 6, 2, 0x1},
+    /* Once a repeated candidate has shown the returns exact, a batch is one
+     * sample: saved with it asked, untold. */
+    {"Newton regression, sample reuse, adaptive sampling, saved in a batch of one exact sample", NPGPE_NEWTON,
+     2, 4, 0, NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 0, 1, 1, NPGPE_ESTIMATOR_REGRESSION,
+     NPGPE_STEP_LINE_SEARCH, 1, 9, 1, 0x0},
 };
 #define N_CONFIGS (sizeof configs / sizeof configs[0])
+
+static size_t config_named(const char *name)
+{
+    for (size_t i = 0; i < N_CONFIGS; ++i)
+        if (strcmp(configs[i].name, name) == 0)
+            return i;
+    fail_msg("no configuration %s", name);
+    return 0;
+}
+#define CANDIDATE_MEANS config_named("Newton regression, sample reuse, line search, saved in a candidate phase")
+#define ONE_EXACT_SAMPLE \
+    config_named("Newton regression, sample reuse, adaptive sampling, saved in a batch of one exact sample")
 
 /* This executable, as it was started: under valgrind /proc/self/exe would be
  * valgrind itself. */
@@ -225,6 +242,11 @@ static void run_to_save_point(npgpe *h, const config *c, in_flight *fl)
     ask(h, c, fl, a < w ? a : w, NULL);
     if (strstr(c->name, "candidate phase")) /* its size is not the batch's */
         assert_int_not_equal(npgpe_asks_left(h) + fl->n, c->batch);
+    if (strstr(c->name, "batch of one")) {
+        double sd = -1.0;
+        assert_int_equal(npgpe_get_noise_estimate(h, &sd), NPGPE_OK);
+        assert_true(npgpe_asks_left(h) + fl->n == 1 && sd == 0.0);
+    }
     /* Tell the chosen ones; in_flight keeps the others in ask order. */
     in_flight keep = {.n = 0};
     for (size_t k = 0; k < fl->n; ++k) {
@@ -613,7 +635,7 @@ static void test_wrong_version_is_corrupt(void **state)
     (void)state;
     size_t len = 0;
     unsigned char *blob = rich_blob(&len, 5);
-    const uint32_t versions[] = {0, 5, 6, 0x7fffffffu, 0xffffffffu}; /* 1 to 4 are read */
+    const uint32_t versions[] = {0, 6, 7, 0x7fffffffu, 0xffffffffu}; /* 1 to 5 are read */
     for (size_t k = 0; k < 5; ++k) {
         put_u32(blob + BLOB_VERSION, versions[k]);
         fix_crc(blob, len);
@@ -743,7 +765,7 @@ static void test_consistent_checksum_but_inconsistent_fields_are_corrupt(void **
 
     /* The ring's repeated candidates: a count of evaluations the library
      * cannot have written. */
-    orig = rich_blob(&len, N_CONFIGS - 1);
+    orig = rich_blob(&len, CANDIDATE_MEANS);
     b = malloc(len);
     assert_non_null(b);
     assert_int_equal(blob_format_parse(orig, len, &F), 0);
@@ -754,10 +776,87 @@ static void test_consistent_checksum_but_inconsistent_fields_are_corrupt(void **
     assert_true(repeated >= 2 && repeated < count); /* candidates beside single batch samples */
     MUTATE("ring evaluations 0", "evaluations", put_u64(b + AT_K("ring.evaluations", 0), 0));
     MUTATE("ring evaluations 2^21", "evaluations", put_u64(b + AT_K("ring.evaluations", count - 1), (uint64_t)1 << 21));
+    blob_format_free(&F);
+    free(b);
+    free(orig);
+
+    /* A batch of exact returns of a size no library asked. */
+    orig = rich_blob(&len, ONE_EXACT_SAMPLE);
+    b = malloc(len);
+    assert_non_null(b);
+    assert_int_equal(blob_format_parse(orig, len, &F), 0);
+    assert_int_equal(blob_value(&F, "exact_batch"), 1);
+    MUTATE("exact batch 0", "exact", put_u64(b + AT("exact_batch"), 0));
+    MUTATE("exact batch 3", "exact", put_u64(b + AT("exact_batch"), 3));
 #undef MUTATE
     blob_format_free(&F);
     free(b);
     free(orig);
+}
+
+/* A blob of version 4 or before was written by a library that asked an
+ * antithetic pair for each batch of exact returns: its handle goes on asking
+ * pairs. The version-4 blob is the version-5 one without its last field,
+ * exact_batch, as a version-4 library wrote the same state; its batch holds
+ * one asked sample, which becomes the first of a pair. */
+static void test_version_4_blobs_go_on_asking_pairs_of_exact_returns(void **state)
+{
+    (void)state;
+    const config *c = &configs[ONE_EXACT_SAMPLE];
+    in_flight fl;
+    npgpe *h = make(c);
+    run_to_save_point(h, c, &fl);
+    assert_int_equal(fl.n, 1);
+    size_t len = 0;
+    unsigned char *blob = save(h, &len);
+    blob_format F;
+    assert_int_equal(blob_format_parse(blob, len, &F), 0);
+    assert_int_equal(AT("exact_batch") + 8 + 4, len); /* the payload's last field */
+    blob_format_free(&F);
+    const size_t len4 = len - 8;
+    memmove(blob + len4 - 4, blob + len - 4, 4);
+    put_u32(blob + BLOB_VERSION, 4);
+    put_u64(blob + BLOB_PAYLOAD_LEN, get_u64(blob + BLOB_PAYLOAD_LEN) - 8);
+    fix_crc(blob, len4);
+    expect_document_describes(blob, len4, "version 4", NULL);
+
+    npgpe *g = NULL;
+    assert_int_equal(npgpe_load(&g, blob, len4), NPGPE_OK);
+    assert_int_equal(npgpe_asks_left(h), 0);
+    assert_int_equal(npgpe_asks_left(g), 1);
+    double mu[MAXD], mirror[MAXD];
+    uint64_t id = 0;
+    assert_int_equal(npgpe_get_mean(g, mu), NPGPE_OK);
+    assert_int_equal(npgpe_sample(g, mirror, &id), NPGPE_OK);
+    for (size_t i = 0; i < c->dim; ++i) /* mu - sigma z against mu + sigma z */
+        assert_true(fabs((mirror[i] - mu[i]) + (fl.f[0].theta[i] - mu[i])) <= 1e-15 * (1.0 + fabs(mu[i])));
+    assert_int_equal(npgpe_report_return(g, fl.f[0].id, objective(fl.f[0].theta, c->dim)), NPGPE_OK);
+    assert_int_equal(npgpe_report_return(g, id, objective(mirror, c->dim)), NPGPE_OK);
+    fl.n = 0;
+    /* The batches that follow are pairs, in this handle and in its own
+     * checkpoint (version 5, exact_batch 2). */
+    size_t batches = 0;
+    for (size_t p = 0; p < FOLLOWING_PHASES; ++p) {
+        const size_t iteration = npgpe_iteration(g);
+        finish_phase(g, c, &fl, NULL);
+        if (npgpe_iteration(g) != iteration) {
+            assert_int_equal(npgpe_asks_left(g), 2);
+            ++batches;
+        }
+    }
+    assert_true(batches >= 3);
+    free(blob);
+    blob = save(g, &len);
+    npgpe *k = NULL;
+    assert_int_equal(npgpe_load(&k, blob, len), NPGPE_OK);
+    assert_int_equal(npgpe_asks_left(k), npgpe_asks_left(g));
+    assert_int_equal(blob_format_parse(blob, len, &F), 0);
+    assert_int_equal(blob_value(&F, "exact_batch"), 2);
+    blob_format_free(&F);
+    free(blob);
+    npgpe_destroy(k);
+    npgpe_destroy(g);
+    npgpe_destroy(h);
 }
 
 /* Every byte set to 0x00, 0xff and incremented, checksum recomputed: load
@@ -860,6 +959,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_version_1_blobs_load_and_continue_as_written),
         cmocka_unit_test(test_version_2_blobs_load_and_continue_bit_identically),
         cmocka_unit_test(test_the_format_document_describes_every_blob),
+        cmocka_unit_test(test_version_4_blobs_go_on_asking_pairs_of_exact_returns),
         cmocka_unit_test(test_wrong_version_is_corrupt),
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
         cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),
