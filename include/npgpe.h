@@ -313,8 +313,11 @@ NPGPE_API npgpe_status npgpe_set_estimator(npgpe *h, npgpe_estimator e);
  * averaged). The same loop serves every phase:
  *     while (npgpe_asks_left(h) > 0) { ask; evaluate; tell; }  npgpe_step(h);
  * LINE_SEARCH tries t = 1, then doubles t while f improves and satisfies
- * f(t) >= f(0) + 1e-4 t g^T Delta (up to t = 16), or halves it until that
- * holds (down to 1/64); no t that fails to improve on f(0) is accepted, so
+ * f(t) >= f(0) + 1e-4 t g^T Delta (up to t = 16), or shortens it until that
+ * holds (down to 1/64): by half, or, once repeated candidate evaluations
+ * have shown the returns exact (npgpe_set_adaptive_sampling), to the peak
+ * of the parabola through f(0), the slope g^T Delta and f(t), within
+ * [t/10, t/2]. No t that fails to improve on f(0) is accepted, so
  * on a deterministic objective the mean never gets worse. f(0) is the value
  * of the previous accepted mean (evaluated once at the start).
  * TRUST_REGION evaluates the current mean and the Newton step cut to a radius
