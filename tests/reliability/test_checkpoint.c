@@ -678,15 +678,30 @@ static void test_foreign_blobs_are_corrupt(void **state)
 
 /* Fields each valid on its own, checksum recomputed: refused for being
  * inconsistent with the others or outside their domain. */
+/* The blob of configuration i in *orig, parsed into *F, and a buffer of its
+ * length to damage copies of it in. */
+static unsigned char *damageable_blob(size_t i, unsigned char **orig, size_t *len, blob_format *F)
+{
+    *orig = rich_blob(len, i);
+    unsigned char *b = malloc(*len);
+    assert_non_null(b);
+    assert_int_equal(blob_format_parse(*orig, *len, F), 0);
+    return b;
+}
+
+static void release_blob(unsigned char *orig, unsigned char *b, blob_format *F)
+{
+    blob_format_free(F);
+    free(b);
+    free(orig);
+}
+
 static void test_consistent_checksum_but_inconsistent_fields_are_corrupt(void **state)
 {
     (void)state;
     size_t len = 0;
-    unsigned char *orig = rich_blob(&len, 6); /* Newton, antithetic, dim 3, batch 12 */
-    unsigned char *b = malloc(len);
-    assert_non_null(b);
     blob_format F;
-    assert_int_equal(blob_format_parse(orig, len, &F), 0);
+    unsigned char *orig, *b = damageable_blob(6, &orig, &len, &F); /* Newton, antithetic, dim 3, batch 12 */
     assert_int_equal(blob_value(&F, "shape.dim"), 3);
     assert_true(blob_value(&F, "pending.in_use") >= 3);
 
@@ -759,16 +774,11 @@ static void test_consistent_checksum_but_inconsistent_fields_are_corrupt(void **
     MUTATE("gradient exponent negative", "sums", put_u32(b + AT("gradient.exponent"), 0xffffffffu));
     MUTATE("Hessian count changed", "sums", put_u64(b + AT("hessian.n"), get_u64(orig + AT("hessian.n")) ^ 1));
     MUTATE("Hessian sum inf", "sums", put_f64(b + AT("hessian.sum_wR"), INFINITY));
-    blob_format_free(&F);
-    free(b);
-    free(orig);
+    release_blob(orig, b, &F);
 
     /* The ring's repeated candidates: a count of evaluations the library
      * cannot have written. */
-    orig = rich_blob(&len, CANDIDATE_MEANS);
-    b = malloc(len);
-    assert_non_null(b);
-    assert_int_equal(blob_format_parse(orig, len, &F), 0);
+    b = damageable_blob(CANDIDATE_MEANS, &orig, &len, &F);
     const size_t count = blob_value(&F, "ring.count");
     size_t repeated = 0;
     for (size_t k = 0; k < count; ++k)
@@ -776,22 +786,15 @@ static void test_consistent_checksum_but_inconsistent_fields_are_corrupt(void **
     assert_true(repeated >= 2 && repeated < count); /* candidates beside single batch samples */
     MUTATE("ring evaluations 0", "evaluations", put_u64(b + AT_K("ring.evaluations", 0), 0));
     MUTATE("ring evaluations 2^21", "evaluations", put_u64(b + AT_K("ring.evaluations", count - 1), (uint64_t)1 << 21));
-    blob_format_free(&F);
-    free(b);
-    free(orig);
+    release_blob(orig, b, &F);
 
     /* A batch of exact returns of a size no library asked. */
-    orig = rich_blob(&len, ONE_EXACT_SAMPLE);
-    b = malloc(len);
-    assert_non_null(b);
-    assert_int_equal(blob_format_parse(orig, len, &F), 0);
+    b = damageable_blob(ONE_EXACT_SAMPLE, &orig, &len, &F);
     assert_int_equal(blob_value(&F, "exact_batch"), 1);
     MUTATE("exact batch 0", "exact", put_u64(b + AT("exact_batch"), 0));
     MUTATE("exact batch 3", "exact", put_u64(b + AT("exact_batch"), 3));
 #undef MUTATE
-    blob_format_free(&F);
-    free(b);
-    free(orig);
+    release_blob(orig, b, &F);
 }
 
 /* A blob of version 4 or before was written by a library that asked an
