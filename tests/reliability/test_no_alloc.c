@@ -266,8 +266,10 @@ static void test_newton_options_allocate_nothing(void **state)
 /* Sample reuse (the ring, refilled and refitted every step), adaptive
  * sampling (phases of up to 2 x 64 candidate evaluations) and the noise
  * getter: the handle npgpe_create_recommended makes, and reuse under the
- * trust region, on noisy returns so that the adaptive phases grow. */
-static void check_reuse_loop(npgpe *h, size_t dim, const char *what)
+ * trust region, on noisy returns so that the adaptive phases grow; and the
+ * recommended handle on exact returns (amplitude 0), whose batches become
+ * one sample and whose line search interpolates. */
+static void check_reuse_loop(npgpe *h, size_t dim, double amplitude, const char *what)
 {
     const int counting = alloc_counter_works() && library_calls_are_counted();
     enum { MOST = 128 };
@@ -283,7 +285,7 @@ static void check_reuse_loop(npgpe *h, size_t dim, const char *what)
         assert_int_equal(npgpe_sample_batch(h, n, thetas, ids), NPGPE_OK);
         for (size_t k = 0; k < n; ++k) {
             noise = noise * 1103515245u + 12345u; /* uniform noise of sd ~0.03 */
-            rets[k] = objective(thetas + k * dim, dim, 1.0) + 0.1 * ((double)(noise >> 16) / 65536.0 - 0.5);
+            rets[k] = objective(thetas + k * dim, dim, 1.0) + amplitude * ((double)(noise >> 16) / 65536.0 - 0.5);
         }
         assert_int_equal(npgpe_report_batch(h, n, ids, rets), NPGPE_OK);
         const npgpe_status s = npgpe_step(h);
@@ -310,7 +312,13 @@ static void test_sample_reuse_and_adaptive_sampling_allocate_nothing(void **stat
     for (size_t dim = 1; dim <= 3; dim += 2) {
         npgpe *h = NULL;
         assert_int_equal(npgpe_create_recommended(&h, dim, mean0, sigma, 99), NPGPE_OK);
-        check_reuse_loop(h, dim, "npgpe_create_recommended");
+        check_reuse_loop(h, dim, 0.1, "npgpe_create_recommended");
+        npgpe_destroy(h);
+        assert_int_equal(npgpe_create_recommended(&h, dim, mean0, sigma, 99), NPGPE_OK);
+        check_reuse_loop(h, dim, 0.0, "npgpe_create_recommended, exact returns");
+        double sd = -1.0;
+        assert_int_equal(npgpe_get_noise_estimate(h, &sd), NPGPE_OK);
+        assert_true(sd == 0.0); /* the exact path was the one measured */
         npgpe_destroy(h);
         assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, dim, mean0, sigma, 4, 98), NPGPE_OK);
         assert_int_equal(npgpe_set_sample_reuse(h, 40), NPGPE_OK);
@@ -319,7 +327,7 @@ static void test_sample_reuse_and_adaptive_sampling_allocate_nothing(void **stat
         assert_int_equal(npgpe_set_adaptive_sampling(h, 1), NPGPE_OK);
         assert_int_equal(npgpe_set_sigma_adaptation(h, 1), NPGPE_OK);
         assert_int_equal(npgpe_set_max_pending(h, 128), NPGPE_OK);
-        check_reuse_loop(h, dim, "sample reuse, trust region");
+        check_reuse_loop(h, dim, 0.1, "sample reuse, trust region");
         npgpe_destroy(h);
     }
 }
