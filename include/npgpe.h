@@ -724,7 +724,8 @@ NPGPE_API npgpe_status npgpe_get_best(const npgpe *h, double *theta, double *ret
  * host is T(u), which lies in the box. T acts on each coordinate alone, as
  * pycma's BoundTransform: with the margins a_l = min((upper - lower)/2,
  * (1 + |lower|)/20) and a_u = min((upper - lower)/2, (1 + |upper|)/20)
- * (0 at an infinite bound),
+ * (0 at an infinite bound; never above DBL_MAX - |bound|, so that the
+ * margins' outer edges are doubles),
  *     T(u) = lower + (u - lower + a_l)^2 / (4 a_l)   for lower - a_l <= u < lower + a_l,
  *     T(u) = upper - (u - upper - a_u)^2 / (4 a_u)   for upper - a_u < u <= upper + a_u,
  *     T(u) = u                                       in between,

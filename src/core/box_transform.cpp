@@ -1,6 +1,7 @@
 #include "core/box_transform.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 
 namespace libnpgpe {
@@ -28,13 +29,65 @@ void BoxTransform::set(std::size_t dim, const double *lower, const double *upper
     }
 }
 
-// al = min((upper - lower)/2, (1 + |bound|)/20), as pycma's BoundTransform.
+// al = min((upper - lower)/2, (1 + |bound|)/20), as pycma's BoundTransform,
+// with the halves taken first (upper - lower may exceed the double range) and
+// never so wide that bound -/+ al leaves it.
 double BoxTransform::margin(double lo, double hi, double bound) noexcept
 {
     if (!std::isfinite(bound))
         return 0.0;
-    return std::min(0.5 * (hi - lo), (1.0 + std::fabs(bound)) / 20.0);
+    const double al = std::min(0.5 * hi - 0.5 * lo, (1.0 + std::fabs(bound)) / 20.0);
+    return std::min(al, DBL_MAX - std::fabs(bound));
 }
+
+namespace {
+
+// d^2 / (4 a) for 0 <= d <= 2 a, as d (d / (4 a)) where d^2 overflows (the
+// same bits otherwise).
+double quadratic(double d, double a) noexcept
+{
+    const double dd = d * d;
+    return std::isfinite(dd) ? dd / (4.0 * a) : d * (d / (4.0 * a));
+}
+
+// sqrt(a e), as sqrt(a) sqrt(e) where a e overflows.
+double root_of_product(double a, double e) noexcept
+{
+    const double p = a * e;
+    return std::isfinite(p) ? std::sqrt(p) : std::sqrt(a) * std::sqrt(e);
+}
+
+// The mirror image 2 m - u of u about m, or the largest double of its sign
+// where it lies beyond the double range.
+double mirror(double m, double u) noexcept
+{
+    const double v = 2.0 * m - u;
+    if (std::isfinite(v))
+        return v;
+    const double w = m + (m - u); // 2 m alone may overflow
+    return std::isfinite(w) ? w : std::copysign(DBL_MAX, w);
+}
+
+// u folded into [a, b] by mirror images about its ends (period 2 (b - a));
+// in quarter units where the period or u - a would overflow (scaling by a
+// power of two is exact, so this changes nothing elsewhere).
+double fold(double u, double a, double b) noexcept
+{
+    const double period = 2.0 * (b - a);
+    if (std::isfinite(period) && std::isfinite(u - a)) {
+        double v = std::fmod(u - a, period);
+        if (v < 0.0)
+            v += period;
+        return v > 0.5 * period ? a + period - v : a + v;
+    }
+    const double qa = 0.25 * a, qb = 0.25 * b, period4 = 2.0 * (qb - qa);
+    double v = std::fmod(0.25 * u - qa, period4);
+    if (v < 0.0)
+        v += period4;
+    return 4.0 * (qa + (v > 0.5 * period4 ? period4 - v : v));
+}
+
+} // namespace
 
 double BoxTransform::map1(double u, double lo, double hi) noexcept
 {
@@ -43,22 +96,17 @@ double BoxTransform::map1(double u, double lo, double hi) noexcept
         return lo;
     const double al = margin(lo, hi, lo), au = margin(lo, hi, hi);
     // Fold u into [lo - al, hi + au]: mirror images about its ends.
-    if (has_lo && has_hi && (u < lo - al || u > hi + au)) { // (exact inside)
-        const double a = lo - al, period = 2.0 * (hi + au - a);
-        double v = std::fmod(u - a, period);
-        if (v < 0.0)
-            v += period;
-        u = v > 0.5 * period ? a + period - v : a + v;
-    } else if (has_lo && u < lo - al) {
-        u = 2.0 * (lo - al) - u;
-    } else if (has_hi && u > hi + au) {
-        u = 2.0 * (hi + au) - u;
-    }
+    if (has_lo && has_hi && (u < lo - al || u > hi + au)) // (exact inside)
+        u = fold(u, lo - al, hi + au);
+    else if (has_lo && u < lo - al)
+        u = mirror(lo - al, u);
+    else if (has_hi && u > hi + au)
+        u = mirror(hi + au, u);
     double x = u;
     if (has_lo && u < lo + al)
-        x = lo + (u - (lo - al)) * (u - (lo - al)) / (4.0 * al);
+        x = lo + quadratic(u - (lo - al), al);
     else if (has_hi && u > hi - au)
-        x = hi - (u - (hi + au)) * (u - (hi + au)) / (4.0 * au);
+        x = hi - quadratic(u - (hi + au), au);
     return std::min(std::max(x, lo), hi); // against rounding at the bounds
 }
 
@@ -68,9 +116,9 @@ double BoxTransform::unmap1(double x, double lo, double hi) noexcept
         return lo;
     const double al = margin(lo, hi, lo), au = margin(lo, hi, hi);
     if (std::isfinite(lo) && x < lo + al)
-        return lo - al + 2.0 * std::sqrt(al * (x - lo));
+        return lo - al + 2.0 * root_of_product(al, x - lo);
     if (std::isfinite(hi) && x > hi - au)
-        return hi + au - 2.0 * std::sqrt(au * (hi - x));
+        return hi + au - 2.0 * root_of_product(au, hi - x);
     return x;
 }
 

@@ -7,6 +7,7 @@
 #include <setjmp.h>
 #include <cmocka.h>
 #include "../test_main.h"
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -120,6 +121,42 @@ static void test_thetas_are_the_documented_transform_of_the_unbounded_draws(void
     assert_true(beyond > 100); /* the folded branches were exercised */
     npgpe_destroy(bounded);
     npgpe_destroy(free_);
+}
+
+/* Bounds near the ends of the double range, where the margins' squares and
+ * products overflow: a box of width 1.5e290 at -1.157e294 and one of
+ * [1e200, 2e200] (margin 5e198), each with the mean inside a margin, and
+ * boxes spanning [-DBL_MAX, DBL_MAX] and [-DBL_MAX, +inf). The mean stays
+ * where npgpe_get_mean gave it (T(T^-1(x)) = x up to rounding), and every
+ * theta handed out is finite and inside the box. */
+static void test_bounds_at_the_ends_of_the_double_range(void **state)
+{
+    (void)state;
+    static const struct {
+        double lo, hi, mu, sigma;
+    } cases[] = {
+        {-1.1571177700455409e294, -1.1569697892604904e294, -1.1571177684284101e294, 1e50},
+        {1e200, 2e200, 1.01e200, 1e50},
+        {1e200, 2e200, 1.995e200, 1e50},
+        {-DBL_MAX, DBL_MAX, 1.0, 1e50},
+        {-DBL_MAX, INFINITY, -1e300, 1e50},
+        {-INFINITY, DBL_MAX, 1e300, 1e50},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof *cases; ++c) {
+        npgpe *h = NULL;
+        const double mu = cases[c].mu, sigma = cases[c].sigma;
+        assert_int_equal(npgpe_create(&h, NPGPE_PGPE, 1, &mu, &sigma, 64, 3), NPGPE_OK);
+        assert_int_equal(npgpe_set_bounds(h, &cases[c].lo, &cases[c].hi), NPGPE_OK);
+        double m = 0.0;
+        assert_int_equal(npgpe_get_mean(h, &m), NPGPE_OK);
+        assert_true(isfinite(m) && fabs(m - mu) <= 1e-12 * fabs(mu));
+        double theta[64];
+        uint64_t ids[64];
+        assert_int_equal(npgpe_sample_batch(h, 64, theta, ids), NPGPE_OK);
+        for (size_t k = 0; k < 64; ++k)
+            assert_true(isfinite(theta[k]) && theta[k] >= cases[c].lo && theta[k] <= cases[c].hi);
+        npgpe_destroy(h);
+    }
 }
 
 /* Away from the bounds T is exactly the identity: a run inside a wide box
@@ -300,6 +337,7 @@ static void test_bounds_refusals_name_the_coordinate_and_change_nothing(void **s
 }
 
 NPGPE_TEST_MAIN(
+    cmocka_unit_test(test_bounds_at_the_ends_of_the_double_range),
     cmocka_unit_test(test_no_theta_handed_out_lies_outside_the_box),
     cmocka_unit_test(test_thetas_are_the_documented_transform_of_the_unbounded_draws),
     cmocka_unit_test(test_wide_bounds_leave_the_trajectory_bit_identical),
