@@ -68,23 +68,17 @@ double mirror(double m, double u) noexcept
     return std::isfinite(w) ? w : std::copysign(DBL_MAX, w);
 }
 
-// u folded into [a, b] by mirror images about its ends (period 2 (b - a));
+// u folded into [a, b] by mirror images about its ends (period 2 (b - a)),
 // in quarter units where the period or u - a would overflow (scaling by a
-// power of two is exact, so this changes nothing elsewhere).
+// power of two is exact, so the plain units give the same bits as before).
 double fold(double u, double a, double b) noexcept
 {
-    const double period = 2.0 * (b - a);
-    if (std::isfinite(period) && std::isfinite(u - a)) {
-        double v = std::fmod(u - a, period);
-        if (v < 0.0)
-            v += period;
-        return v > 0.5 * period ? a + period - v : a + v;
-    }
-    const double qa = 0.25 * a, qb = 0.25 * b, period4 = 2.0 * (qb - qa);
-    double v = std::fmod(0.25 * u - qa, period4);
+    const double k = std::isfinite(2.0 * (b - a)) && std::isfinite(u - a) ? 1.0 : 0.25;
+    const double ka = k * a, period = 2.0 * (k * b - ka);
+    double v = std::fmod(k * u - ka, period);
     if (v < 0.0)
-        v += period4;
-    return 4.0 * (qa + (v > 0.5 * period4 ? period4 - v : v));
+        v += period;
+    return (v > 0.5 * period ? ka + period - v : ka + v) / k;
 }
 
 } // namespace

@@ -28,10 +28,11 @@ struct Parabola {
     double operator()(double t) const { return f0 + s * t - 0.5 * c * t * t; }
 };
 
-// Runs a search with f(0) known; returns the candidates it asked, in order.
-std::vector<double> search(const Parabola &f, bool exact, LineSearch &ls)
+// Runs a search with f(0) known and the model's slope (the profile's own
+// unless given); returns the candidates it asked, in order.
+std::vector<double> search(const Parabola &f, bool exact, LineSearch &ls, double slope = NAN)
 {
-    ls.start(f.s, true, f.f0);
+    ls.start(std::isnan(slope) ? f.s : slope, true, f.f0);
     std::vector<double> asked;
     for (int phase = 0; phase < 40; ++phase) {
         assert_int_equal(ls.candidates(), 1);
@@ -110,14 +111,7 @@ void test_a_descent_direction_is_rejected(void **)
     const Parabola down{1.0, -1.0, 0.0}; // f decreases along the direction
     LineSearch ls;
     // The slope the search is told is the model's (positive); the returns say otherwise.
-    ls.start(1.0, true, down.f0);
-    std::vector<double> asked;
-    for (int phase = 0; phase < 40; ++phase) {
-        const double t = ls.candidate(0), v = down(t);
-        asked.push_back(t);
-        if (ls.observe(&v, true))
-            break;
-    }
+    const std::vector<double> asked = search(down, true, ls, 1.0);
     assert_true(ls.accepted_t() == 0.0 && ls.accepted_value() == down.f0);
     for (std::size_t k = 1; k < asked.size(); ++k)
         assert_true(asked[k] < asked[k - 1] && asked[k] >= 0.1 * asked[k - 1]);
