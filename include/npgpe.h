@@ -408,7 +408,10 @@ NPGPE_API npgpe_status npgpe_set_baseline_split(npgpe *h, int on);
  * returns, once all k are told); each step fits the quadratic model to the
  * samples of the ring that lie within 2 sqrt(dim) + 1 of the mean in units
  * of sigma, |(theta - mu) ./ sigma| (the interpolation-set rule of BOBYQA in
- * the metric of the search distribution), instead of the batch alone. A mean
+ * the metric of the search distribution), instead of the batch alone; once
+ * repeated candidate evaluations have shown the returns exact, it takes at
+ * least the 3 dim + 2 samples nearest to the mean, out to twice that radius
+ * (exact returns need no new samples near the mean to stay exact). A mean
  * of k returns weighs (s^2 + e^2) / (s^2 / k + e^2) samples in that fit,
  * s the noise the repeats measured and e^2 the residual variance beyond it
  * (the model's misfit), so 1 while the returns are exact. The batch

@@ -153,7 +153,7 @@ private:
     }
     bool reuse() const noexcept { return ring_.capacity() > 0; }
     // Repeated evaluations of candidates have shown the returns exact.
-    bool returns_exact() const noexcept { return noise_.replicated() && noise_.sd() == 0.0; }
+    bool returns_exact() const noexcept { return noise_.exact(); }
     void choose_evaluations(double predicted) noexcept;
     const StepControl &control() const noexcept { return step_control(opt_.step_control); }
     // Past samples within this distance of the mean, in units of sigma, enter the fit.

@@ -72,7 +72,7 @@ private:
     static bool interpolate(EstimatorInputs &in, double &c) noexcept
     {
         const Eigen::MatrixXd *prior = interpolation_prior(in);
-        return prior && in.regr.interpolate(in.ring, in.dist, in.reuse_radius, *prior, in.out.grad, in.out.hess,
+        return prior && in.regr.interpolate(in.ring, in.dist, *prior, in.out.grad, in.out.hess,
                                             c) == RegressionEstimator::Fit::ok;
     }
 
@@ -88,7 +88,7 @@ private:
             return false;
         if (fitted) { // an interpolant has no residuals: it tells nothing of the noise
             if (reuse) // exact residuals: the normal equations' RSS cancels to rounding near convergence
-                in.regr.residuals_from(in.ring, in.dist, in.reuse_radius);
+                in.regr.residuals_from(in.ring, in.dist);
             // Residuals at the rounding level of the returns are no noise.
             const double sd = in.regr.noise_sd(), resolution = 64.0 * DBL_EPSILON * std::fabs(c);
             in.noise.observe_residuals(sd > resolution ? sd : 0.0, in.regr.residual_dof());
@@ -112,6 +112,11 @@ const RegressionEstimate regression;
 bool prepare_regression(EstimatorInputs &in, WorkBudget &budget) noexcept
 {
     in.regr.set_repeat_weight(in.noise.repeat_weight());
+    // Exact returns stay exact where the radius ends: rather than wait for
+    // new samples near the mean, a fit from the ring takes the 3d + 2
+    // nearest to it, out to twice the radius, as BOBYQA's model keeps its
+    // 2d + 1 points at whatever distance its steps have left them.
+    in.regr.set_nearest(in.noise.exact() ? 3 * static_cast<std::size_t>(in.dist.mu.size()) + 2 : 0);
     return in.regr.prepare(in.ring.capacity() > 0, in.ring, in.dist, in.reuse_radius, interpolation_prior(in), budget);
 }
 

@@ -47,6 +47,8 @@ public:
     // Whether repeated evaluations measured the noise apart from the misfit.
     bool replicated() const noexcept { return replicates_.dof > 0.0; }
     double sd() const noexcept { return replicates_.dof > 0.0 ? replicates_.sd() : fits_.sd(); }
+    // Whether repeated evaluations showed the returns exact (sd 0).
+    bool exact() const noexcept { return replicated() && sd() == 0.0; }
     // Repeats weighed by the replicates' variance and the misfit, the
     // residuals' variance beyond it; without replicates every point weighs 1.
     RepeatWeight repeat_weight() const noexcept

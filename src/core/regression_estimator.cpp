@@ -63,11 +63,23 @@ void RegressionEstimator::add_sample(const Eigen::Ref<const Eigen::VectorXd> &z,
     ++n_;
 }
 
-// z_ = the k-th ring sample standardized; whether it lies within the radius.
-bool RegressionEstimator::near(const SampleRing &ring, std::size_t k, const Gaussian &dist, double radius) noexcept
+bool RegressionEstimator::near(const SampleRing &ring, std::size_t k, const Gaussian &dist) noexcept
 {
     z_ = (ring.theta(k) - dist.mu).cwiseQuotient(dist.sigma);
-    return z_.squaredNorm() <= radius * radius;
+    return z_.squaredNorm() <= extent_ * extent_;
+}
+
+void RegressionEstimator::begin_refit(const SampleRing &ring, const Gaussian &dist, double radius,
+                                      WorkBudget &budget) noexcept
+{
+    extent_ = radius;
+    if (nearest_ == 0)
+        return;
+    // Slack for the rounding of a squared distance's root, so that the
+    // farthest of the nearest samples is taken.
+    const double reach = ring.reach(dist.mu, dist.sigma, nearest_) * (1.0 + 0x1p-40);
+    extent_ = std::fmax(radius, std::fmin(reach, max_reach * radius));
+    budget.spend(double(ring.size()) * double(dim_ + 1));
 }
 
 std::size_t RegressionEstimator::refit_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept
@@ -75,20 +87,20 @@ std::size_t RegressionEstimator::refit_from(const SampleRing &ring, const Gaussi
     WorkBudget all = WorkBudget::unlimited();
     reset();
     cursor_ = 0;
-    refit(ring, dist, radius, all);
+    begin_refit(ring, dist, radius, all);
+    refit(ring, dist, all);
     return n_;
 }
 
 // The sums from ring sample cursor_ on: true once every sample is in,
 // false when the budget is spent first.
-bool RegressionEstimator::refit(const SampleRing &ring, const Gaussian &dist, double radius,
-                                WorkBudget &budget) noexcept
+bool RegressionEstimator::refit(const SampleRing &ring, const Gaussian &dist, WorkBudget &budget) noexcept
 {
     const double per_sample = double(phi_.size()) * double(phi_.size() + 3) / 2.0;
     for (; cursor_ < ring.size(); ++cursor_) {
         if (budget.spent())
             return false;
-        if (near(ring, cursor_, dist, radius)) {
+        if (near(ring, cursor_, dist)) {
             add_sample(z_, 1.0, ring.ret(cursor_), repeat_.of(ring.evaluations(cursor_)));
             budget.spend(per_sample);
         } else {
@@ -106,19 +118,20 @@ bool RegressionEstimator::prepare(bool reuse, const SampleRing &ring, const Gaus
             reset();
             stage_ = Stage::refit;
             cursor_ = 0;
+            begin_refit(ring, dist, radius, budget);
         } else {
             begin_decomposition(budget);
         }
     }
     if (stage_ == Stage::refit) {
-        if (!refit(ring, dist, radius, budget))
+        if (!refit(ring, dist, budget))
             return false;
         // Fewer samples than coefficients: the interpolant, if a prior allows it.
         if (n_ < static_cast<std::size_t>(gram_.rows()) && prior) {
             stage_ = Stage::ready;
             decomposed_ = interpolated_ = false;
             tried_ = true;
-            if (begin_interpolation(ring, dist, radius, *prior))
+            if (begin_interpolation(ring, dist, *prior))
                 stage_ = Stage::interpolate;
         } else {
             begin_decomposition(budget);
@@ -158,11 +171,11 @@ void RegressionEstimator::begin_decomposition(WorkBudget &budget) noexcept
     stage_ = Stage::decompose;
 }
 
-void RegressionEstimator::residuals_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept
+void RegressionEstimator::residuals_from(const SampleRing &ring, const Gaussian &dist) noexcept
 {
     rss_ = 0.0;
     for (std::size_t k = 0; k < ring.size(); ++k) {
-        if (!near(ring, k, dist, radius))
+        if (!near(ring, k, dist))
             continue;
         basis(z_, 1.0);
         const double r = scale_.scaled(ring.ret(k)) - phi_.dot(beta_);
@@ -211,7 +224,7 @@ void RegressionEstimator::to_theta(const Gaussian &dist, double c_scaled, Eigen:
 // The points of interpolate()'s fit and its prior in z and in the returns'
 // scale, C0_ij = sigma_i sigma_j H_ij 2^-exponent; false if the fit does not
 // apply (at least p, or fewer than MinNormFit::min_points, samples).
-bool RegressionEstimator::begin_interpolation(const SampleRing &ring, const Gaussian &dist, double radius,
+bool RegressionEstimator::begin_interpolation(const SampleRing &ring, const Gaussian &dist,
                                               const Eigen::MatrixXd &prior) noexcept
 {
     if (!allocated() || n_ >= static_cast<std::size_t>(gram_.rows()) ||
@@ -219,7 +232,7 @@ bool RegressionEstimator::begin_interpolation(const SampleRing &ring, const Gaus
         return false;
     interp_.clear();
     for (std::size_t k = 0; k < ring.size(); ++k)
-        if (near(ring, k, dist, radius))
+        if (near(ring, k, dist))
             interp_.add(z_, scale_.scaled(ring.ret(k)));
     const Eigen::VectorXd &sigma = dist.sigma;
     for (Eigen::Index j = 0; j < dim_; ++j)
@@ -231,14 +244,14 @@ bool RegressionEstimator::begin_interpolation(const SampleRing &ring, const Gaus
     return true;
 }
 
-RegressionEstimator::Fit RegressionEstimator::interpolate(const SampleRing &ring, const Gaussian &dist, double radius,
+RegressionEstimator::Fit RegressionEstimator::interpolate(const SampleRing &ring, const Gaussian &dist,
                                                           const Eigen::MatrixXd &prior, Eigen::VectorXd &grad,
                                                           Eigen::MatrixXd &hess, double &c) noexcept
 {
     if (stage_ != Stage::ready || !tried_) { // not prepared: at once
         WorkBudget all = WorkBudget::unlimited();
         tried_ = true;
-        interpolated_ = begin_interpolation(ring, dist, radius, prior) && interp_.advance(all) == Progress::done;
+        interpolated_ = begin_interpolation(ring, dist, prior) && interp_.advance(all) == Progress::done;
         stage_ = Stage::ready;
     }
     double c_scaled = 0.0;

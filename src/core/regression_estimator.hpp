@@ -45,9 +45,14 @@ public:
     void reset() noexcept;
     void add(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double ret) noexcept;
     // Starts again from the ring's samples that lie within `radius` of the
-    // mean in the standardized metric |(theta - mu) ./ sigma| (newest first);
-    // returns how many were taken.
+    // mean in the standardized metric |(theta - mu) ./ sigma| (newest first),
+    // or within the reach of the set_nearest() samples nearest to it where
+    // that is wider, up to max_reach * radius; returns how many were taken.
     std::size_t refit_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept;
+    // The fits from the ring take at least the n samples nearest to the mean
+    // (0: those within the radius alone), as far as max_reach radii out.
+    void set_nearest(std::size_t n) noexcept { nearest_ = n; }
+    static constexpr double max_reach = 2.0;
     // The fit's costly part, divisible over calls: under sample reuse
     // (`reuse`) refit_from()'s O(p^2) per sample, then the eigen-decomposition
     // of the Gram matrix, O(p^3), or, with fewer than p samples and a
@@ -57,9 +62,9 @@ public:
     // solve; without prepare() they do all at once.
     bool prepare(bool reuse, const SampleRing &ring, const Gaussian &dist, double radius,
                  const Eigen::MatrixXd *prior, WorkBudget &budget) noexcept;
-    // After a successful estimate() on refit_from's samples (same arguments):
-    // the residual sum of squares from the residuals themselves.
-    void residuals_from(const SampleRing &ring, const Gaussian &dist, double radius) noexcept;
+    // After a successful estimate() on refit_from's samples (same ring and
+    // distribution): the residual sum of squares from the residuals themselves.
+    void residuals_from(const SampleRing &ring, const Gaussian &dist) noexcept;
     std::size_t count() const noexcept { return n_; }
     // How the fits from the ring weigh a sample that averages repeated
     // evaluations (SampleRing::evaluations).
@@ -80,7 +85,7 @@ public:
     // coordinates z, from `prior` (theta coordinates, unscaled; zero for the
     // least-norm model), written as estimate() writes its fit. It has no
     // residual degree of freedom: standard_errors() gives +infinity.
-    Fit interpolate(const SampleRing &ring, const Gaussian &dist, double radius, const Eigen::MatrixXd &prior,
+    Fit interpolate(const SampleRing &ring, const Gaussian &dist, const Eigen::MatrixXd &prior,
                     Eigen::VectorXd &grad, Eigen::MatrixXd &hess, double &c) noexcept;
 
     // After a successful estimate(): the standard errors of its gradient and
@@ -122,13 +127,16 @@ private:
     void basis(const Eigen::Ref<const Eigen::VectorXd> &z, double sign) noexcept;
     void to_theta(const Gaussian &dist, double c_scaled, Eigen::VectorXd &grad, Eigen::MatrixXd &hess,
                   double &c) const noexcept; // from beta_
-    bool near(const SampleRing &ring, std::size_t k, const Gaussian &dist, double radius) noexcept;
+    // z_ = the k-th ring sample standardized; whether the refit takes it.
+    bool near(const SampleRing &ring, std::size_t k, const Gaussian &dist) noexcept;
+    // The extent of a refit from the ring: the radius, or the set_nearest()
+    // samples' reach within max_reach radii; its work into the budget.
+    void begin_refit(const SampleRing &ring, const Gaussian &dist, double radius, WorkBudget &budget) noexcept;
     // A sample of weight w >= 1 (RepeatWeight) into the sums.
     void add_sample(const Eigen::Ref<const Eigen::VectorXd> &z, double sign, double ret, double w = 1.0) noexcept;
-    bool refit(const SampleRing &ring, const Gaussian &dist, double radius, WorkBudget &budget) noexcept;
+    bool refit(const SampleRing &ring, const Gaussian &dist, WorkBudget &budget) noexcept;
     void begin_decomposition(WorkBudget &budget) noexcept;
-    bool begin_interpolation(const SampleRing &ring, const Gaussian &dist, double radius,
-                             const Eigen::MatrixXd &prior) noexcept;
+    bool begin_interpolation(const SampleRing &ring, const Gaussian &dist, const Eigen::MatrixXd &prior) noexcept;
     bool finish_stage(WorkBudget &budget) noexcept;
 
     // Where a divided prepare() stands: refitting from ring sample cursor_,
@@ -149,7 +157,8 @@ private:
     Eigen::MatrixXd prior_z_, curv_z_; // their prior and fitted curvature in z
     ReturnScale scale_;
     RepeatWeight repeat_;
-    std::size_t n_ = 0;
+    std::size_t n_ = 0, nearest_ = 0;
+    double extent_ = 0.0; // the standardized radius of the last refit
     double rr_ = 0.0;  // sum (R - R_0)^2, scaled by 2^-2 exponent
     double rss_ = 0.0; // residual sum of squares of the last fit, scaled likewise
 };

@@ -36,6 +36,12 @@ public:
     double ret(std::size_t k) const noexcept { return ret_[slot(k)]; }
     std::size_t evaluations(std::size_t k) const noexcept { return evaluations_[static_cast<std::size_t>(slot(k))]; }
 
+    // The smallest standardized distance |(theta - mu) ./ sigma| within
+    // which the n nearest samples lie (all of them if n >= size(); 0 for an
+    // empty ring or n = 0): O(size() dim) work, in workspace allocated with
+    // the ring.
+    double reach(const Eigen::VectorXd &mu, const Eigen::VectorXd &sigma, std::size_t n) const noexcept;
+
     // The filled slots 0 .. count - 1 (core/checkpoint_io.hpp): the ring is
     // sized by its owner before a read.
     template <class Io>
@@ -80,6 +86,7 @@ private:
     Eigen::MatrixXd theta_; // one column per slot
     Eigen::VectorXd ret_;
     std::vector<std::size_t> evaluations_;
+    mutable Eigen::VectorXd distance_; // reach()'s workspace, no state
     std::size_t head_ = 0, count_ = 0; // head_: the slot written next
 };
 

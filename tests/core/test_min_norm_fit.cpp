@@ -267,10 +267,60 @@ static void test_too_few_or_degenerate_points_are_refused(void **state)
     assert_false(fit.solve(MatrixXd::Zero(d, d), c, g, C));
 }
 
+// The fit's extent under set_nearest(n): the samples within the radius, or
+// the n nearest where they reach farther, but never beyond max_reach radii.
+// Samples at known standardized distances 0.5, 1, ..., 0.5 p from the mean
+// (random directions, unequal sigmas) of a quadratic J: within the radius
+// 2.9 lie 5; the p = 10 nearest reach 5 < 2 * 2.9, so that refit takes
+// exactly p and recovers J; the p + 4 nearest would reach 7 > 5.8: it stops
+// at 5.8.
+static void test_nearest_samples_reach_beyond_the_radius(void **state)
+{
+    (void)state;
+    const int d = 3;
+    std::mt19937 rng(11);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    const Quadratic q = random_quadratic(d, rng);
+    const VectorXd sigma = VectorXd::LinSpaced(d, 0.5, 2.0);
+    libnpgpe::Gaussian dist(q.mu.data(), sigma.data(), d);
+    const std::size_t p = libnpgpe::RegressionEstimator::coefficients(d); // 10
+    const std::size_t count = p + 6;
+    libnpgpe::SampleRing ring(d, count);
+    for (std::size_t k = count; k >= 1; --k) { // farthest first, so that the ring's order is not the distances'
+        VectorXd u(d);
+        for (int i = 0; i < d; ++i)
+            u[i] = normal(rng);
+        const VectorXd theta = q.mu + sigma.cwiseProduct(0.5 * double(k) * u.normalized());
+        ring.push(theta, q(theta));
+    }
+    assert_true(std::fabs(ring.reach(q.mu, sigma, 4) - 2.0) < 1e-12);
+    assert_true(std::fabs(ring.reach(q.mu, sigma, p) - 0.5 * double(p)) < 1e-12);
+    assert_true(std::fabs(ring.reach(q.mu, sigma, 10 * count) - 0.5 * double(count)) < 1e-12);
+    assert_true(ring.reach(q.mu, sigma, 0) == 0.0);
+
+    const double radius = 2.9;
+    libnpgpe::RegressionEstimator est(d);
+    assert_int_equal(est.refit_from(ring, dist, radius), 5); // 0.5 .. 2.5
+    est.set_nearest(2);
+    assert_int_equal(est.refit_from(ring, dist, radius), 5); // the radius reaches farther
+    est.set_nearest(p);
+    assert_int_equal(est.refit_from(ring, dist, radius), p); // 0.5 .. 5
+    VectorXd g(d);
+    MatrixXd H(d, d);
+    double c = 0.0;
+    assert_true(est.estimate(dist, g, H, c) == libnpgpe::RegressionEstimator::Fit::ok);
+    const double s = std::ldexp(1.0, est.exponent());
+    assert_true(max_abs(s * g - q.g) < 1e-9);
+    assert_true(max_abs(s * H - q.H) < 1e-9);
+    est.set_nearest(p + 4); // the 14th nearest lies at 7, beyond 2 radii: 0.5 .. 5.5
+    assert_int_equal(est.refit_from(ring, dist, radius), 11);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_full_set_recovers_gradient_and_hessian),
+        cmocka_unit_test(test_nearest_samples_reach_beyond_the_radius),
         cmocka_unit_test(test_separable_quadratic_on_the_axes),
         cmocka_unit_test(test_random_points_match_the_dense_kkt_solution),
         cmocka_unit_test(test_prior_hessian_changes_least),

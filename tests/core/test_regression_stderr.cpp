@@ -124,7 +124,7 @@ static void test_a_mean_of_repeats_weighs_as_its_evaluations(void **state)
         Fit f;
         double c = 0.0;
         assert_true(est.estimate(dist, f.g, f.H, c) == libnpgpe::RegressionEstimator::Fit::ok);
-        est.residuals_from(ring, dist, far);
+        est.residuals_from(ring, dist);
         f.rss = est.noise_sd() * est.noise_sd() * double(est.residual_dof());
         return f;
     };
