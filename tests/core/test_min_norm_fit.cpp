@@ -70,6 +70,20 @@ void expect_model(libnpgpe::MinNormFit &fit, double c0, const VectorXd &b, const
     assert_true(max_abs(C - C0) < tol);
 }
 
+// The estimator's fit from its samples is q, exactly but for rounding.
+void expect_exact_fit(libnpgpe::RegressionEstimator &est, const libnpgpe::Gaussian &dist, const Quadratic &q)
+{
+    const Eigen::Index d = q.g.size();
+    VectorXd g(d);
+    MatrixXd H(d, d);
+    double c = 0.0;
+    assert_true(est.estimate(dist, g, H, c) == libnpgpe::RegressionEstimator::Fit::ok);
+    const double s = std::ldexp(1.0, est.exponent());
+    assert_true(max_abs(s * g - q.g) < 1e-9);
+    assert_true(max_abs(s * H - q.H) < 1e-9);
+    assert_true(std::fabs(c - q.c) < 1e-9);
+}
+
 } // namespace
 
 // p = (d+1)(d+2)/2 random samples: the least-squares fit is exact.
@@ -92,14 +106,7 @@ static void test_full_set_recovers_gradient_and_hessian(void **state)
     }
     libnpgpe::RegressionEstimator est(d);
     assert_int_equal(est.refit_from(ring, dist, 1e9), p);
-    VectorXd g(d);
-    MatrixXd H(d, d);
-    double c = 0.0;
-    assert_true(est.estimate(dist, g, H, c) == libnpgpe::RegressionEstimator::Fit::ok);
-    const double s = std::ldexp(1.0, est.exponent());
-    assert_true(max_abs(s * g - q.g) < 1e-9);
-    assert_true(max_abs(s * H - q.H) < 1e-9);
-    assert_true(std::fabs(c - q.c) < 1e-9);
+    expect_exact_fit(est, dist, q);
 }
 
 // J = c + b^T z + 1/2 sum a_i z_i^2 at z = 0, +-h e_i: every interpolant has
@@ -305,13 +312,7 @@ static void test_nearest_samples_reach_beyond_the_radius(void **state)
     assert_int_equal(est.refit_from(ring, dist, radius), 5); // the radius reaches farther
     est.set_nearest(p);
     assert_int_equal(est.refit_from(ring, dist, radius), p); // 0.5 .. 5
-    VectorXd g(d);
-    MatrixXd H(d, d);
-    double c = 0.0;
-    assert_true(est.estimate(dist, g, H, c) == libnpgpe::RegressionEstimator::Fit::ok);
-    const double s = std::ldexp(1.0, est.exponent());
-    assert_true(max_abs(s * g - q.g) < 1e-9);
-    assert_true(max_abs(s * H - q.H) < 1e-9);
+    expect_exact_fit(est, dist, q);
     est.set_nearest(p + 4); // the 14th nearest lies at 7, beyond 2 radii: 0.5 .. 5.5
     assert_int_equal(est.refit_from(ring, dist, radius), 11);
 }
