@@ -422,9 +422,9 @@ NPGPE_API npgpe_status npgpe_set_baseline_split(npgpe *h, int on);
  *  m: 0 (off, the default: each fit uses its batch alone), or
  *     max(batch_size, (dim+1)(dim+2)/2) <= m <= 2^20.
  * Allocates about m * (dim + 3) doubles here; the loop allocates nothing.
- * Returns NPGPE_EINVAL (m out of range, dim > 30), NPGPE_ESTATE. m = 0 while the
- * regression estimator needs reuse (batch_size < (dim+1)(dim+2)/2) is
- * refused when the batch starts.
+ * Returns NPGPE_EINVAL (m out of range, dim > 30), NPGPE_ESTATE. m = 0
+ * while the regression estimator needs reuse (batch_size < (dim+1)(dim+2)/2)
+ * is refused when the batch starts.
  */
 NPGPE_API npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m);
 
