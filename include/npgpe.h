@@ -317,9 +317,12 @@ NPGPE_API npgpe_status npgpe_set_estimator(npgpe *h, npgpe_estimator e);
  * holds (down to 1/64): by half, or, once repeated candidate evaluations
  * have shown the returns exact (npgpe_set_adaptive_sampling), to the peak
  * of the parabola through f(0), the slope g^T Delta and f(t), within
- * [t/10, t/2]. No t that fails to improve on f(0) is accepted, so
- * on a deterministic objective the mean never gets worse. f(0) is the value
- * of the previous accepted mean (evaluated once at the start).
+ * [t/10, t/2]; with sample reuse (npgpe_set_sample_reuse) it then rejects
+ * the step once that shortened t fails too, and the next fit takes the
+ * candidates from the ring. No t that fails to improve on f(0) is
+ * accepted, so on a deterministic objective the mean never gets worse.
+ * f(0) is the value of the previous accepted mean (evaluated once at the
+ * start).
  * TRUST_REGION evaluates the current mean and the Newton step cut to a radius
  * (in |Delta ./ sigma|), accepts it if the observed increase is at least 0.1
  * of the quadratic model's, and adapts the radius (x1/4 below 0.25, x2 above

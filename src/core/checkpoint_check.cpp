@@ -22,6 +22,8 @@ const char *Engine::inconsistency(Error &scratch) const
 
     if (exact_batch_ < 1 || exact_batch_ > 2)
         return "a batch of exact returns is neither one sample nor a pair";
+    if (exact_shortenings_ > 1)
+        return "a line search's limit on shortened steps for exact returns is neither none nor one";
     // Counters. Samples of the current phase have sequence numbers
     // first_seq, first_seq + 1, ... in the order they were asked.
     if (asked_ > phase_size() || told_ > asked_)

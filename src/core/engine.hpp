@@ -154,6 +154,10 @@ private:
     bool reuse() const noexcept { return ring_.capacity() > 0; }
     // Repeated evaluations of candidates have shown the returns exact.
     bool returns_exact() const noexcept { return noise_.exact(); }
+    // The shortened steps a line search may try for exact returns: the
+    // candidates it evaluated enter the ring, so that a new fit uses them
+    // in every direction, where shortening on would use them along one line.
+    std::size_t exact_shortenings() const noexcept { return reuse() ? exact_shortenings_ : 0; }
     void choose_evaluations(double predicted) noexcept;
     const StepControl &control() const noexcept { return step_control(opt_.step_control); }
     // Past samples within this distance of the mean, in units of sigma, enter the fit.
@@ -185,6 +189,10 @@ private:
     // one; an antithetic pair in handles loaded from checkpoints of
     // version 1 to 4, whose libraries asked pairs.
     std::size_t exact_batch_ = 1;
+    // Shortened steps a line search tries for exact returns under sample
+    // reuse before it rejects the step (exact_shortenings): one; 0, no
+    // limit, in handles loaded from checkpoints of version 1 to 5.
+    std::size_t exact_shortenings_ = 1;
     std::size_t asked_ = 0, told_ = 0; // samples of the current batch
     std::uint64_t seq_ = 1;            // sequence number of the next id
     std::int32_t open_pair_ = PendingSamples::none; // antithetic: slot of the last even sample

@@ -219,7 +219,7 @@ npgpe_status Engine::step_candidates(Error &err) noexcept
     const std::size_t evaluated = phase_size() / evaluations();
     for (std::size_t k = 0; k < evaluated; ++k)
         noise_.observe_replicates(search_.candidate_m2[k], evaluations());
-    const SearchOutcome next = control().observe(search_, search_.candidate_mean, returns_exact());
+    const SearchOutcome next = control().observe(search_, search_.candidate_mean, returns_exact(), exact_shortenings());
     if (!next.done) {
         control().commit(search_, next);
         reset_phase();

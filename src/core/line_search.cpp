@@ -9,6 +9,7 @@ void LineSearch::start(double slope, bool f0_known, double f0) noexcept
     slope_ = slope;
     f0_ = f0;
     mode_ = first;
+    shortened_ = 0;
     best_t_ = 0.0;
     best_f_ = f0;
     if (f0_known) {
@@ -21,7 +22,7 @@ void LineSearch::start(double slope, bool f0_known, double f0) noexcept
     }
 }
 
-bool LineSearch::observe(const double *values, bool exact) noexcept
+bool LineSearch::observe(const double *values, bool exact, std::size_t shortenings) noexcept
 {
     if (count_ == 2) { // the first phase also measured f(0)
         f0_ = best_f_ = values[0];
@@ -50,10 +51,13 @@ bool LineSearch::observe(const double *values, bool exact) noexcept
         }
         return true;
     case backtracking:
+        ++shortened_;
         if (sufficient(t, f)) {
             best_t_ = t, best_f_ = f;
             return true;
         }
+        if (exact && shortenings > 0 && shortened_ >= shortenings)
+            return true; // best_t_ stays 0
         if (t > min_t) { // the shorter step, but never below min_t
             t_[0] = std::max(shorter(t, f, exact), min_t);
             return false;

@@ -7,7 +7,10 @@
 // the condition holds (down to min_t): to the peak of the parabola through
 // f(0), the slope and f(t), within [t/10, t/2], when the returns are known
 // exact, else to t/2. A step that does not improve on f(0) is
-// never accepted: the mean then stays where it is.
+// never accepted: the mean then stays where it is. A caller may end the
+// search for exact returns after a number of shortened steps: the candidates
+// it evaluated are then data for a new model (under sample reuse), where
+// shortening along the old model's direction only uses them along one line.
 #pragma once
 
 #include <cmath>
@@ -18,6 +21,8 @@ namespace libnpgpe {
 class LineSearch {
 public:
     static constexpr double c1 = 1e-4, max_t = 16.0, min_t = 1.0 / 64.0;
+    // Each shortening at least halves t, from 1 down to min_t = 2^-6.
+    static constexpr std::size_t max_shortened = 6;
 
     // slope = g^T Delta > 0; f0 the value at t = 0 if known (from the step
     // accepted before), else it is evaluated in the first phase.
@@ -28,8 +33,10 @@ public:
     double candidate(std::size_t k) const noexcept { return t_[k]; }
 
     // Takes the values of the candidates, `exact` if the returns are known
-    // to carry no noise; true when the search is over.
-    bool observe(const double *values, bool exact) noexcept;
+    // to carry no noise; true when the search is over. For exact returns a
+    // search that has tried `shortenings` shortened steps, none acceptable,
+    // ends without a step (0: shortening goes on down to min_t).
+    bool observe(const double *values, bool exact, std::size_t shortenings) noexcept;
 
     double accepted_t() const noexcept { return best_t_; }
     double accepted_value() const noexcept { return best_f_; }
@@ -46,13 +53,19 @@ public:
         io.f64("best_t", best_t_);
         io.f64("best_f", best_f_);
     }
+    // Version 6 on: the shortened steps this search has evaluated.
+    template <class Io>
+    void shortening_fields(Io &io)
+    {
+        io.count("shortened", shortened_);
+    }
     // A candidate's t lies in [0, 2 max_t], an accepted one in [0, max_t].
     const char *check() const noexcept
     {
         const auto in = [](double x, double lo, double hi) { return x >= lo && x <= hi; };
         const bool ok = std::isfinite(slope_) && std::isfinite(f0_) && std::isfinite(best_f_) &&
                         in(t_[0], 0.0, 2.0 * max_t) && in(t_[1], 0.0, 2.0 * max_t) && count_ <= 2 &&
-                        in(best_t_, 0.0, max_t);
+                        in(best_t_, 0.0, max_t) && shortened_ <= (mode_ == backtracking ? max_shortened : 0);
         return ok ? nullptr : "line search state out of range";
     }
 
@@ -66,6 +79,7 @@ private:
     std::size_t count_ = 0;
     int mode_ = first;
     double best_t_ = 0.0, best_f_ = 0.0;
+    std::size_t shortened_ = 0;
 };
 
 } // namespace libnpgpe

@@ -11,7 +11,7 @@ public:
     double candidate_t(const LineSearch &, double, std::size_t) const noexcept override { return 1.0; }
     double predict(SearchState &, double, double) const noexcept override { return 0.0; }
     void begin(SearchState &, double, bool) const noexcept override {}
-    SearchOutcome observe(const SearchState &, const double *, bool) const noexcept override
+    SearchOutcome observe(const SearchState &, const double *, bool, std::size_t) const noexcept override
     {
         SearchOutcome o;
         o.done = true;
@@ -36,11 +36,12 @@ public:
         // (it won a comparison): measure f(0) again.
         s.line_search.start(slope, s.f0_known && !repeated, s.f0);
     }
-    SearchOutcome observe(const SearchState &s, const double *means, bool exact) const noexcept override
+    SearchOutcome observe(const SearchState &s, const double *means, bool exact,
+                          std::size_t shortenings) const noexcept override
     {
         SearchOutcome o;
         o.line_search = s.line_search;
-        o.done = o.line_search.observe(means, exact);
+        o.done = o.line_search.observe(means, exact, shortenings);
         o.t = o.done ? o.line_search.accepted_t() : 0.0;
         return o;
     }
@@ -71,7 +72,7 @@ public:
         return s.predicted;
     }
     void begin(SearchState &, double, bool) const noexcept override {}
-    SearchOutcome observe(const SearchState &s, const double *means, bool) const noexcept override
+    SearchOutcome observe(const SearchState &s, const double *means, bool, std::size_t) const noexcept override
     {
         SearchOutcome o;
         o.trust_region = s.trust_region;

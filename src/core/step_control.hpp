@@ -132,9 +132,12 @@ public:
     // Starts the search; `repeated`: candidates are evaluated more than once.
     virtual void begin(SearchState &s, double slope, bool repeated) const noexcept = 0;
     // Reads the mean returns of the phase's candidates (`exact`: repeated
-    // evaluations have shown the returns exact), changing nothing: commit()
-    // applies the outcome once the engine has moved the mean.
-    virtual SearchOutcome observe(const SearchState &s, const double *means, bool exact) const noexcept = 0;
+    // evaluations have shown the returns exact; `shortenings`: the shortened
+    // steps a line search then tries before it rejects the step, 0 for no
+    // limit), changing nothing: commit() applies the outcome once the
+    // engine has moved the mean.
+    virtual SearchOutcome observe(const SearchState &s, const double *means, bool exact,
+                                  std::size_t shortenings) const noexcept = 0;
     virtual void commit(SearchState &s, const SearchOutcome &o) const noexcept = 0;
 };
 

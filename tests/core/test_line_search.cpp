@@ -3,8 +3,9 @@
 // c t^2 / 2, whose peak is s / c. Once the returns are known exact, a
 // failed step is shortened to the parabola's peak through f(0), the slope
 // and f(t) (exactly the true peak when the profile is that parabola), kept
-// within [t/10, t/2] and never below min_t; otherwise it halves. Expansion and the rejection of a step that does not improve are
-// as before.
+// within [t/10, t/2] and never below min_t; otherwise it halves. Expansion
+// and the rejection of a step that does not improve are as before; a caller
+// may end the search for exact returns after a number of shortened steps.
 #include <cmath>
 #include <vector>
 
@@ -30,7 +31,8 @@ struct Parabola {
 
 // Runs a search with f(0) known and the model's slope (the profile's own
 // unless given); returns the candidates it asked, in order.
-std::vector<double> search(const Parabola &f, bool exact, LineSearch &ls, double slope = NAN)
+std::vector<double> search(const Parabola &f, bool exact, LineSearch &ls, double slope = NAN,
+                           std::size_t shortenings = 0)
 {
     ls.start(std::isnan(slope) ? f.s : slope, true, f.f0);
     std::vector<double> asked;
@@ -38,7 +40,7 @@ std::vector<double> search(const Parabola &f, bool exact, LineSearch &ls, double
         assert_int_equal(ls.candidates(), 1);
         const double t = ls.candidate(0), v = f(t);
         asked.push_back(t);
-        if (ls.observe(&v, exact))
+        if (ls.observe(&v, exact, shortenings))
             return asked;
     }
     fail_msg("the search did not end in 40 phases");
@@ -118,6 +120,33 @@ void test_a_descent_direction_is_rejected(void **)
     assert_true(asked.back() == LineSearch::min_t);
 }
 
+// A limit of one shortened step for exact returns: along the descending
+// profile the search evaluates t = 1 and the parabola's shortened step, both
+// worse than f(0), and ends rejected there instead of going on down to
+// min_t. A shortened step that succeeds is still accepted (the overshooting
+// parabola's peak), and values not known exact ignore the limit: halving goes
+// on down to min_t.
+void test_exact_values_stop_after_the_shortenings_allowed(void **)
+{
+    const Parabola down{1.0, -1.0, 0.0};
+    LineSearch ls;
+    std::vector<double> asked = search(down, true, ls, 1.0, 1);
+    assert_int_equal(asked.size(), 2);
+    assert_true(asked[0] == 1.0 && asked[1] == 0.25); // the parabola through f(0) = 1, slope 1, f(1) = 0
+    assert_true(ls.accepted_t() == 0.0 && ls.accepted_value() == down.f0);
+    assert_null(ls.check());
+
+    const Parabola over{2.0, 1.5, 5.0}; // peak 0.3, as in the first test
+    asked = search(over, true, ls, NAN, 1);
+    assert_int_equal(asked.size(), 2);
+    assert_true(std::fabs(ls.accepted_t() - 0.3) <= 1e-15);
+
+    asked = search(down, false, ls, 1.0, 1);
+    assert_int_equal(asked.size(), 7); // 1, 1/2, ..., 1/64
+    assert_true(asked.back() == LineSearch::min_t && ls.accepted_t() == 0.0);
+    assert_null(ls.check());
+}
+
 // Expansion, unchanged: a profile that still rises at t = 1 doubles the step
 // while it improves. Peak at 3: candidates 1, 2, 4; f(4) < f(2), so 2.
 void test_an_undershooting_step_doubles(void **)
@@ -139,5 +168,6 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_values_not_known_exact_halve),
     cmocka_unit_test(test_the_shortened_step_stays_within_a_tenth_and_a_half),
     cmocka_unit_test(test_a_descent_direction_is_rejected),
+    cmocka_unit_test(test_exact_values_stop_after_the_shortenings_allowed),
     cmocka_unit_test(test_an_undershooting_step_doubles),
 )

@@ -635,7 +635,7 @@ static void test_wrong_version_is_corrupt(void **state)
     (void)state;
     size_t len = 0;
     unsigned char *blob = rich_blob(&len, 5);
-    const uint32_t versions[] = {0, 6, 7, 0x7fffffffu, 0xffffffffu}; /* 1 to 5 are read */
+    const uint32_t versions[] = {0, 7, 8, 0x7fffffffu, 0xffffffffu}; /* 1 to 6 are read */
     for (size_t k = 0; k < 5; ++k) {
         put_u32(blob + BLOB_VERSION, versions[k]);
         fix_crc(blob, len);
@@ -793,15 +793,35 @@ static void test_consistent_checksum_but_inconsistent_fields_are_corrupt(void **
     assert_int_equal(blob_value(&F, "exact_batch"), 1);
     MUTATE("exact batch 0", "exact", put_u64(b + AT("exact_batch"), 0));
     MUTATE("exact batch 3", "exact", put_u64(b + AT("exact_batch"), 3));
+    MUTATE("exact shortenings 2", "shortened", put_u64(b + AT("exact_shortenings"), 2));
+    MUTATE("line search shortened 7", "line search", put_u64(b + AT("line_search.shortened"), 7));
 #undef MUTATE
     release_blob(orig, b, &F);
 }
 
+/* The blob an older library wrote of the same state: the current blob
+ * without its fields from `first` on (the payload's last fields, those the
+ * versions after `version` added), marked `version`. Returns its length. */
+static size_t as_older_version(unsigned char *blob, size_t len, uint32_t version, const char *first)
+{
+    blob_format F;
+    assert_int_equal(blob_format_parse(blob, len, &F), 0);
+    const size_t at = AT(first);
+    blob_format_free(&F);
+    const size_t drop = len - 4 - at;
+    memmove(blob + at, blob + len - 4, 4);
+    put_u32(blob + BLOB_VERSION, version);
+    put_u64(blob + BLOB_PAYLOAD_LEN, get_u64(blob + BLOB_PAYLOAD_LEN) - drop);
+    fix_crc(blob, len - drop);
+    return len - drop;
+}
+
 /* A blob of version 4 or before was written by a library that asked an
  * antithetic pair for each batch of exact returns: its handle goes on asking
- * pairs. The version-4 blob is the version-5 one without its last field,
- * exact_batch, as a version-4 library wrote the same state; its batch holds
- * one asked sample, which becomes the first of a pair. */
+ * pairs. The version-4 blob is the current one without the fields of
+ * versions 5 on (exact_batch and after), as a version-4 library wrote the
+ * same state; its batch holds one asked sample, which becomes the first of
+ * a pair. */
 static void test_version_4_blobs_go_on_asking_pairs_of_exact_returns(void **state)
 {
     (void)state;
@@ -813,14 +833,7 @@ static void test_version_4_blobs_go_on_asking_pairs_of_exact_returns(void **stat
     size_t len = 0;
     unsigned char *blob = save(h, &len);
     blob_format F;
-    assert_int_equal(blob_format_parse(blob, len, &F), 0);
-    assert_int_equal(AT("exact_batch") + 8 + 4, len); /* the payload's last field */
-    blob_format_free(&F);
-    const size_t len4 = len - 8;
-    memmove(blob + len4 - 4, blob + len - 4, 4);
-    put_u32(blob + BLOB_VERSION, 4);
-    put_u64(blob + BLOB_PAYLOAD_LEN, get_u64(blob + BLOB_PAYLOAD_LEN) - 8);
-    fix_crc(blob, len4);
+    const size_t len4 = as_older_version(blob, len, 4, "exact_batch");
     expect_document_describes(blob, len4, "version 4", NULL);
 
     npgpe *g = NULL;
@@ -837,7 +850,7 @@ static void test_version_4_blobs_go_on_asking_pairs_of_exact_returns(void **stat
     assert_int_equal(npgpe_report_return(g, id, objective(mirror, c->dim)), NPGPE_OK);
     fl.n = 0;
     /* The batches that follow are pairs, in this handle and in its own
-     * checkpoint (version 5, exact_batch 2). */
+     * checkpoint (exact_batch 2). */
     size_t batches = 0;
     for (size_t p = 0; p < FOLLOWING_PHASES; ++p) {
         const size_t iteration = npgpe_iteration(g);
@@ -858,6 +871,41 @@ static void test_version_4_blobs_go_on_asking_pairs_of_exact_returns(void **stat
     blob_format_free(&F);
     free(blob);
     npgpe_destroy(k);
+    npgpe_destroy(g);
+    npgpe_destroy(h);
+}
+
+/* A blob of version 5 or before was written by a library whose line search
+ * shortened a failed step for exact returns down to the smallest step: its
+ * handle goes on doing so (exact_shortenings 0, no limit), where a new handle
+ * rejects the step after one shortened step has failed (1). The version-5
+ * blob is the current one without the fields of version 6. */
+static void test_version_5_blobs_go_on_shortening_without_a_limit(void **state)
+{
+    (void)state;
+    const config *c = &configs[ONE_EXACT_SAMPLE];
+    in_flight fl;
+    npgpe *h = make(c);
+    run_to_save_point(h, c, &fl);
+    size_t len = 0;
+    unsigned char *blob = save(h, &len);
+    blob_format F;
+    assert_int_equal(blob_format_parse(blob, len, &F), 0);
+    assert_int_equal(blob_value(&F, "exact_shortenings"), 1);
+    blob_format_free(&F);
+    const size_t len5 = as_older_version(blob, len, 5, "exact_shortenings");
+    expect_document_describes(blob, len5, "version 5", h);
+
+    npgpe *g = NULL;
+    assert_int_equal(npgpe_load(&g, blob, len5), NPGPE_OK);
+    assert_int_equal(npgpe_asks_left(g), npgpe_asks_left(h));
+    free(blob);
+    blob = save(g, &len);
+    assert_int_equal(blob_format_parse(blob, len, &F), 0);
+    assert_int_equal(blob_value(&F, "exact_shortenings"), 0);
+    assert_int_equal(blob_value(&F, "line_search.shortened"), 0);
+    blob_format_free(&F);
+    free(blob);
     npgpe_destroy(g);
     npgpe_destroy(h);
 }
@@ -963,6 +1011,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_version_2_blobs_load_and_continue_bit_identically),
         cmocka_unit_test(test_the_format_document_describes_every_blob),
         cmocka_unit_test(test_version_4_blobs_go_on_asking_pairs_of_exact_returns),
+        cmocka_unit_test(test_version_5_blobs_go_on_shortening_without_a_limit),
         cmocka_unit_test(test_wrong_version_is_corrupt),
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
         cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),
