@@ -338,9 +338,9 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * Adaptive exploration, default off, any method: after each iteration every
  * sigma_i is multiplied by clamp(L, 1/2, 2), L = |Delta mu ./ sigma| / sqrt(dim)
  * the length of the step just taken in units of sigma, and kept within
- * [1e-3, 1] times its initial value: it never widens beyond the initial
- * sigma, where it would reach regions (unstable gains) the host did not ask
- * to explore. Short steps (near the optimum) narrow the search, long ones
+ * [1e-3, 1] times its initial value: long steps never widen it beyond the
+ * initial sigma, where it would reach regions (unstable gains) the host did
+ * not ask to explore. Short steps (near the optimum) narrow the search, long ones
  * widen it again. Under the regression estimator sigma_i also stays above
  * its noise floor min(sqrt(2 s / max(|H_ii| - 2 SE(H_ii), 0)), sigma0_i), s the
  * noise estimate (npgpe_get_noise_estimate), H the last fit's Hessian and SE
@@ -352,9 +352,17 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * twice its standard error (npgpe_get_hessian_stderr), taking that error to
  * grow as sigma_i^-2, and widens back towards sigma0 when it does not: far
  * from the optimum short steps come from noisy estimates, not from being
- * close, and narrowing would make the next estimates noisier. A step the noise limited
- * (NPGPE_FLAG_NOISE_LIMITED) leaves sigma as it is: it is short for want of
- * signal, and narrowing sigma would make the next estimates noisier.
+ * close, and narrowing would make the next estimates noisier. A step the
+ * noise limited (NPGPE_FLAG_NOISE_LIMITED) leaves sigma as it is: it is
+ * short for want of signal, and narrowing sigma would make the next
+ * estimates noisier. Under the regression estimator with sample reuse
+ * (npgpe_set_sample_reuse) and a positive noise estimate, a batch without
+ * information (NPGPE_FLAG_NO_INFORMATION) doubles sigma instead, up to 10
+ * times its initial value: the signal it lacked grows with sigma, the noise
+ * does not; the next step that adapts sigma brings it back within its
+ * initial value. (A handle loaded from a checkpoint of format version 5 or
+ * before narrows sigma after such a batch, as the library that saved it
+ * did.)
  */
 NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
 

@@ -125,12 +125,15 @@ void Engine::fields(Io &io)
         exact_batch_ = o.antithetic ? 2 : 1; // what the libraries of versions 1 to 4 asked
 
     // Version 6: the limit on a line search's shortened steps for exact
-    // returns, and the shortened steps of the search under way.
+    // returns, and the shortened steps of the search under way; whether
+    // batches without information widen sigma.
     if (io.since(6)) {
         io.count("exact_shortenings", exact_shortenings_);
         in(io, "line_search", [&] { search_.line_search.shortening_fields(io); });
+        io.flag("uninformed_widening", uninformed_widening_);
     } else {
         exact_shortenings_ = 0; // the libraries of versions 1 to 5 shortened down to min_t
+        uninformed_widening_ = false; // and narrowed sigma after a batch without information
     }
 }
 

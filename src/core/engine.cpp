@@ -310,8 +310,9 @@ void Engine::accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd
 }
 
 // mu += move, then sigma adaptation, bounded by the curvature estimate behind
-// the move and its standard errors (same units; empty for PGPE); nothing
-// changes if the new mean would leave the representable range.
+// the move and its standard errors (same units; empty for PGPE), or widened
+// after a batch without information (widens_uninformed); nothing changes if
+// the new mean would leave the representable range.
 npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, const Eigen::MatrixXd &hess,
                                const Eigen::MatrixXd &hess_se, Error &err) noexcept
 {
@@ -320,6 +321,10 @@ npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, cons
         return err.fail(NPGPE_ENUMERIC, "the step would move the mean beyond %g; the batch is kept: "
                         "npgpe_discard_batch drops it", max_abs_mean);
     dist_.mu.swap(mu_next_);
+    if (opt_.sigma_adaptation && (flags & NPGPE_FLAG_NO_INFORMATION) && widens_uninformed()) {
+        SigmaAdaptation::widen(sigma0_, max_sigma, dist_.sigma);
+        return NPGPE_OK;
+    }
     // A step the noise limited is short for want of signal, not for being
     // near the optimum: narrowing sigma then would only make the next
     // estimates noisier. (A batch whose gradient is within its noise, near

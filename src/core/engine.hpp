@@ -158,6 +158,15 @@ private:
     // candidates it evaluated enter the ring, so that a new fit uses them
     // in every direction, where shortening on would use them along one line.
     std::size_t exact_shortenings() const noexcept { return reuse() ? exact_shortenings_ : 0; }
+    // Whether a batch without information widens sigma (SigmaAdaptation::widen):
+    // under the regression estimator with sample reuse (whose residuals read
+    // 0 at the rounding level of exact returns), while the noise estimate is
+    // positive.
+    bool widens_uninformed() const noexcept
+    {
+        return uninformed_widening_ && opt_.estimator == NPGPE_ESTIMATOR_REGRESSION && reuse() &&
+               noise_.sd() > 0.0;
+    }
     void choose_evaluations(double predicted) noexcept;
     const StepControl &control() const noexcept { return step_control(opt_.step_control); }
     // Past samples within this distance of the mean, in units of sigma, enter the fit.
@@ -193,6 +202,9 @@ private:
     // reuse before it rejects the step (exact_shortenings): one; 0, no
     // limit, in handles loaded from checkpoints of version 1 to 5.
     std::size_t exact_shortenings_ = 1;
+    // Whether batches without information widen sigma (widens_uninformed):
+    // false in handles loaded from checkpoints of version 1 to 5.
+    bool uninformed_widening_ = true;
     std::size_t asked_ = 0, told_ = 0; // samples of the current batch
     std::uint64_t seq_ = 1;            // sequence number of the next id
     std::int32_t open_pair_ = PendingSamples::none; // antithetic: slot of the last even sample

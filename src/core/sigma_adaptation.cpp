@@ -23,6 +23,12 @@ void SigmaAdaptation::update(const Eigen::VectorXd &step, const Eigen::VectorXd 
     }
 }
 
+void SigmaAdaptation::widen(const Eigen::VectorXd &sigma0, double abs_hi, Eigen::VectorXd &sigma) noexcept
+{
+    for (Eigen::Index i = 0; i < sigma.size(); ++i)
+        sigma[i] = std::max(sigma[i], std::min({2.0 * sigma[i], wide * sigma0[i], abs_hi}));
+}
+
 void SigmaAdaptation::shrink_limit(const Eigen::MatrixXd &hess, const Eigen::MatrixXd &hess_se,
                                    Eigen::VectorXd &narrowest) noexcept
 {

@@ -27,6 +27,8 @@ namespace libnpgpe {
 
 struct SigmaAdaptation {
     static constexpr double target = 1.0, lo = 1e-3, hi = 1.0;
+    // The widest sigma batches without information reach, in units of sigma0.
+    static constexpr double wide = 10.0;
 
     // Adapts sigma in place; sigma0 the initial sigma, noise_floor the
     // lower bound of each sigma_i the noise sets (capped at sigma0 * hi),
@@ -34,6 +36,15 @@ struct SigmaAdaptation {
     static void update(const Eigen::VectorXd &step, const Eigen::VectorXd &sigma0,
                        const Eigen::VectorXd &noise_floor, const Eigen::VectorXd &narrowest,
                        double abs_lo, double abs_hi, Eigen::VectorXd &sigma) noexcept;
+
+    // After a batch whose estimates carried no information under noise
+    // (NPGPE_FLAG_NO_INFORMATION): sigma doubles, up to wide * sigma0 (and
+    // abs_hi), and never narrows. The signal such a batch lacked grows with
+    // sigma (the gradient's as sigma, the curvature's as sigma^2) while the
+    // noise does not; narrowing, as a zero step would, only drowns it
+    // further. The next step that adapts sigma (update) brings it back
+    // within sigma0 * hi.
+    static void widen(const Eigen::VectorXd &sigma0, double abs_hi, Eigen::VectorXd &sigma) noexcept;
 
     // narrowest_i = sqrt(2 SE(H_ii) / |H_ii|) for a Hessian estimate and its
     // standard errors in the same units: 0 where the standard error is zero

@@ -141,7 +141,64 @@ static void test_sigma_adaptation_never_worse_on_the_2x2_lqr(void **state)
     npgpe_lqr_destroy(c.lqr);
 }
 
+typedef struct {
+    gsl_rng *rng; /* NULL: no noise */
+    double level, noise;
+} flat_ctx;
+
+/* A constant return, plus N(0, noise^2) if rng is set: nothing to find. */
+static double flat_return(const void *ctx, const double *theta)
+{
+    (void)theta;
+    const flat_ctx *f = ctx;
+    return f->level + (f->rng ? gsl_ran_gaussian_ziggurat(f->rng, f->noise) : 0.0);
+}
+
+/* Under noise a batch that carried no information widens sigma: on a
+ * constant objective with noise every gradient is noise, so most batches
+ * carry none, and after each such iteration sigma_i is exactly
+ * min(2 sigma_i, 10 sigma0_i) of the one before; no iteration takes it beyond
+ * 10 sigma0_i. With exact returns the same batches (all returns equal) leave
+ * sigma within sigma0: the widening needs a positive noise estimate. */
+static void test_a_batch_without_information_widens_sigma_under_noise(void **state)
+{
+    (void)state;
+    const double mu0[2] = {1.0, -2.0}, sigma0[2] = {0.1, 0.3};
+    flat_ctx f = {gsl_rng_alloc(gsl_rng_mt19937), 5.0, 1.0};
+    gsl_rng_set(f.rng, 21);
+    for (int noisy = 1; noisy >= 0; --noisy) {
+        npgpe *h = NULL;
+        assert_int_equal(npgpe_create_recommended(&h, 2, mu0, sigma0, 3), NPGPE_OK);
+        double before[2], after[2];
+        size_t widened = 0;
+        for (int it = 0; it < 60; ++it) {
+            assert_int_equal(npgpe_get_sigma(h, before), NPGPE_OK);
+            run_iteration(h, flat_return, noisy ? (const void *)&f : &(flat_ctx){NULL, 5.0, 0.0});
+            unsigned flags = 0;
+            double sd = 0.0;
+            assert_int_equal(npgpe_get_step_flags(h, &flags), NPGPE_OK);
+            if (npgpe_get_noise_estimate(h, &sd) != NPGPE_OK) /* no overdetermined fit yet */
+                sd = 0.0;
+            assert_int_equal(npgpe_get_sigma(h, after), NPGPE_OK);
+            for (int i = 0; i < 2; ++i) {
+                assert_true(after[i] <= (noisy ? 10.0 : 1.0) * sigma0[i]);
+                if (noisy && (flags & NPGPE_FLAG_NO_INFORMATION) && sd > 0.0)
+                    assert_true(after[i] == fmin(2.0 * before[i], 10.0 * sigma0[i]));
+            }
+            widened += after[0] > before[0] && (flags & NPGPE_FLAG_NO_INFORMATION);
+        }
+        print_message("%s: %zu iterations widened sigma\n", noisy ? "noisy" : "exact", widened);
+        if (noisy)
+            assert_true(widened >= 3); /* sigma0 to 10 sigma0 takes four doublings */
+        else
+            assert_int_equal(widened, 0);
+        npgpe_destroy(h);
+    }
+    gsl_rng_free(f.rng);
+}
+
 NPGPE_TEST_MAIN(
     cmocka_unit_test(test_sigma_narrows_no_further_than_its_curvature_noise_allows),
+    cmocka_unit_test(test_a_batch_without_information_widens_sigma_under_noise),
     cmocka_unit_test(test_sigma_adaptation_never_worse_on_the_2x2_lqr),
 )

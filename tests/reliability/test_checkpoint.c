@@ -876,11 +876,13 @@ static void test_version_4_blobs_go_on_asking_pairs_of_exact_returns(void **stat
 }
 
 /* A blob of version 5 or before was written by a library whose line search
- * shortened a failed step for exact returns down to the smallest step: its
- * handle goes on doing so (exact_shortenings 0, no limit), where a new handle
- * rejects the step after one shortened step has failed (1). The version-5
- * blob is the current one without the fields of version 6. */
-static void test_version_5_blobs_go_on_shortening_without_a_limit(void **state)
+ * shortened a failed step for exact returns down to the smallest step, and
+ * whose sigma adaptation narrowed sigma after a batch without information:
+ * its handle goes on doing both (exact_shortenings 0, no limit;
+ * uninformed_widening 0), where a new handle rejects the step after one
+ * shortened step has failed (1) and widens sigma under noise (1). The
+ * version-5 blob is the current one without the fields of version 6. */
+static void test_version_5_blobs_keep_their_librarys_search_and_sigma_rules(void **state)
 {
     (void)state;
     const config *c = &configs[ONE_EXACT_SAMPLE];
@@ -892,6 +894,7 @@ static void test_version_5_blobs_go_on_shortening_without_a_limit(void **state)
     blob_format F;
     assert_int_equal(blob_format_parse(blob, len, &F), 0);
     assert_int_equal(blob_value(&F, "exact_shortenings"), 1);
+    assert_int_equal(blob_value(&F, "uninformed_widening"), 1);
     blob_format_free(&F);
     const size_t len5 = as_older_version(blob, len, 5, "exact_shortenings");
     expect_document_describes(blob, len5, "version 5", h);
@@ -904,6 +907,7 @@ static void test_version_5_blobs_go_on_shortening_without_a_limit(void **state)
     assert_int_equal(blob_format_parse(blob, len, &F), 0);
     assert_int_equal(blob_value(&F, "exact_shortenings"), 0);
     assert_int_equal(blob_value(&F, "line_search.shortened"), 0);
+    assert_int_equal(blob_value(&F, "uninformed_widening"), 0);
     blob_format_free(&F);
     free(blob);
     npgpe_destroy(g);
@@ -1011,7 +1015,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_version_2_blobs_load_and_continue_bit_identically),
         cmocka_unit_test(test_the_format_document_describes_every_blob),
         cmocka_unit_test(test_version_4_blobs_go_on_asking_pairs_of_exact_returns),
-        cmocka_unit_test(test_version_5_blobs_go_on_shortening_without_a_limit),
+        cmocka_unit_test(test_version_5_blobs_keep_their_librarys_search_and_sigma_rules),
         cmocka_unit_test(test_wrong_version_is_corrupt),
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
         cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),
