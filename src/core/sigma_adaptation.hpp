@@ -8,9 +8,10 @@
 // regression fit; zeros when unknown). Below it the fitted curvature is
 // noise and the Newton step with it.
 // Near the optimum the Newton steps shrink and so does sigma, so that the
-// smoothing of J by the search distribution vanishes at convergence; sigma
-// never grows beyond sigma0 (hi = 1): growing after each long step took
-// samples of the 2x2 LQR into unstable gains, where runs diverged.
+// smoothing of J by the search distribution vanishes at convergence; long
+// steps never widen sigma beyond sigma0 (hi = 1): growing after each long
+// step took samples of the 2x2 LQR into unstable gains, where runs diverged
+// (batches without information widen it further, to wide sigma0: widen()).
 // Nor does sigma_i narrow below what its curvature estimate can bear: the
 // standard error of a score or regression estimate of H_ii grows at most as
 // sigma_i^-2 when sigma_i narrows (the return noise divided by sigma^2), so a

@@ -885,12 +885,9 @@ static void test_version_4_blobs_go_on_asking_pairs_of_exact_returns(void **stat
 static void test_version_5_blobs_keep_their_librarys_search_and_sigma_rules(void **state)
 {
     (void)state;
-    const config *c = &configs[ONE_EXACT_SAMPLE];
-    in_flight fl;
-    npgpe *h = make(c);
-    run_to_save_point(h, c, &fl);
+    npgpe *h = NULL;
     size_t len = 0;
-    unsigned char *blob = save(h, &len);
+    unsigned char *blob = saved_config(ONE_EXACT_SAMPLE, &h, &len);
     blob_format F;
     assert_int_equal(blob_format_parse(blob, len, &F), 0);
     assert_int_equal(blob_value(&F, "exact_shortenings"), 1);
