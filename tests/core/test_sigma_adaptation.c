@@ -165,6 +165,7 @@ static void test_a_batch_without_information_widens_sigma_under_noise(void **sta
     (void)state;
     const double mu0[2] = {1.0, -2.0}, sigma0[2] = {0.1, 0.3};
     flat_ctx f = {gsl_rng_alloc(gsl_rng_mt19937), 5.0, 1.0};
+    const flat_ctx exact = {NULL, 5.0, 0.0};
     gsl_rng_set(f.rng, 21);
     for (int noisy = 1; noisy >= 0; --noisy) {
         npgpe *h = NULL;
@@ -173,7 +174,7 @@ static void test_a_batch_without_information_widens_sigma_under_noise(void **sta
         size_t widened = 0;
         for (int it = 0; it < 60; ++it) {
             assert_int_equal(npgpe_get_sigma(h, before), NPGPE_OK);
-            run_iteration(h, flat_return, noisy ? (const void *)&f : &(flat_ctx){NULL, 5.0, 0.0});
+            run_iteration(h, flat_return, noisy ? &f : &exact);
             unsigned flags = 0;
             double sd = 0.0;
             assert_int_equal(npgpe_get_step_flags(h, &flags), NPGPE_OK);
