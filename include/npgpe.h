@@ -141,7 +141,7 @@ NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim
  * and a batch size it chooses; drive it with the ordinary loop
  *     while (npgpe_asks_left(h) > 0) { ask; evaluate; tell; }  npgpe_step(h);
  * It sets: the regression estimator (NPGPE_ESTIMATOR_REGRESSION) fitted on
- * the samples of a ring of 3 (dim+1)(dim+2)/2 past evaluations
+ * the samples of a ring of 6 (dim+1)(dim+2)/2 past evaluations
  * (npgpe_set_sample_reuse), antithetic sampling without double sampling (the
  * fit takes the batch whole), NPGPE_STEP_LINE_SEARCH with adaptive
  * candidate evaluations (npgpe_set_adaptive_sampling) and sigma adaptation

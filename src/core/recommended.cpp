@@ -12,7 +12,7 @@ std::size_t Recommended::batch_size(std::size_t dim) noexcept
 
 std::size_t Recommended::ring_size(std::size_t dim) noexcept
 {
-    return 3 * RegressionEstimator::coefficients(dim);
+    return 6 * RegressionEstimator::coefficients(dim);
 }
 
 npgpe_status Recommended::apply(Engine &e, Error &err)

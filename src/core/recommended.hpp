@@ -16,7 +16,10 @@ struct Recommended {
     // New evaluations per step: the smallest even number >= d + 1 (and >= 4,
     // so that antithetic pairs and double sampling fit).
     static std::size_t batch_size(std::size_t dim) noexcept;
-    // Samples kept for the fit: three times its coefficients.
+    // Samples kept for the fit: six times its coefficients. Near the optimum
+    // of a noisy objective the mean stays and the ring's samples stay near
+    // it, so the ring's size is what averages the noise out of the fit
+    // (docs/beyond-the-paper.md, "A ring of 6 p samples").
     static std::size_t ring_size(std::size_t dim) noexcept;
     // The largest dim the configuration accepts (the regression estimator's).
     static std::size_t max_dim() noexcept { return RegressionEstimator::max_dim; }

@@ -174,9 +174,9 @@ static void test_sigma_never_falls_below_its_noise_bound(void **state)
     noisy_free(&nq);
 }
 
-/* npgpe_create_recommended: its batch, its refusals, and that it reaches the
- * closed-form optimum of a deterministic quadratic in fewer than 2p returns,
- * its first step improving J from a single batch of fewer than p. */
+/* npgpe_create_recommended: its batch and ring, its refusals, and that it
+ * reaches the closed-form optimum of a deterministic quadratic in fewer than
+ * 2p returns, its first step improving J from a single batch of fewer than p. */
 static void test_recommended_handle_converges_on_a_quadratic(void **state)
 {
     (void)state;
@@ -190,6 +190,9 @@ static void test_recommended_handle_converges_on_a_quadratic(void **state)
     assert_int_equal(npgpe_create_recommended(&h, d, NULL, sigma0, 1), NPGPE_EINVAL);
     assert_int_equal(npgpe_create_recommended(&h, d, mu0, sigma0, 1), NPGPE_OK);
     assert_int_equal(npgpe_batch_size(h), 6); /* the smallest even number >= d + 1 */
+    double ring = 0.0; /* the header's ring of 6 (d+1)(d+2)/2 samples */
+    assert_int_equal(npgpe_get_option(h, NPGPE_OPTION_SAMPLE_REUSE, &ring), NPGPE_OK);
+    assert_true(ring == 6.0 * (double)p);
     double mu[4];
     /* One batch of 6 >= d + 2 gives the least-norm model; the line search
      * along its Newton direction accepts only a mean that improves J. */
