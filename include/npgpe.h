@@ -145,8 +145,8 @@ NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim
  * (npgpe_set_sample_reuse), antithetic sampling without double sampling (the
  * fit takes the batch whole), NPGPE_STEP_LINE_SEARCH with adaptive
  * candidate evaluations (npgpe_set_adaptive_sampling) and sigma adaptation
- * (npgpe_set_sigma_adaptation), bounded below by the noise, and
- * max_pending 128 (a whole phase may be asked at once). The
+ * (npgpe_set_sigma_adaptation), bounded below by the noise and shaped by
+ * the Hessian (npgpe_set_sigma_shape), and max_pending 128 (a whole phase may be asked at once). The
  * batch is the smallest even number >= max(dim + 1, 4): each step asks for
  * about dim new returns, or one sample once repeated evaluations have
  * shown the returns exact (see npgpe_set_adaptive_sampling); a step
@@ -208,7 +208,8 @@ typedef enum {
     NPGPE_OPTION_BASELINE_SPLIT = 12,        /**< npgpe_set_baseline_split; default 1 */
     NPGPE_OPTION_SAMPLE_REUSE = 13,          /**< npgpe_set_sample_reuse; default 0 */
     NPGPE_OPTION_ADAPTIVE_SAMPLING = 14,     /**< npgpe_set_adaptive_sampling; default 0 */
-    NPGPE_OPTION_STEP_WORK = 15              /**< npgpe_set_step_work; default 0 */
+    NPGPE_OPTION_STEP_WORK = 15,             /**< npgpe_set_step_work; default 0 */
+    NPGPE_OPTION_SIGMA_SHAPE = 16            /**< npgpe_set_sigma_shape; default 0 */
 } npgpe_option;
 
 /**
@@ -365,6 +366,27 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * did.)
  */
 NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
+
+/**
+ * Sigma shaped by the Hessian, default off, Newton only (NPGPE_ESTATE for
+ * other methods); it acts where sigma adaptation does (npgpe_set_sigma_adaptation
+ * on, and a step whose estimate has a Hessian). After each such step every
+ * sigma_i whose curvature estimate clears twice its standard error,
+ * |H_ii| > 2 SE(H_ii), is multiplied by clamp((g / (|H_ii| sigma_i^2))^(1/4),
+ * 1/2, 2), g the geometric mean of |H_jj| sigma_j^2 over those coordinates
+ * (nothing changes with fewer than two): sigma moves half way, in log,
+ * towards the shape sigma_i proportional to |H_ii|^(-1/2), the diagonal of
+ * (-H)^(-1) up to scale, at which every coordinate's curvature signal
+ * 1/2 |H_ii| sigma_i^2 is the same. Use it when one initial sigma serves
+ * parameters of different scales: the flat ones then get a curvature signal,
+ * the steep ones a model that fits. It changes the ratios of sigma alone,
+ * never its overall width: the geometric mean of sigma_i / sigma0_i stays at
+ * most 1 (sigma scaled down to it), and each sigma_i within [its lower
+ * bounds of npgpe_set_sigma_adaptation, 100 sigma0_i], so that sigma never
+ * diverges; a single sigma_i may widen beyond its initial value. Checkpoints
+ * of format version 7 store it; older ones load with it off.
+ */
+NPGPE_API npgpe_status npgpe_set_sigma_shape(npgpe *h, int on);
 
 /**
  * Safeguard of the Newton step (Newton only; NPGPE_ESTATE for other methods).

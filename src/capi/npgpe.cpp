@@ -180,6 +180,7 @@ npgpe_status npgpe_set_estimator(npgpe *h, npgpe_estimator e) { return set_optio
 npgpe_status npgpe_set_step_control(npgpe *h, npgpe_step_control c) { return set_option(h, NPGPE_OPTION_STEP_CONTROL, raw_enum(c)); }
 npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m) { return set_option(h, NPGPE_OPTION_CANDIDATE_EVALUATIONS, double(m)); }
 npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on) { return set_option(h, NPGPE_OPTION_SIGMA_ADAPTATION, on != 0); }
+npgpe_status npgpe_set_sigma_shape(npgpe *h, int on) { return set_option(h, NPGPE_OPTION_SIGMA_SHAPE, on != 0); }
 npgpe_status npgpe_set_safeguard(npgpe *h, npgpe_safeguard s) { return set_option(h, NPGPE_OPTION_SAFEGUARD, raw_enum(s)); }
 npgpe_status npgpe_set_baseline_split(npgpe *h, int on) { return set_option(h, NPGPE_OPTION_BASELINE_SPLIT, on != 0); }
 npgpe_status npgpe_set_sample_reuse(npgpe *h, size_t m) { return set_option(h, NPGPE_OPTION_SAMPLE_REUSE, double(m)); }

@@ -135,6 +135,9 @@ void Engine::fields(Io &io)
         exact_shortenings_ = 0; // the libraries of versions 1 to 5 shortened down to min_t
         uninformed_widening_ = false; // and narrowed sigma after a batch without information
     }
+
+    // Version 7: sigma shaped by the Hessian (options.sigma_shape).
+    options_fields(io, o, OptionBlob::TAIL);
 }
 
 // The ring of reused samples, the noise estimate, the noise floor of sigma

@@ -310,9 +310,10 @@ void Engine::accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd
 }
 
 // mu += move, then sigma adaptation, bounded by the curvature estimate behind
-// the move and its standard errors (same units; empty for PGPE), or widened
-// after a batch without information (widens_uninformed); nothing changes if
-// the new mean would leave the representable range.
+// the move and its standard errors (same units; empty for PGPE) and shaped
+// by it (options.sigma_shape), or widened after a batch without information
+// (widens_uninformed); nothing changes if the new mean would leave the
+// representable range.
 npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, const Eigen::MatrixXd &hess,
                                const Eigen::MatrixXd &hess_se, Error &err) noexcept
 {
@@ -333,7 +334,11 @@ npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, cons
         SigmaAdaptation::noise_floor(noise_.sd(), floor_factor_, sigma0_, floor_);
         if (hess.rows() == dist_.mu.size())
             SigmaAdaptation::shrink_limit(hess, hess_se, narrowest_);
-        SigmaAdaptation::update(move, sigma0_, floor_, narrowest_, min_sigma, max_sigma, dist_.sigma);
+        const bool shaped = opt_.sigma_shape && hess.rows() == dist_.mu.size();
+        SigmaAdaptation::update(move, sigma0_, floor_, narrowest_, min_sigma, max_sigma,
+                                shaped ? SigmaAdaptation::shape_hi : SigmaAdaptation::hi, dist_.sigma);
+        if (shaped)
+            SigmaAdaptation::shape(hess, hess_se, sigma0_, floor_, min_sigma, max_sigma, dist_.sigma);
     }
     return NPGPE_OK;
 }

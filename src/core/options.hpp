@@ -15,7 +15,7 @@ namespace libnpgpe {
 
 enum class OptionKind { REAL, FLAG, COUNT, BASELINE, ENUM };
 // Where a checkpoint stores an option (core/options.def).
-enum class OptionBlob { SHAPE, HEAD, SAFEGUARD, REUSE };
+enum class OptionBlob { SHAPE, HEAD, SAFEGUARD, REUSE, TAIL };
 
 constexpr unsigned method_bit(npgpe_method m) noexcept { return 1u << static_cast<unsigned>(m); }
 constexpr unsigned ALL_METHODS = 7u, NEWTON_ONLY = 4u, NOT_NEWTON = 3u;

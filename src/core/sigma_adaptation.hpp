@@ -20,6 +20,17 @@
 // already lost in its noise, sigma widens back towards sigma0): far from the
 // optimum, where short steps come from noisy estimates rather than from
 // being close, narrowing would only make the next estimates noisier.
+//
+// Shaped by the Hessian (NPGPE_OPTION_SIGMA_SHAPE, shape()): after the rule
+// above, each sigma_i moves half way (in log) towards the shape
+// sigma_i ∝ |H_ii|^(-1/2), the diagonal of (-H)^-1 up to scale, at which
+// every coordinate's curvature signal 1/2 |H_ii| sigma_i^2 is the same, as
+// CMA-ES's covariance learns the inverse Hessian. A single sigma0 for
+// parameters of different scales then no longer leaves the flat ones with
+// no curvature signal and the steep ones with a misfitting model. The
+// shape changes the ratios alone: the geometric mean of sigma_i / sigma0_i
+// stays at most hi, each sigma_i within [its lower bound, shape_hi sigma0_i],
+// so that it never diverges.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,13 +41,28 @@ struct SigmaAdaptation {
     static constexpr double target = 1.0, lo = 1e-3, hi = 1.0;
     // The widest sigma batches without information reach, in units of sigma0.
     static constexpr double wide = 10.0;
+    // The widest a sigma_i shaped by the Hessian grows, in units of sigma0_i.
+    static constexpr double shape_hi = 100.0;
 
     // Adapts sigma in place; sigma0 the initial sigma, noise_floor the
     // lower bound of each sigma_i the noise sets (capped at sigma0 * hi),
-    // narrowest the smallest factor each sigma_i may take (shrink_limit()).
+    // narrowest the smallest factor each sigma_i may take (shrink_limit()),
+    // top the widest sigma_i in units of sigma0_i (hi, or shape_hi when
+    // shape() follows).
     static void update(const Eigen::VectorXd &step, const Eigen::VectorXd &sigma0,
                        const Eigen::VectorXd &noise_floor, const Eigen::VectorXd &narrowest,
-                       double abs_lo, double abs_hi, Eigen::VectorXd &sigma) noexcept;
+                       double abs_lo, double abs_hi, double top, Eigen::VectorXd &sigma) noexcept;
+
+    // After update(top = shape_hi): each sigma_i whose curvature is known,
+    // |H_ii| > 2 SE(H_ii) (H and its standard errors in the same units),
+    // times clamp((g / (|H_ii| sigma_i^2))^(1/4), 1/2, 2), g the geometric
+    // mean of |H_jj| sigma_j^2 over those coordinates (none changes with
+    // fewer than two); then all of sigma scaled down so that the geometric
+    // mean of sigma_i / sigma0_i is at most hi; then each sigma_i clamped
+    // to the bounds of update (top = shape_hi).
+    static void shape(const Eigen::MatrixXd &hess, const Eigen::MatrixXd &hess_se, const Eigen::VectorXd &sigma0,
+                      const Eigen::VectorXd &noise_floor, double abs_lo, double abs_hi,
+                      Eigen::VectorXd &sigma) noexcept;
 
     // After a batch whose estimates carried no information under noise
     // (NPGPE_FLAG_NO_INFORMATION): sigma doubles, up to wide * sigma0 (and

@@ -15,7 +15,7 @@
 
 #include "helpers.h"
 
-#define OPTIONS 16
+#define OPTIONS 17
 #define D 2
 #define BATCH 12 /* >= (D+1)(D+2)/2 = 6: the regression estimator is allowed */
 
@@ -23,7 +23,7 @@ static const char *const names[OPTIONS] = {
     "step_size", "gradient_baseline", "hessian_baseline", "double_sampling", "antithetic",
     "max_pending", "eigen_floor", "estimator", "step_control", "sigma_adaptation",
     "candidate_evaluations", "safeguard", "baseline_split", "sample_reuse", "adaptive_sampling",
-    "step_work",
+    "step_work", "sigma_shape",
 };
 
 /* The defaults of npgpe.h for a handle of batch size BATCH (an option that
@@ -47,6 +47,7 @@ static double documented_default(npgpe_method m, int o)
     case NPGPE_OPTION_SAMPLE_REUSE: return 0;
     case NPGPE_OPTION_ADAPTIVE_SAMPLING: return 0;
     case NPGPE_OPTION_STEP_WORK: return 0;
+    case NPGPE_OPTION_SIGMA_SHAPE: return 0;
     }
     return NAN;
 }
@@ -109,7 +110,8 @@ static void test_getters_return_what_the_typed_setters_set(void **state)
     assert_int_equal(npgpe_set_sample_reuse(h, 40), NPGPE_OK);
     assert_int_equal(npgpe_set_adaptive_sampling(h, 1), NPGPE_OK);
     assert_int_equal(npgpe_set_step_work(h, 5000), NPGPE_OK);
-    const double want[OPTIONS] = {1.0, 0, 0, 0, 1, 6, 0.25, 1, 2, 1, 3, 1, 0, 40, 1, 5000};
+    assert_int_equal(npgpe_set_sigma_shape(h, 3), NPGPE_OK); /* any nonzero int is on */
+    const double want[OPTIONS] = {1.0, 0, 0, 0, 1, 6, 0.25, 1, 2, 1, 3, 1, 0, 40, 1, 5000, 1};
     for (int o = 0; o < OPTIONS; ++o)
         if (get(h, o) != want[o])
             fail_msg("%s reads %g after its setter set %g", names[o], get(h, o), want[o]);
@@ -154,6 +156,7 @@ static void test_set_option_is_the_typed_setter(void **state)
         {NPGPE_OPTION_MAX_PENDING, 16777217, NPGPE_EINVAL},
         {NPGPE_OPTION_STEP_WORK, 1073741825.0, NPGPE_EINVAL}, /* above 2^30 */
         {NPGPE_OPTION_STEP_WORK, 0.5, NPGPE_EINVAL},
+        {NPGPE_OPTION_SIGMA_SHAPE, 0.5, NPGPE_EINVAL},
         {OPTIONS, 0, NPGPE_EINVAL},
         {-1, 0, NPGPE_EINVAL},
     };

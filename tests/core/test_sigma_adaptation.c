@@ -1,6 +1,7 @@
 /* Sigma adaptation bounded by the statistics of the step: sigma narrows only
- * as far as its curvature estimate stays clear of its noise, and adapting
- * never takes a bundled LQR run away from its optimum. */
+ * as far as its curvature estimate stays clear of its noise, adapting never
+ * takes a bundled LQR run away from its optimum, and sigma shaped by the
+ * Hessian takes the shape of its inverse square root. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -198,8 +199,58 @@ static void test_a_batch_without_information_widens_sigma_under_noise(void **sta
     gsl_rng_free(f.rng);
 }
 
+/* J = -(theta_0 - 1)^2 - 100 (theta_1 - 1)^2, exact: H = diag(-2, -200). */
+static double scaled_bowl_return(const void *ctx, const double *theta)
+{
+    (void)ctx;
+    return -(theta[0] - 1.0) * (theta[0] - 1.0) - 100.0 * (theta[1] - 1.0) * (theta[1] - 1.0);
+}
+
+/* Sigma shaped by the Hessian (npgpe_set_sigma_shape, on in the recommended
+ * handle) goes to the shape sigma_i ∝ |H_ii|^(-1/2): from sigma0 = (0.5, 0.5)
+ * the ratio sigma_0 / sigma_1 approaches sqrt(200 / 2) = 10 from below, the
+ * distance of its log to log 10 halving with each step that shapes it, and
+ * never passes it; unshaped, the ratio stays 1. Either way the mean reaches
+ * the optimum. */
+static void test_sigma_shaped_by_the_hessian_takes_its_inverse_square_root(void **state)
+{
+    (void)state;
+    const double mu0[2] = {3.0, -2.0}, sigma0[2] = {0.5, 0.5};
+    for (int shaped = 1; shaped >= 0; --shaped) {
+        npgpe *h = NULL;
+        assert_int_equal(npgpe_create_recommended(&h, 2, mu0, sigma0, 9), NPGPE_OK);
+        double on = -1.0;
+        assert_int_equal(npgpe_get_option(h, NPGPE_OPTION_SIGMA_SHAPE, &on), NPGPE_OK);
+        assert_true(on == 1.0);
+        assert_int_equal(npgpe_set_sigma_shape(h, shaped), NPGPE_OK);
+        double sigma[2], mu[2], largest = 0.0;
+        while (npgpe_iteration(h) < 20) {
+            run_iteration(h, scaled_bowl_return, NULL);
+            assert_int_equal(npgpe_get_sigma(h, sigma), NPGPE_OK);
+            const double ratio = sigma[0] / sigma[1];
+            if (shaped)
+                assert_true(ratio >= 1.0 && ratio <= 10.0 * (1.0 + 1e-9));
+            else
+                assert_true(ratio == 1.0);
+            largest = fmax(largest, ratio);
+            for (int i = 0; i < 2; ++i)
+                assert_true(sigma[i] <= 100.0 * sigma0[i] && sigma[i] >= 1e-3 * sigma0[i]);
+        }
+        /* 10^(1 - 2^-k) after k shaping steps, 9.82 after 7; the narrowing
+         * of sigma as the mean converges then takes sigma_1 to its lower
+         * bound, 1e-3 sigma0, where the ratio can only fall. */
+        if (shaped)
+            assert_true(largest >= 9.8);
+        assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
+        assert_true(fabs(mu[0] - 1.0) < 1e-6 && fabs(mu[1] - 1.0) < 1e-6);
+        print_message("%s: largest ratio %.4f\n", shaped ? "shaped" : "unshaped", largest);
+        npgpe_destroy(h);
+    }
+}
+
 NPGPE_TEST_MAIN(
     cmocka_unit_test(test_sigma_narrows_no_further_than_its_curvature_noise_allows),
     cmocka_unit_test(test_a_batch_without_information_widens_sigma_under_noise),
     cmocka_unit_test(test_sigma_adaptation_never_worse_on_the_2x2_lqr),
+    cmocka_unit_test(test_sigma_shaped_by_the_hessian_takes_its_inverse_square_root),
 )

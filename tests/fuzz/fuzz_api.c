@@ -112,7 +112,7 @@ static size_t snapshot(const npgpe *h, unsigned char *buf)
 
 /* What a handle shows of itself when it cannot be saved: its options, the
  * asks left and the samples pending. */
-#define OPTIONS (NPGPE_OPTION_STEP_WORK + 1) /* the last option of npgpe.h */
+#define OPTIONS (NPGPE_OPTION_SIGMA_SHAPE + 1) /* the last option of npgpe.h */
 #define SHOWN (OPTIONS + 2)
 static void shown(const npgpe *h, double *out)
 {

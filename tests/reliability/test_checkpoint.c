@@ -88,7 +88,7 @@ static const config configs[] = {
      NPGPE_STEP_TRUST_REGION, 2, 1, 3, 0x2},
     {"Newton trust region, saved in a batch", NPGPE_NEWTON, 3, 12, 0, NPGPE_BASELINE_OPTIMAL,
      NPGPE_BASELINE_OPTIMAL, 1, 0, 1, NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_TRUST_REGION, 1, 6, 7, 0x1e},
-    {"Newton regression, sample reuse, line search, adaptive sampling, saved in a batch", NPGPE_NEWTON,
+    {"Newton regression, sample reuse, line search, adaptive sampling, sigma shaping, saved in a batch", NPGPE_NEWTON,
      3, 4, 0, NPGPE_BASELINE_OPTIMAL, NPGPE_BASELINE_OPTIMAL, 1, 1, 1, NPGPE_ESTIMATOR_REGRESSION,
      NPGPE_STEP_LINE_SEARCH, 1, 9, 3, 0x5},
     {"Newton regression, sample reuse, trust region, saved after a full ring", NPGPE_NEWTON, 2, 4, 0,
@@ -157,6 +157,8 @@ static npgpe *make(const config *c)
             assert_int_equal(npgpe_set_sample_reuse(h, (c->dim + 1) * (c->dim + 2)), NPGPE_OK);
         if (strstr(c->name, "adaptive sampling"))
             assert_int_equal(npgpe_set_adaptive_sampling(h, 1), NPGPE_OK);
+        if (strstr(c->name, "sigma shaping"))
+            assert_int_equal(npgpe_set_sigma_shape(h, 1), NPGPE_OK);
         assert_int_equal(npgpe_set_estimator(h, c->estimator), NPGPE_OK);
         assert_int_equal(npgpe_set_step_control(h, c->step_control), NPGPE_OK);
         assert_int_equal(npgpe_set_candidate_evaluations(h, c->candidate_evaluations), NPGPE_OK);
@@ -635,7 +637,7 @@ static void test_wrong_version_is_corrupt(void **state)
     (void)state;
     size_t len = 0;
     unsigned char *blob = rich_blob(&len, 5);
-    const uint32_t versions[] = {0, 7, 8, 0x7fffffffu, 0xffffffffu}; /* 1 to 6 are read */
+    const uint32_t versions[] = {0, 8, 9, 0x7fffffffu, 0xffffffffu}; /* 1 to 7 are read */
     for (size_t k = 0; k < 5; ++k) {
         put_u32(blob + BLOB_VERSION, versions[k]);
         fix_crc(blob, len);
@@ -911,6 +913,39 @@ static void test_version_5_blobs_keep_their_librarys_search_and_sigma_rules(void
     npgpe_destroy(h);
 }
 
+/* A blob of version 6 or before was written by a library without sigma
+ * shaping: its handle loads with the option off (adapting sigma as that
+ * library did), where the current blob of the same state keeps it on. The
+ * version-6 blob is the current one without options.sigma_shape, the
+ * field version 7 added last. */
+static void test_version_6_blobs_load_without_sigma_shaping(void **state)
+{
+    (void)state;
+    npgpe *h = NULL;
+    size_t len = 0;
+    unsigned char *blob = saved_config(
+        config_named("Newton regression, sample reuse, line search, adaptive sampling, sigma shaping, saved in a batch"),
+        &h, &len);
+    double on = -1.0;
+    npgpe *k = NULL;
+    assert_int_equal(npgpe_load(&k, blob, len), NPGPE_OK);
+    assert_int_equal(npgpe_get_option(k, NPGPE_OPTION_SIGMA_SHAPE, &on), NPGPE_OK);
+    assert_true(on == 1.0);
+    npgpe_destroy(k);
+
+    const size_t len6 = as_older_version(blob, len, 6, "options.sigma_shape");
+    assert_int_equal(len6, len - 1); /* one flag byte */
+    expect_document_describes(blob, len6, "version 6", h);
+    npgpe *g = NULL;
+    assert_int_equal(npgpe_load(&g, blob, len6), NPGPE_OK);
+    assert_int_equal(npgpe_get_option(g, NPGPE_OPTION_SIGMA_SHAPE, &on), NPGPE_OK);
+    assert_true(on == 0.0);
+    assert_int_equal(npgpe_asks_left(g), npgpe_asks_left(h));
+    free(blob);
+    npgpe_destroy(g);
+    npgpe_destroy(h);
+}
+
 /* Every byte set to 0x00, 0xff and incremented, checksum recomputed: load
  * refuses it or builds a handle that works, saves and loads again. */
 static void test_mutated_blobs_with_valid_checksums_never_break_a_handle(void **state)
@@ -1013,6 +1048,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_the_format_document_describes_every_blob),
         cmocka_unit_test(test_version_4_blobs_go_on_asking_pairs_of_exact_returns),
         cmocka_unit_test(test_version_5_blobs_keep_their_librarys_search_and_sigma_rules),
+        cmocka_unit_test(test_version_6_blobs_load_without_sigma_shaping),
         cmocka_unit_test(test_wrong_version_is_corrupt),
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
         cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),

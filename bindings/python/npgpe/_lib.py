@@ -58,6 +58,7 @@ PROTOTYPES = {
     'npgpe_get_noise_estimate': (enum_t, [handle, P(c_double)]),
     'npgpe_set_candidate_evaluations': (enum_t, [handle, c_size_t]),
     'npgpe_set_sigma_adaptation': (enum_t, [handle, c_int]),
+    'npgpe_set_sigma_shape': (enum_t, [handle, c_int]),
     'npgpe_set_option': (enum_t, [handle, enum_t, c_double]),
     'npgpe_get_option': (enum_t, [handle, enum_t, P(c_double)]),
     'npgpe_option_info': (enum_t, [enum_t, enum_t, P(c_char_p), P(c_double), P(c_double),

@@ -21,7 +21,7 @@ Option = c_enum('Option', 'npgpe_option: the options of Optimizer.set_option / g
                 __name__, STEP_SIZE=0, GRADIENT_BASELINE=1, HESSIAN_BASELINE=2, DOUBLE_SAMPLING=3,
                 ANTITHETIC=4, MAX_PENDING=5, EIGEN_FLOOR=6, ESTIMATOR=7, STEP_CONTROL=8,
                 SIGMA_ADAPTATION=9, CANDIDATE_EVALUATIONS=10, SAFEGUARD=11, BASELINE_SPLIT=12,
-                SAMPLE_REUSE=13, ADAPTIVE_SAMPLING=14, STEP_WORK=15)
+                SAMPLE_REUSE=13, ADAPTIVE_SAMPLING=14, STEP_WORK=15, SIGMA_SHAPE=16)
 StopReason = c_enum('StopReason',
                     'npgpe_stop_reason: why Optimizer.should_stop() says a run is over.',
                     __name__, NONE=0, MAX_EVALUATIONS=1, TARGET=2, XTOL=3, NO_PROGRESS=4)
@@ -467,7 +467,7 @@ def version_string():
 _OPTION_SETTERS = dict(
     step_size=float, gradient_baseline=Baseline, hessian_baseline=Baseline, double_sampling=_on,
     antithetic=_on, max_pending=int, eigen_floor=float, estimator=Estimator,
-    step_control=StepControl, candidate_evaluations=int, sigma_adaptation=_on,
+    step_control=StepControl, candidate_evaluations=int, sigma_adaptation=_on, sigma_shape=_on,
     safeguard=Safeguard, baseline_split=_on, adaptive_sampling=_on,
     sample_reuse=lambda m: _integer(m, 'sample_reuse'), step_work=lambda w: _integer(w, 'step_work'))
 for _name, _convert in _OPTION_SETTERS.items():

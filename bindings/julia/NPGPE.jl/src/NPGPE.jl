@@ -31,6 +31,7 @@ export Optimizer, NPGPEError, ask!, tell!, step!, ask_batch!, tell_batch!, disca
        StepControl, STEP_UNIT, STEP_LINE_SEARCH, STEP_TRUST_REGION, Status,
        Safeguard, SAFEGUARD_NOISE, SAFEGUARD_PAPER, gradient_stderr, hessian_stderr,
        recommended, noise_estimate, set_sample_reuse!, set_adaptive_sampling!, set_step_work!,
+       set_sigma_shape!,
        StopReason, STOP_NONE, STOP_MAX_EVALUATIONS, STOP_TARGET, STOP_XTOL, STOP_NO_PROGRESS,
        should_stop, evaluations, best, bounds, run!, set_max_evaluations!, set_target_return!,
        set_xtol!, set_no_progress_iterations!, set_bounds!, max_evaluations, target_return,
@@ -38,7 +39,7 @@ export Optimizer, NPGPEError, ask!, tell!, step!, ask_batch!, tell_batch!, disca
        OPTION_STEP_SIZE, OPTION_GRADIENT_BASELINE, OPTION_HESSIAN_BASELINE, OPTION_DOUBLE_SAMPLING,
        OPTION_ANTITHETIC, OPTION_MAX_PENDING, OPTION_EIGEN_FLOOR, OPTION_ESTIMATOR, OPTION_STEP_CONTROL,
        OPTION_SIGMA_ADAPTATION, OPTION_CANDIDATE_EVALUATIONS, OPTION_SAFEGUARD, OPTION_BASELINE_SPLIT,
-       OPTION_SAMPLE_REUSE, OPTION_ADAPTIVE_SAMPLING, OPTION_STEP_WORK
+       OPTION_SAMPLE_REUSE, OPTION_ADAPTIVE_SAMPLING, OPTION_STEP_WORK, OPTION_SIGMA_SHAPE
 
 const ABI_MAJOR = 1
 # The SONAME: ABI 1 whatever the release. When NPGPE_LIBRARY names a file,
@@ -81,6 +82,7 @@ end
     OPTION_SAMPLE_REUSE = 13
     OPTION_ADAPTIVE_SAMPLING = 14
     OPTION_STEP_WORK = 15
+    OPTION_SIGMA_SHAPE = 16
 end
 @enum StopReason::Cint begin
     STOP_NONE = 0
@@ -156,7 +158,7 @@ Owns an `npgpe *` handle, released by `close(opt)` or the finalizer.
 Options (before the first ask of a batch): `step_size`, `gradient_baseline`,
 `hessian_baseline`, `double_sampling`, `antithetic`, `max_pending`,
 `eigen_floor`, `estimator`, `step_control`, `candidate_evaluations`,
-`sigma_adaptation`, `safeguard`, `baseline_split`, and the stop criteria and bounds `max_evaluations`,
+`sigma_adaptation`, `sigma_shape`, `safeguard`, `baseline_split`, and the stop criteria and bounds `max_evaluations`,
 `target_return`, `xtol`, `no_progress_iterations`, `bounds` (a pair
 `(lower, upper)`); each is also a `set_<name>!(opt, value)` function.
 With `minimize=true` the values told (and `best`, `target_return`) are costs.
@@ -329,6 +331,9 @@ set_candidate_evaluations!(opt::Optimizer, m::Integer) = check(opt,
 set_sigma_adaptation!(opt::Optimizer, on::Bool) = check(opt,
     ccall((:npgpe_set_sigma_adaptation, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, on),
     :npgpe_set_sigma_adaptation)
+set_sigma_shape!(opt::Optimizer, on::Bool) = check(opt,
+    ccall((:npgpe_set_sigma_shape, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, on),
+    :npgpe_set_sigma_shape)
 set_safeguard!(opt::Optimizer, s::Safeguard) = check(opt,
     ccall((:npgpe_set_safeguard, libnpgpe), Cint, (Ptr{Cvoid}, Cint), opt, Cint(s)),
     :npgpe_set_safeguard)
@@ -380,7 +385,8 @@ const SETTERS = Dict{Symbol,Function}(
     :antithetic => set_antithetic!, :max_pending => set_max_pending!,
     :eigen_floor => set_eigen_floor!, :estimator => set_estimator!,
     :step_control => set_step_control!, :candidate_evaluations => set_candidate_evaluations!,
-    :sigma_adaptation => set_sigma_adaptation!, :safeguard => set_safeguard!,
+    :sigma_adaptation => set_sigma_adaptation!, :sigma_shape => set_sigma_shape!,
+    :safeguard => set_safeguard!,
     :baseline_split => set_baseline_split!, :sample_reuse => set_sample_reuse!,
     :adaptive_sampling => set_adaptive_sampling!, :step_work => set_step_work!,
     :max_evaluations => (o, v) -> set_max_evaluations!(o, v),
