@@ -145,8 +145,8 @@ NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim
  * (npgpe_set_sample_reuse), antithetic sampling without double sampling (the
  * fit takes the batch whole), NPGPE_STEP_LINE_SEARCH with adaptive
  * candidate evaluations (npgpe_set_adaptive_sampling) and sigma adaptation
- * (npgpe_set_sigma_adaptation), bounded below by the noise and shaped by
- * the Hessian (npgpe_set_sigma_shape), and max_pending 128 (a whole phase may be asked at once). The
+ * (npgpe_set_sigma_adaptation), bounded below by the noise, and
+ * max_pending 128 (a whole phase may be asked at once). The
  * batch is the smallest even number >= max(dim + 1, 4): each step asks for
  * about dim new returns, or one sample once repeated evaluations have
  * shown the returns exact (see npgpe_set_adaptive_sampling); a step
@@ -341,8 +341,9 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * the length of the step just taken in units of sigma, and kept within
  * [1e-3, 1] times its initial value: long steps never widen it beyond the
  * initial sigma, where it would reach regions (unstable gains) the host did
- * not ask to explore. Short steps (near the optimum) narrow the search, long ones
- * widen it again. Under the regression estimator sigma_i also stays above
+ * not ask to explore (shaping, npgpe_set_sigma_shape, may widen a single
+ * sigma_i beyond it while narrowing others). Short steps (near the optimum)
+ * narrow the search, long ones widen it again. Under the regression estimator sigma_i also stays above
  * its noise floor min(sqrt(2 s / max(|H_ii| - 2 SE(H_ii), 0)), sigma0_i), s the
  * noise estimate (npgpe_get_noise_estimate), H the last fit's Hessian and SE
  * its standard error from the residuals: below it the curvature signal
@@ -383,8 +384,14 @@ NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
  * never its overall width: the geometric mean of sigma_i / sigma0_i stays at
  * most 1 (sigma scaled down to it), and each sigma_i within [its lower
  * bounds of npgpe_set_sigma_adaptation, 100 sigma0_i], so that sigma never
- * diverges; a single sigma_i may widen beyond its initial value. Checkpoints
- * of format version 7 store it; older ones load with it off.
+ * diverges; a single sigma_i may widen beyond its initial value. Measured
+ * (docs/beyond-the-paper.md, "Sigma shaped by the Hessian"): on the
+ * recommended handle it wins and loses rows of the benchmark against its
+ * peers in about equal numbers, so npgpe_create_recommended leaves it off;
+ * with the score estimator under noise it follows the noise of the
+ * diagonal's estimates (the noisy 2x2 LQR converged in 4 of 20 runs against
+ * 16 without). Checkpoints of format version 7 store it; older ones load
+ * with it off.
  */
 NPGPE_API npgpe_status npgpe_set_sigma_shape(npgpe *h, int on);
 

@@ -35,9 +35,7 @@ npgpe_status Recommended::apply(Engine &e, Error &err)
         return s;
     if (npgpe_status s = e.set_option(NPGPE_OPTION_ADAPTIVE_SAMPLING, 1, err))
         return s;
-    if (npgpe_status s = e.set_option(NPGPE_OPTION_SIGMA_ADAPTATION, 1, err))
-        return s;
-    return e.set_option(NPGPE_OPTION_SIGMA_SHAPE, 1, err);
+    return e.set_option(NPGPE_OPTION_SIGMA_ADAPTATION, 1, err);
 }
 
 } // namespace libnpgpe

@@ -6,7 +6,7 @@ bundled LQR and on the quadrotor, each deterministic and noisy. Every method
 gets the same x0, the same initial step (libnpgpe's and CMA-ES's sigma0,
 BOBYQA's initial trust radius), the same evaluation budget and the same seeds.
 
-    bench_peers.py LIBNPGPE.so [--seeds N] [--npgpe baseline|recommended|both]
+    bench_peers.py LIBNPGPE.so [--seeds N] [--npgpe baseline|recommended|shaped|both]
                    [--only TEXT,...] [--noisy both|no|only] [--methods LIST]
                    [--budget E]
 
@@ -22,7 +22,9 @@ rows give the median true cost -R of that point instead, both ways.
 
 libnpgpe "baseline" is the configuration the library offered before sample
 reuse: Newton, regression estimator, antithetic pairs, line search, sigma
-adaptation, batch 2 (1 + d(d+1)/2); "recommended" is npgpe_create_recommended.
+adaptation, batch 2 (1 + d(d+1)/2); "recommended" is npgpe_create_recommended;
+"shaped" is npgpe_create_recommended with sigma shaped by the Hessian
+(npgpe_set_sigma_shape).
 Functions are minimized; libnpgpe maximizes -f.
 """
 import argparse
@@ -195,10 +197,11 @@ class Npgpe:
         dp, vp, u64p = C.POINTER(C.c_double), C.c_void_p, C.POINTER(C.c_uint64)
         lib.npgpe_create.argtypes = [C.POINTER(vp), C.c_int, C.c_size_t, dp, dp, C.c_size_t, C.c_uint64]
         self.recommended = hasattr(lib, "npgpe_create_recommended")
+        self.shaped = hasattr(lib, "npgpe_set_sigma_shape")
         if self.recommended:
             lib.npgpe_create_recommended.argtypes = [C.POINTER(vp), C.c_size_t, dp, dp, C.c_uint64]
         for f in ("npgpe_set_antithetic", "npgpe_set_estimator", "npgpe_set_step_control",
-                  "npgpe_set_sigma_adaptation"):
+                  "npgpe_set_sigma_adaptation") + (("npgpe_set_sigma_shape",) if self.shaped else ()):
             getattr(lib, f).argtypes = [vp, C.c_int]
         lib.npgpe_destroy.argtypes = [vp]
         lib.npgpe_asks_left.argtypes = [vp]
@@ -216,8 +219,10 @@ class Npgpe:
         lib, d, h = self.lib, inst.dim, C.c_void_p()
         _, mu0 = arr(inst.x0)
         _, sig = arr(np.full(d, inst.step))
-        if config == "recommended":
+        if config in ("recommended", "shaped"):
             assert lib.npgpe_create_recommended(C.byref(h), d, mu0, sig, seed) == 0
+            if config == "shaped":
+                assert lib.npgpe_set_sigma_shape(h, 1) == 0
         else:
             batch = 2 * (1 + d * (d + 1) // 2)
             assert lib.npgpe_create(C.byref(h), 2, d, mu0, sig, batch, seed) == 0
@@ -291,7 +296,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("lib")
     ap.add_argument("--seeds", type=int, default=15)
-    ap.add_argument("--npgpe", choices=("baseline", "recommended", "both"), default="both")
+    ap.add_argument("--npgpe", choices=("baseline", "recommended", "shaped", "both"), default="both")
     ap.add_argument("--methods", default="npgpe,cmaes,bobyqa")
     ap.add_argument("--only", default="", help="comma-separated parts of instance names")
     ap.add_argument("--noisy", choices=("both", "no", "only"), default="both")
@@ -301,9 +306,9 @@ def main():
     methods = []
     if "npgpe" in a.methods:
         configs = {"both": ("baseline", "recommended"), "baseline": ("baseline",),
-                   "recommended": ("recommended",)}[a.npgpe]
+                   "recommended": ("recommended",), "shaped": ("shaped",)}[a.npgpe]
         for c in configs:
-            if c == "recommended" and not np_.recommended:
+            if (c == "recommended" and not np_.recommended) or (c == "shaped" and not np_.shaped):
                 continue
             methods.append(("libnpgpe " + c, lambda i, o, s, c=c: np_.run(c, i, o, s)))
     if "cmaes" in a.methods:

@@ -1,6 +1,7 @@
 /*
  * Episodes to reach a target, for the paper's N-PGPE and each option libnpgpe
- * adds (regression estimator, line search, trust region, sigma adaptation)
+ * adds (regression estimator, line search, trust region, sigma adaptation,
+ * sigma shaped by the Hessian)
  * and their combination, on the scalar LQR of the paper, a 2x2 LQR with a
  * full gain, and the quadrotor, each deterministic and with additive
  * Gaussian noise on the returns (see main for the sizes and sigma0). Prints
@@ -71,18 +72,22 @@ typedef struct {
     int antithetic, sigma_adaptation;
     size_t evaluations; /* per candidate mean */
     int regression_batch; /* the fit's smallest full-rank batch instead of the paper's */
+    int sigma_shape;
 } config;
 
 static const config configs[] = {
-    {"paper N-PGPE(b_H*)", NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 0, 0, 1, 0},
-    {"regression", NPGPE_ESTIMATOR_REGRESSION, NPGPE_STEP_UNIT, 0, 0, 1, 1},
-    {"line search", NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_LINE_SEARCH, 0, 0, 1, 0},
-    {"trust region", NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_TRUST_REGION, 0, 0, 1, 0},
-    {"sigma adaptation", NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 0, 1, 1, 0},
-    {"antithetic", NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 1, 0, 1, 0},
-    {"regression+antithetic+line search+sigma", NPGPE_ESTIMATOR_REGRESSION, NPGPE_STEP_LINE_SEARCH, 1, 1, 1, 1},
-    {"regression+antithetic+trust region(4)", NPGPE_ESTIMATOR_REGRESSION, NPGPE_STEP_TRUST_REGION, 1, 0, 4, 1},
-    {"regression+antithetic+trust region(4)+sigma", NPGPE_ESTIMATOR_REGRESSION, NPGPE_STEP_TRUST_REGION, 1, 1, 4, 1},
+    {"paper N-PGPE(b_H*)", NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 0, 0, 1, 0, 0},
+    {"regression", NPGPE_ESTIMATOR_REGRESSION, NPGPE_STEP_UNIT, 0, 0, 1, 1, 0},
+    {"line search", NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_LINE_SEARCH, 0, 0, 1, 0, 0},
+    {"trust region", NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_TRUST_REGION, 0, 0, 1, 0, 0},
+    {"sigma adaptation", NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 0, 1, 1, 0, 0},
+    {"sigma adaptation+shape", NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 0, 1, 1, 0, 1},
+    {"antithetic", NPGPE_ESTIMATOR_SCORE, NPGPE_STEP_UNIT, 1, 0, 1, 0, 0},
+    {"regression+antithetic+line search+sigma", NPGPE_ESTIMATOR_REGRESSION, NPGPE_STEP_LINE_SEARCH, 1, 1, 1, 1, 0},
+    {"regression+antithetic+line search+sigma+shape", NPGPE_ESTIMATOR_REGRESSION, NPGPE_STEP_LINE_SEARCH, 1, 1, 1, 1,
+     1},
+    {"regression+antithetic+trust region(4)", NPGPE_ESTIMATOR_REGRESSION, NPGPE_STEP_TRUST_REGION, 1, 0, 4, 1, 0},
+    {"regression+antithetic+trust region(4)+sigma", NPGPE_ESTIMATOR_REGRESSION, NPGPE_STEP_TRUST_REGION, 1, 1, 4, 1, 0},
 };
 #define NCONFIGS (sizeof configs / sizeof configs[0])
 
@@ -106,6 +111,7 @@ static size_t run(problem *p, const config *c, uint64_t seed)
     npgpe_set_step_control(h, c->step_control);
     npgpe_set_candidate_evaluations(h, c->evaluations);
     npgpe_set_sigma_adaptation(h, c->sigma_adaptation);
+    npgpe_set_sigma_shape(h, c->sigma_shape);
     gsl_rng_set(p->noise_rng, seed * 7919 + 17);
     size_t episodes = 0, done = 0;
     size_t iteration = 0;

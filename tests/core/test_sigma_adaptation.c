@@ -206,12 +206,12 @@ static double scaled_bowl_return(const void *ctx, const double *theta)
     return -(theta[0] - 1.0) * (theta[0] - 1.0) - 100.0 * (theta[1] - 1.0) * (theta[1] - 1.0);
 }
 
-/* Sigma shaped by the Hessian (npgpe_set_sigma_shape, on in the recommended
- * handle) goes to the shape sigma_i ∝ |H_ii|^(-1/2): from sigma0 = (0.5, 0.5)
- * the ratio sigma_0 / sigma_1 approaches sqrt(200 / 2) = 10 from below, the
- * distance of its log to log 10 halving with each step that shapes it, and
- * never passes it; unshaped, the ratio stays 1. Either way the mean reaches
- * the optimum. */
+/* Sigma shaped by the Hessian (npgpe_set_sigma_shape, here on the
+ * recommended handle) takes the shape sigma_i proportional to |H_ii|^(-1/2):
+ * from sigma0 = (0.5, 0.5) the ratio sigma_0 / sigma_1 approaches
+ * sqrt(200 / 2) = 10 from below, the distance of its log to log 10 halving
+ * with each step that shapes it, and never passes it; unshaped, the ratio
+ * stays 1. Either way the mean reaches the optimum. */
 static void test_sigma_shaped_by_the_hessian_takes_its_inverse_square_root(void **state)
 {
     (void)state;
@@ -221,7 +221,7 @@ static void test_sigma_shaped_by_the_hessian_takes_its_inverse_square_root(void 
         assert_int_equal(npgpe_create_recommended(&h, 2, mu0, sigma0, 9), NPGPE_OK);
         double on = -1.0;
         assert_int_equal(npgpe_get_option(h, NPGPE_OPTION_SIGMA_SHAPE, &on), NPGPE_OK);
-        assert_true(on == 1.0);
+        assert_true(on == 0.0); /* off in the recommended handle */
         assert_int_equal(npgpe_set_sigma_shape(h, shaped), NPGPE_OK);
         double sigma[2], mu[2], largest = 0.0;
         while (npgpe_iteration(h) < 20) {
