@@ -266,9 +266,10 @@ static void test_newton_options_allocate_nothing(void **state)
 /* Sample reuse (the ring, refilled and refitted every step), adaptive
  * sampling (phases of up to 2 x 64 candidate evaluations) and the noise
  * getter: the handle npgpe_create_recommended makes, and reuse under the
- * trust region, on noisy returns so that the adaptive phases grow; and the
+ * trust region, on noisy returns so that the adaptive phases grow; the
  * recommended handle on exact returns (amplitude 0), whose batches become
- * one sample and whose line search interpolates. */
+ * one sample and whose line search interpolates; and both with sigma shaped
+ * by the Hessian. */
 static void check_reuse_loop(npgpe *h, size_t dim, double amplitude, const char *what)
 {
     const int counting = alloc_counter_works() && library_calls_are_counted();
@@ -320,6 +321,13 @@ static void test_sample_reuse_and_adaptive_sampling_allocate_nothing(void **stat
         assert_int_equal(npgpe_get_noise_estimate(h, &sd), NPGPE_OK);
         assert_true(sd == 0.0); /* the exact path was the one measured */
         npgpe_destroy(h);
+        for (int exact = 0; exact <= 1; ++exact) { /* sigma shaped by the Hessian */
+            assert_int_equal(npgpe_create_recommended(&h, dim, mean0, sigma, 97), NPGPE_OK);
+            assert_int_equal(npgpe_set_sigma_shape(h, 1), NPGPE_OK);
+            check_reuse_loop(h, dim, exact ? 0.0 : 0.1, exact ? "recommended, sigma shaped, exact returns"
+                                                          : "recommended, sigma shaped");
+            npgpe_destroy(h);
+        }
         assert_int_equal(npgpe_create(&h, NPGPE_NEWTON, dim, mean0, sigma, 4, 98), NPGPE_OK);
         assert_int_equal(npgpe_set_sample_reuse(h, 40), NPGPE_OK);
         assert_int_equal(npgpe_set_estimator(h, NPGPE_ESTIMATOR_REGRESSION), NPGPE_OK);
