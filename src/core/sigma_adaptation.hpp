@@ -22,10 +22,10 @@
 // being close, narrowing would only make the next estimates noisier.
 //
 // Shaped by the Hessian (NPGPE_OPTION_SIGMA_SHAPE, shape()): after the rule
-// above, each sigma_i moves half way (in log) towards the shape
-// sigma_i ∝ |H_ii|^(-1/2), the diagonal of (-H)^-1 up to scale, at which
-// every coordinate's curvature signal 1/2 |H_ii| sigma_i^2 is the same, as
-// CMA-ES's covariance learns the inverse Hessian. A single sigma0 for
+// above, each sigma_i moves half way (in log) towards the shape sigma_i
+// proportional to |H_ii|^(-1/2), the diagonal of (-H)^-1 up to scale, at
+// which every coordinate's curvature signal 1/2 |H_ii| sigma_i^2 is the
+// same, as CMA-ES's covariance learns the inverse Hessian. A single sigma0 for
 // parameters of different scales then no longer leaves the flat ones with
 // no curvature signal and the steep ones with a misfitting model. The
 // shape changes the ratios alone: the geometric mean of sigma_i / sigma0_i
