@@ -386,8 +386,9 @@ NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
  * bounds of npgpe_set_sigma_adaptation, 100 sigma0_i], so that sigma never
  * diverges; a single sigma_i may widen beyond its initial value. Measured
  * (docs/beyond-the-paper.md, "Sigma shaped by the Hessian"): on the
- * recommended handle it wins and loses rows of the benchmark against its
- * peers in about equal numbers, so npgpe_create_recommended leaves it off;
+ * recommended handle it lowers the error on about as many rows of the peer
+ * benchmark as it raises it on, and wins no more rows against CMA-ES and
+ * BOBYQA, so npgpe_create_recommended leaves it off;
  * with the score estimator under noise it follows the noise of the
  * diagonal's estimates (the noisy 2x2 LQR converged in 4 of 20 runs against
  * 16 without). Checkpoints of format version 7 store it; older ones load
