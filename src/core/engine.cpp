@@ -332,9 +332,10 @@ npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, cons
     // the optimum, does narrow it.)
     if (opt_.sigma_adaptation && !(flags & NPGPE_FLAG_NOISE_LIMITED)) {
         SigmaAdaptation::noise_floor(noise_.sd(), floor_factor_, sigma0_, floor_);
-        if (hess.rows() == dist_.mu.size())
+        const bool has_hessian = hess.rows() == dist_.mu.size();
+        if (has_hessian)
             SigmaAdaptation::shrink_limit(hess, hess_se, narrowest_);
-        const bool shaped = opt_.sigma_shape && hess.rows() == dist_.mu.size();
+        const bool shaped = opt_.sigma_shape && has_hessian;
         SigmaAdaptation::update(move, sigma0_, floor_, narrowest_, min_sigma, max_sigma,
                                 shaped ? SigmaAdaptation::shape_hi : SigmaAdaptation::hi, dist_.sigma);
         if (shaped)

@@ -25,12 +25,12 @@
 // above, each sigma_i moves half way (in log) towards the shape sigma_i
 // proportional to |H_ii|^(-1/2), the diagonal of (-H)^-1 up to scale, at
 // which every coordinate's curvature signal 1/2 |H_ii| sigma_i^2 is the
-// same, as CMA-ES's covariance learns the inverse Hessian. A single sigma0 for
-// parameters of different scales then no longer leaves the flat ones with
-// no curvature signal and the steep ones with a misfitting model. The
-// shape changes the ratios alone: the geometric mean of sigma_i / sigma0_i
-// stays at most hi, each sigma_i within [its lower bound, shape_hi sigma0_i],
-// so that it never diverges.
+// same, as CMA-ES's covariance learns the inverse Hessian. A single
+// sigma0 for parameters of different scales then no longer leaves the flat
+// ones with no curvature signal and the steep ones with a misfitting model.
+// The shape changes the ratios alone: the geometric mean of
+// sigma_i / sigma0_i stays at most hi, each sigma_i within [its lower
+// bound, shape_hi sigma0_i], so that it never diverges.
 #pragma once
 
 #include <Eigen/Core>
