@@ -755,6 +755,27 @@ NPGPE_API uint64_t npgpe_evaluations(const npgpe *h);
 NPGPE_API npgpe_status npgpe_get_best(const npgpe *h, double *theta, double *ret);
 
 /**
+ * The average of the search means over the last fifth of the budget: of what
+ * npgpe_get_mean wrote at the end of each iteration completed once the returns
+ * told (npgpe_evaluations) reached n - n/5, n the budget of
+ * npgpe_set_max_evaluations; a different budget restarts the average. Without
+ * a budget, and before the first iteration of that window, the current mean
+ * (as npgpe_get_mean). mean: dim doubles, inside the bounds (an average of
+ * points of the box).
+ * On noisy returns this is the point to deploy: the mean ends a run wandering
+ * about the optimum by steps the noise decides, and the average of its last
+ * positions is nearer (iterate averaging). On the bundled benchmark
+ * (tests/bench/bench_peers.py, 1 % noise, 15 seeds, a budget of 1e4) it
+ * lowered the median true error of npgpe_create_recommended on 12 of 15
+ * instances, to 1/6 of the last mean's on the 2-d sphere, and raised it on
+ * Rosenbrock d = 5 and 10 and Box-Betts, where the descent goes on to the
+ * end (docs/beyond-the-paper.md, "The average of the last means"). On exact
+ * returns the last mean converges and is the better answer. NPGPE_EINVAL for
+ * a NULL handle or mean.
+ */
+NPGPE_API npgpe_status npgpe_get_average_mean(const npgpe *h, double *mean);
+
+/**
  * Box constraints lower_i <= theta_i <= upper_i, -INFINITY / +INFINITY
  * allowed; lower or upper NULL means no bound on that side; lower_i = upper_i
  * fixes theta_i. Valid before the first sample of a batch (else NPGPE_ESTATE);

@@ -96,6 +96,16 @@ npgpe_status npgpe_get_best(const npgpe *h, double *theta, double *ret)
     });
 }
 
+npgpe_status npgpe_get_average_mean(const npgpe *h, double *mean)
+{
+    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
+        if (!mean)
+            return null_argument(err, "mean");
+        e.average_mean(mean);
+        return NPGPE_OK;
+    });
+}
+
 npgpe_status npgpe_set_bounds(npgpe *h, const double *lower, const double *upper)
 {
     return with_handle(h, &npgpe::engine, [&](libnpgpe::Engine &e, libnpgpe::Error &err) { return e.set_bounds(lower, upper, err); });

@@ -138,6 +138,11 @@ void Engine::fields(Io &io)
 
     // Version 7: sigma shaped by the Hessian (options.sigma_shape).
     options_fields(io, o, OptionBlob::TAIL);
+
+    // Version 8: the average of the means over the last fifth of the budget
+    // (a handle loaded from an older blob has averaged none).
+    if (io.since(8))
+        in(io, "average", [&] { average_.fields(io); });
 }
 
 // The ring of reused samples, the noise estimate, the noise floor of sigma

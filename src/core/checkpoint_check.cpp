@@ -36,9 +36,11 @@ const char *Engine::inconsistency(Error &scratch) const
 
     const bool pairs = paired() && !searching; // candidates are never mirrored
     const PendingSamples &p = pending_;
-    if ((what = rng_.check()) || (what = noise_.check()) || (what = ring_.check()) ||
+    if ((what = rng_.check()) || (what = noise_.check()) || (what = average_.check()) || (what = ring_.check()) ||
         (what = p.check(first_seq, seq_, pairs)))
         return what;
+    if (average_.count() > iteration_)
+        return "more means averaged than iterations completed";
 
     // Pending table against the counters. Antithetic pairs (2k, 2k+1) both
     // stay pending until both are told.

@@ -41,7 +41,7 @@ Engine::Engine(npgpe_method method, std::size_t dim, const double *mean0, const 
       grad_(static_cast<Eigen::Index>(dim)),
       hess_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0, method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
       regr_(0), newton_(method == NPGPE_NEWTON ? Eigen::Index(dim) : 0),
-      stop_(static_cast<Eigen::Index>(dim)), ring_(0, 0), batch_(batch_size),
+      stop_(static_cast<Eigen::Index>(dim)), ring_(0, 0), average_(static_cast<Eigen::Index>(dim)), batch_(batch_size),
       search_(static_cast<Eigen::Index>(dim)), last_(static_cast<Eigen::Index>(dim))
 {
     // Every method sizes the Hessian's arrays dim x dim (the constructor read
@@ -93,6 +93,13 @@ void Engine::host_mean(double *out) const noexcept
 {
     std::copy(dist_.mu.data(), dist_.mu.data() + dist_.mu.size(), out);
     box_.map(out);
+}
+
+void Engine::average_mean(double *out) const noexcept
+{
+    if (!average_.holds(stop_.max_evaluations))
+        return host_mean(out);
+    std::copy(average_.average().data(), average_.average().data() + average_.average().size(), out);
 }
 
 bool Engine::first_untold(uint64_t *id, double *theta) const noexcept

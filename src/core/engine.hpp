@@ -23,6 +23,7 @@
 #include "core/line_search.hpp"
 #include "core/newton_direction.hpp"
 #include "core/noise_safeguard.hpp"
+#include "core/mean_average.hpp"
 #include "core/noise_estimate.hpp"
 #include "core/options.hpp"
 #include "core/pending_samples.hpp"
@@ -95,6 +96,10 @@ public:
     unsigned last_flags() const noexcept { return last_.flags; }
     double last_step_length() const noexcept { return last_.t; }
     const NoiseEstimate &noise() const noexcept { return noise_; }
+    // The average of the host's means over the last fifth of the budget
+    // (core/mean_average.hpp), dim doubles; the mean (host_mean) while it
+    // has averaged none.
+    void average_mean(double *out) const noexcept;
     // Asks the current phase still wants: what is left of the batch, or of a
     // line-search or trust-region evaluation.
     // A budget (npgpe_set_max_evaluations) caps it.
@@ -193,6 +198,7 @@ private:
     BoxTransform box_;
     SampleRing ring_;
     NoiseEstimate noise_;
+    MeanAverage average_;
     std::size_t batch_;
     // Samples in a batch once the returns are known exact (sampling_size):
     // one; an antithetic pair in handles loaded from checkpoints of
@@ -214,7 +220,7 @@ private:
     EstimateBuffers est_;
     Eigen::VectorXd g_, delta_, mu_next_;
     Eigen::MatrixXd G_;
-    Eigen::VectorXd theta_ws_, floor_;  // a told theta; the noise floor of sigma
+    Eigen::VectorXd theta_ws_, floor_;  // a told theta or the host's mean; the noise floor of sigma
     Eigen::VectorXd narrowest_;         // the smallest factor each sigma_i may take
     Eigen::VectorXd floor_factor_;      // 2 / |H_ii| of the last fit (0: no fit yet)
 

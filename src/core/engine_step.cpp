@@ -39,10 +39,13 @@ npgpe_status Engine::step(Error &err) noexcept
     const std::size_t before = iteration_;
     stop_.begin_step(dist_.mu, dist_.sigma);
     const npgpe_status s = phase_ == sampling ? step_sampling(err) : step_candidates(err);
-    if (s == NPGPE_OK && iteration_ != before)
+    if (s == NPGPE_OK && iteration_ != before) {
         // A batch without information stayed on purpose: like a rejected step it
         // says nothing about convergence.
         stop_.end_iteration(dist_.mu, (last_.flags & (NPGPE_FLAG_STEP_REJECTED | NPGPE_FLAG_NO_INFORMATION)) != 0);
+        host_mean(theta_ws_.data());
+        average_.observe(theta_ws_, stop_.evaluations(), stop_.max_evaluations);
+    }
     return s;
 }
 

@@ -16,7 +16,9 @@ methods, whichever is better) has f - f* < 1e-6; a run that does not get
 there within the budget counts as infinite ("-" when the median is). Noisy
 instances (additive Gaussian noise of sd 1 % of f(x0) - f*): median true error
 f(x) - f* of the point the method returns after 1e4 evaluations (the mean for
-libnpgpe and CMA-ES, the best point seen for BOBYQA), with the count of seeds
+libnpgpe and CMA-ES, the best point seen for BOBYQA; for libnpgpe, with the
+budget set, npgpe_get_average_mean: the average of its means over the last
+fifth of the budget), with the count of seeds
 whose error is below 0.01 (f(x0) - f*). The quadrotor has no known f*: its
 rows give the median true cost -R of that point instead, both ways.
 
@@ -213,6 +215,10 @@ class Npgpe:
         lib.npgpe_step.argtypes = [vp]
         lib.npgpe_discard_batch.argtypes = [vp]
         lib.npgpe_get_mean.argtypes = [vp, dp]
+        self.average = hasattr(lib, "npgpe_get_average_mean")
+        if self.average:
+            lib.npgpe_get_average_mean.argtypes = [vp, dp]
+            lib.npgpe_set_max_evaluations.argtypes = [vp, C.c_uint64]
         self.lib = lib
 
     def create(self, config, inst, seed):
@@ -235,6 +241,11 @@ class Npgpe:
     def run(self, config, inst, o, seed):
         lib, d = self.lib, inst.dim
         h = self.create(config, inst, seed)
+        # Under noise the answer is the average of the last fifth's means,
+        # which needs the budget.
+        average = self.average and o.sd > 0
+        if average:
+            assert lib.npgpe_set_max_evaluations(h, o.budget) == 0
         mean, mp = arr(np.zeros(d))
         iteration = 0
         while not o.done():
@@ -254,7 +265,7 @@ class Npgpe:
                 iteration = lib.npgpe_iteration(h)
                 lib.npgpe_get_mean(h, mp)
                 o.check_mean(mean)
-        lib.npgpe_get_mean(h, mp)
+        (lib.npgpe_get_average_mean if average else lib.npgpe_get_mean)(h, mp)
         lib.npgpe_destroy(h)
         return mean.copy()
 

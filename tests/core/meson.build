@@ -13,6 +13,7 @@ core_tests = [
   'test_sigma_adaptation',
   'test_options',
   'test_misfit',
+  'test_average_mean',
 ]
 foreach t : core_tests
   exe = executable(t, t + '.c', 'helpers.c',

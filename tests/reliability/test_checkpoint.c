@@ -637,7 +637,7 @@ static void test_wrong_version_is_corrupt(void **state)
     (void)state;
     size_t len = 0;
     unsigned char *blob = rich_blob(&len, 5);
-    const uint32_t versions[] = {0, 8, 9, 0x7fffffffu, 0xffffffffu}; /* 1 to 7 are read */
+    const uint32_t versions[] = {0, 9, 10, 0x7fffffffu, 0xffffffffu}; /* 1 to 8 are read */
     for (size_t k = 0; k < 5; ++k) {
         put_u32(blob + BLOB_VERSION, versions[k]);
         fix_crc(blob, len);
@@ -916,8 +916,8 @@ static void test_version_5_blobs_keep_their_librarys_search_and_sigma_rules(void
 /* A blob of version 6 or before was written by a library without sigma
  * shaping: its handle loads with the option off (adapting sigma as that
  * library did), where the current blob of the same state keeps it on. The
- * version-6 blob is the current one without options.sigma_shape, the
- * field version 7 added last. */
+ * version-6 blob is the current one without the fields of versions 7 and 8:
+ * options.sigma_shape, and the average of the means. */
 static void test_version_6_blobs_load_without_sigma_shaping(void **state)
 {
     (void)state;
@@ -933,13 +933,40 @@ static void test_version_6_blobs_load_without_sigma_shaping(void **state)
     assert_true(on == 1.0);
     npgpe_destroy(k);
 
-    const size_t len6 = as_older_version(blob, len, 6, "options.sigma_shape");
-    assert_int_equal(len6, len - 1); /* one flag byte */
+    const size_t len7 = as_older_version(blob, len, 7, "average.budget");
+    const size_t len6 = as_older_version(blob, len7, 6, "options.sigma_shape");
+    assert_int_equal(len6, len7 - 1); /* one flag byte */
     expect_document_describes(blob, len6, "version 6", h);
     npgpe *g = NULL;
     assert_int_equal(npgpe_load(&g, blob, len6), NPGPE_OK);
     assert_int_equal(npgpe_get_option(g, NPGPE_OPTION_SIGMA_SHAPE, &on), NPGPE_OK);
     assert_true(on == 0.0);
+    assert_int_equal(npgpe_asks_left(g), npgpe_asks_left(h));
+    free(blob);
+    npgpe_destroy(g);
+    npgpe_destroy(h);
+}
+
+/* A blob of version 7 holds no average of the means (version 8: its budget,
+ * count and mean, 16 + 8 dim bytes): the handle loaded from it has averaged
+ * none, so that npgpe_get_average_mean writes the mean, and it goes on as the
+ * handle that saved the blob. */
+static void test_version_7_blobs_load_without_an_average(void **state)
+{
+    (void)state;
+    const size_t i = config_named("Newton regression, sample reuse, line search, adaptive sampling, sigma shaping, saved in a batch");
+    npgpe *h = NULL;
+    size_t len = 0;
+    unsigned char *blob = saved_config(i, &h, &len);
+    const size_t len7 = as_older_version(blob, len, 7, "average.budget");
+    assert_int_equal(len7, len - 16 - 8 * configs[i].dim);
+    expect_document_describes(blob, len7, "version 7", h);
+    npgpe *g = NULL;
+    assert_int_equal(npgpe_load(&g, blob, len7), NPGPE_OK);
+    double mean[MAXD], average[MAXD];
+    assert_int_equal(npgpe_get_mean(g, mean), NPGPE_OK);
+    assert_int_equal(npgpe_get_average_mean(g, average), NPGPE_OK);
+    assert_memory_equal(mean, average, configs[i].dim * sizeof(double));
     assert_int_equal(npgpe_asks_left(g), npgpe_asks_left(h));
     free(blob);
     npgpe_destroy(g);
@@ -1049,6 +1076,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_version_4_blobs_go_on_asking_pairs_of_exact_returns),
         cmocka_unit_test(test_version_5_blobs_keep_their_librarys_search_and_sigma_rules),
         cmocka_unit_test(test_version_6_blobs_load_without_sigma_shaping),
+        cmocka_unit_test(test_version_7_blobs_load_without_an_average),
         cmocka_unit_test(test_wrong_version_is_corrupt),
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
         cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),

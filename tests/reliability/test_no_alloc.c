@@ -51,6 +51,7 @@ static void read_everything(const npgpe *h, size_t dim)
     int modified;
     size_t needed = 0;
     assert_int_equal(npgpe_get_mean(h, v), NPGPE_OK);
+    assert_int_equal(npgpe_get_average_mean(h, v), NPGPE_OK);
     assert_int_equal(npgpe_get_sigma(h, v), NPGPE_OK);
     assert_int_equal(npgpe_get_gradient(h, v), NPGPE_OK);
     (void)npgpe_get_hessian(h, v); /* ESTATE for methods without one: also a path */
@@ -305,6 +306,49 @@ static void check_reuse_loop(npgpe *h, size_t dim, double amplitude, const char 
     assert_true(longest > 2); /* adaptive phases, or batches */
 }
 
+/* The average of the means over the last fifth of the budget: kept at the
+ * end of each iteration of the window and read after every phase. Phases
+ * before the window run uncounted. */
+static void test_the_average_of_the_means_allocates_nothing(void **state)
+{
+    (void)state;
+    const int counting = alloc_counter_works() && library_calls_are_counted();
+    enum { MOST = 128, DIM = 3 };
+    const double mean0[DIM] = {0.2, -0.4, 0.9}, sigma[DIM] = {0.3, 0.2, 0.5};
+    const uint64_t budget = 3000;
+    double thetas[MOST * DIM], rets[MOST], average[DIM];
+    uint64_t ids[MOST];
+    unsigned noise = 12345u;
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create_recommended(&h, DIM, mean0, sigma, 5), NPGPE_OK);
+    assert_int_equal(npgpe_set_max_evaluations(h, budget), NPGPE_OK);
+    size_t iterations = 0;
+    for (int counted = 0; counted <= 1; ++counted) {
+        if (counted)
+            alloc_counter_start();
+        while (npgpe_asks_left(h) > 0 && (counted || npgpe_evaluations(h) < budget - budget / 5)) {
+            const size_t n = npgpe_asks_left(h), it = npgpe_iteration(h);
+            assert_true(n <= MOST);
+            assert_int_equal(npgpe_sample_batch(h, n, thetas, ids), NPGPE_OK);
+            for (size_t k = 0; k < n; ++k) {
+                noise = noise * 1103515245u + 12345u;
+                rets[k] = objective(thetas + k * DIM, DIM, 1.0) + 0.1 * ((double)(noise >> 16) / 65536.0 - 0.5);
+            }
+            assert_int_equal(npgpe_report_batch(h, n, ids, rets), NPGPE_OK);
+            if (npgpe_asks_left(h) == 0 && npgpe_step(h) != NPGPE_OK)
+                assert_int_equal(npgpe_discard_batch(h), NPGPE_OK);
+            assert_int_equal(npgpe_get_average_mean(h, average), NPGPE_OK);
+            iterations += counted && npgpe_iteration(h) != it;
+        }
+    }
+    const alloc_counts a = alloc_counter_stop();
+    if (counting && (a.allocations || a.frees || a.news || a.deletes))
+        fail_msg("average mean: %lu allocations, %lu frees, %lu new, %lu delete", a.allocations, a.frees,
+                 a.news, a.deletes);
+    assert_true(iterations >= 2); /* iterations of the window were counted */
+    npgpe_destroy(h);
+}
+
 static void test_sample_reuse_and_adaptive_sampling_allocate_nothing(void **state)
 {
     (void)state;
@@ -485,6 +529,7 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_loop_allocates_nothing_with_a_small_pending_window),
     cmocka_unit_test(test_newton_options_allocate_nothing),
     cmocka_unit_test(test_sample_reuse_and_adaptive_sampling_allocate_nothing),
+    cmocka_unit_test(test_the_average_of_the_means_allocates_nothing),
     cmocka_unit_test(test_newton_step_at_large_dim_allocates_nothing),
     cmocka_unit_test(test_failed_allocation_in_create_is_enomem_and_leaks_nothing),
     cmocka_unit_test(test_failed_allocation_in_set_max_pending_changes_nothing),

@@ -110,6 +110,7 @@ PROTOTYPES = {
     'npgpe_stop_reason_string': (c_char_p, [enum_t]),
     'npgpe_evaluations': (c_uint64, [handle]),
     'npgpe_get_best': (enum_t, [handle, P(c_double), P(c_double)]),
+    'npgpe_get_average_mean': (enum_t, [handle, P(c_double)]),
     'npgpe_set_bounds': (enum_t, [handle, P(c_double), P(c_double)]),
     'npgpe_get_bounds': (enum_t, [handle, P(c_double), P(c_double)]),
     'npgpe_optimize': (enum_t, [handle, objective_t, c_void_p, P(enum_t)]),

@@ -39,6 +39,17 @@ class StopCriteria(unittest.TestCase):
             self.assertEqual(opt.iteration, 2)
             self.assertEqual(opt.asks_left, 0)
 
+    def test_average_mean_is_that_of_the_means_of_the_budgets_last_fifth(self):
+        with npgpe.Optimizer([0.0, 0.0], [0.5, 0.5], batch_size=10, seed=2, max_evaluations=100,
+                             no_progress_iterations=0) as opt:
+            means = []
+            while opt.evaluations < 100:
+                opt.optimize(reward, iterations=1)
+                means.append((opt.evaluations, opt.mean.copy()))
+            window = [m for told, m in means if told >= 80]
+            self.assertEqual(len(window), 3)
+            np.testing.assert_allclose(opt.average_mean, np.mean(window, axis=0), rtol=1e-13, atol=1e-15)
+
     def test_target_under_minimize_is_a_cost_and_best_is_a_cost(self):
         with npgpe.Optimizer([0.0, 0.0], 0.5, batch_size=40, minimize=True, seed=1) as opt:
             opt.set_target_return(0.05)

@@ -31,7 +31,7 @@ export Optimizer, NPGPEError, ask!, tell!, step!, ask_batch!, tell_batch!, disca
        StepControl, STEP_UNIT, STEP_LINE_SEARCH, STEP_TRUST_REGION, Status,
        Safeguard, SAFEGUARD_NOISE, SAFEGUARD_PAPER, gradient_stderr, hessian_stderr,
        recommended, noise_estimate, set_sample_reuse!, set_adaptive_sampling!, set_step_work!,
-       set_sigma_shape!,
+       set_sigma_shape!, average_mean,
        StopReason, STOP_NONE, STOP_MAX_EVALUATIONS, STOP_TARGET, STOP_XTOL, STOP_NO_PROGRESS,
        should_stop, evaluations, best, bounds, run!, set_max_evaluations!, set_target_return!,
        set_xtol!, set_no_progress_iterations!, set_bounds!, max_evaluations, target_return,
@@ -614,6 +614,8 @@ function get_vector(opt::Optimizer, n::Int, f::Symbol)
     v = Vector{Cdouble}(undef, n)
     s = if f === :npgpe_get_mean
         ccall((:npgpe_get_mean, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}), opt, v)
+    elseif f === :npgpe_get_average_mean
+        ccall((:npgpe_get_average_mean, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}), opt, v)
     elseif f === :npgpe_get_sigma
         ccall((:npgpe_get_sigma, libnpgpe), Cint, (Ptr{Cvoid}, Ptr{Cdouble}), opt, v)
     elseif f === :npgpe_get_gradient
@@ -631,6 +633,9 @@ end
 
 """The mean μ of the search distribution (with bounds, its image in the box)."""
 mean(opt::Optimizer) = get_vector(opt, opt.dim, :npgpe_get_mean)
+"""The average of the means over the last fifth of the budget (`set_max_evaluations!`);
+the mean before that, or without a budget. The point to deploy under noise."""
+average_mean(opt::Optimizer) = get_vector(opt, opt.dim, :npgpe_get_average_mean)
 """The standard deviations σ."""
 sigma(opt::Optimizer) = get_vector(opt, opt.dim, :npgpe_get_sigma)
 """The last step's gradient estimate."""

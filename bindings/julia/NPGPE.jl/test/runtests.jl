@@ -78,6 +78,15 @@ quadratic(theta) = 5.0 - 0.5 * (theta - T)' * M * (theta - T)
             @test should_stop(opt) == STOP_MAX_EVALUATIONS
             @test evaluations(opt) == 25 && iteration(opt) == 2 && asks_left(opt) == 0
         end
+        Optimizer(zeros(3), fill(0.5, 3), 10; seed=2, max_evaluations=100) do opt
+            means = Vector{Float64}[]
+            while evaluations(opt) < 100
+                optimize!(quadratic, opt, 1)
+                evaluations(opt) >= 80 && push!(means, mean(opt))
+            end
+            @test length(means) == 3
+            @test maximum(abs.(average_mean(opt) .- sum(means) ./ 3)) < 1e-13
+        end
         cost(theta) = -quadratic(theta)
         Optimizer(zeros(3), fill(0.5, 3), 60; seed=4, minimize=true) do opt
             set_target_return!(opt, -4.9)

@@ -1,0 +1,235 @@
+/* npgpe_get_average_mean: the average of the means over the last fifth of the
+ * budget. The truths are the means the test reads itself after each
+ * iteration (npgpe_get_mean) and averages on its own; and, under noise, the
+ * optimum theta* of the quadratic, which the average must come nearer than
+ * the last mean (iterate averaging). */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+#include "../test_main.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+
+#include "helpers.h"
+
+#define DIM 2
+#define MAX_ITERATIONS 4000
+
+/* The quadratic of helpers.h with Gaussian noise of sd `sd` on every return. */
+typedef struct {
+    quadratic q;
+    gsl_rng *r;
+    double sd;
+} noisy;
+
+static double noisy_value(const void *ctx, const double *theta)
+{
+    const noisy *n = ctx;
+    return quadratic_value(&n->q, theta) + gsl_ran_gaussian(n->r, n->sd);
+}
+
+static noisy noisy_make(unsigned long seed, double sd)
+{
+    noisy n = {quadratic_make(DIM), gsl_rng_alloc(gsl_rng_mt19937), sd};
+    assert_non_null(n.r);
+    gsl_rng_set(n.r, seed);
+    return n;
+}
+
+static npgpe *recommended(uint64_t seed)
+{
+    const double mu0[DIM] = {1.0, 1.0}, sigma[DIM] = {0.5, 0.5};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create_recommended(&h, DIM, mu0, sigma, seed), NPGPE_OK);
+    return h;
+}
+
+/* The means at the end of each iteration and the returns told by then. */
+typedef struct {
+    double mean[MAX_ITERATIONS][DIM];
+    uint64_t told[MAX_ITERATIONS];
+    size_t n;
+} trace;
+
+/* Runs phases until the budget stops the run (a batch the budget cut short
+ * cannot be stepped); records each iteration's mean, and checks that the
+ * average is the mean until the window begins. */
+static void run_to_budget(npgpe *h, noisy *f, trace *t, uint64_t window_start)
+{
+    t->n = 0;
+    while (npgpe_should_stop(h) != NPGPE_STOP_MAX_EVALUATIONS) {
+        const size_t it = npgpe_iteration(h);
+        if (run_phase(h, noisy_value, f, NULL) != NPGPE_OK)
+            break;
+        if (npgpe_iteration(h) == it)
+            continue;
+        assert_true(t->n < MAX_ITERATIONS);
+        assert_int_equal(npgpe_get_mean(h, t->mean[t->n]), NPGPE_OK);
+        t->told[t->n] = npgpe_evaluations(h);
+        if (t->told[t->n] < window_start) {
+            double average[DIM];
+            assert_int_equal(npgpe_get_average_mean(h, average), NPGPE_OK);
+            assert_memory_equal(average, t->mean[t->n], sizeof average);
+        }
+        ++t->n;
+    }
+}
+
+/* The average of the recorded means told at or after `from`; their count. */
+static size_t average_from(const trace *t, uint64_t from, double *out)
+{
+    size_t count = 0;
+    memset(out, 0, DIM * sizeof(double));
+    for (size_t k = 0; k < t->n; ++k)
+        if (t->told[k] >= from) {
+            for (size_t i = 0; i < DIM; ++i)
+                out[i] += t->mean[k][i];
+            ++count;
+        }
+    for (size_t i = 0; i < DIM; ++i)
+        out[i] /= (double)count;
+    return count;
+}
+
+static void test_the_average_is_that_of_the_means_of_the_last_fifth(void **state)
+{
+    (void)state;
+    static trace t;
+    const uint64_t budget = 2000, start = budget - budget / 5; /* 1600 */
+    noisy f = noisy_make(7, 0.05);
+    npgpe *h = recommended(11);
+    assert_int_equal(npgpe_set_max_evaluations(h, budget), NPGPE_OK);
+    run_to_budget(h, &f, &t, start);
+    double want[DIM], got[DIM];
+    const size_t count = average_from(&t, start, want);
+    assert_true(count >= 2);
+    assert_true(count < t.n);
+    assert_int_equal(npgpe_get_average_mean(h, got), NPGPE_OK);
+    for (size_t i = 0; i < DIM; ++i) /* a running mean against a sum: rounding alone */
+        assert_true(fabs(got[i] - want[i]) <= 1e-13 * (1.0 + fabs(want[i])));
+
+    /* A new budget is a new window: none averaged yet. */
+    assert_int_equal(npgpe_set_max_evaluations(h, 2 * budget), NPGPE_OK);
+    double mean[DIM];
+    assert_int_equal(npgpe_get_mean(h, mean), NPGPE_OK);
+    assert_int_equal(npgpe_get_average_mean(h, got), NPGPE_OK);
+    assert_memory_equal(got, mean, sizeof mean);
+    assert_int_equal(npgpe_get_average_mean(h, NULL), NPGPE_EINVAL);
+    assert_int_equal(npgpe_get_average_mean(NULL, got), NPGPE_EINVAL);
+    npgpe_destroy(h);
+    gsl_rng_free(f.r);
+}
+
+static void test_without_a_budget_it_is_the_mean(void **state)
+{
+    (void)state;
+    noisy f = noisy_make(3, 0.05);
+    npgpe *h = recommended(5);
+    for (int k = 0; k < 40; ++k) {
+        run_iteration(h, noisy_value, &f);
+        double mean[DIM], average[DIM];
+        assert_int_equal(npgpe_get_mean(h, mean), NPGPE_OK);
+        assert_int_equal(npgpe_get_average_mean(h, average), NPGPE_OK);
+        assert_memory_equal(average, mean, sizeof mean);
+    }
+    npgpe_destroy(h);
+    gsl_rng_free(f.r);
+}
+
+/* Saved inside the window and loaded, the handle ends with the same average,
+ * to the bit, as the one that went on. */
+static void test_the_average_resumes_from_a_checkpoint(void **state)
+{
+    (void)state;
+    const uint64_t budget = 1500;
+    noisy f = noisy_make(17, 0.05);
+    npgpe *h = recommended(23);
+    assert_int_equal(npgpe_set_max_evaluations(h, budget), NPGPE_OK);
+    while (npgpe_evaluations(h) < budget - budget / 10)
+        run_iteration(h, noisy_value, &f);
+    size_t len = 0;
+    assert_int_equal(npgpe_save(h, NULL, 0, &len), NPGPE_OK);
+    unsigned char *blob = malloc(len);
+    assert_non_null(blob);
+    assert_int_equal(npgpe_save(h, blob, len, NULL), NPGPE_OK);
+    npgpe *g = NULL;
+    assert_int_equal(npgpe_load(&g, blob, len), NPGPE_OK);
+    noisy f2 = noisy_make(1, 0.05);
+    gsl_rng_memcpy(f2.r, f.r);
+    static trace t1, t2;
+    run_to_budget(h, &f, &t1, 0);
+    run_to_budget(g, &f2, &t2, 0);
+    assert_int_equal(t1.n, t2.n);
+    double a[DIM], b[DIM];
+    assert_int_equal(npgpe_get_average_mean(h, a), NPGPE_OK);
+    assert_int_equal(npgpe_get_average_mean(g, b), NPGPE_OK);
+    assert_memory_equal(a, b, sizeof a);
+    free(blob);
+    npgpe_destroy(g);
+    npgpe_destroy(h);
+    gsl_rng_free(f.r);
+    gsl_rng_free(f2.r);
+}
+
+/* (x - theta*)^T M (x - theta*) / 2: the true error of a returned point. */
+static double error_of(const quadratic *q, const double *x)
+{
+    return q->c - quadratic_value(q, x);
+}
+
+static int by_value(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Under noise of sd 1 % of the initial error, over 9 seeds, the median true
+ * error of the average is below that of the last mean. (The benchmark,
+ * tests/bench/bench_peers.py, measured 1/6 on the 2-d sphere over 15 seeds;
+ * the test asserts only the direction.) */
+static void test_the_average_lands_nearer_the_optimum_under_noise(void **state)
+{
+    (void)state;
+    enum { SEEDS = 9 };
+    const uint64_t budget = 3000;
+    double e_mean[SEEDS], e_average[SEEDS];
+    size_t it = 0;
+    for (int s = 0; s < SEEDS; ++s) {
+        const quadratic q = quadratic_make(DIM);
+        const double x0[DIM] = {1.0, 1.0};
+        noisy f = noisy_make(100 + (unsigned long)s, 0.01 * error_of(&q, x0));
+        npgpe *h = recommended(1000 + (uint64_t)s);
+        assert_int_equal(npgpe_set_max_evaluations(h, budget), NPGPE_OK);
+        static trace t;
+        run_to_budget(h, &f, &t, budget - budget / 5);
+        it = t.n;
+        assert_int_equal(npgpe_evaluations(h), budget);
+        double mean[DIM], average[DIM];
+        assert_int_equal(npgpe_get_mean(h, mean), NPGPE_OK);
+        assert_int_equal(npgpe_get_average_mean(h, average), NPGPE_OK);
+        e_mean[s] = error_of(&q, mean);
+        e_average[s] = error_of(&q, average);
+        npgpe_destroy(h);
+        gsl_rng_free(f.r);
+    }
+    qsort(e_mean, SEEDS, sizeof(double), by_value);
+    qsort(e_average, SEEDS, sizeof(double), by_value);
+    print_message("median true error: last mean %g, average %g (%zu iterations in the last run)\n", e_mean[SEEDS / 2], e_average[SEEDS / 2], it);
+    assert_true(e_average[SEEDS / 2] < e_mean[SEEDS / 2]);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_the_average_is_that_of_the_means_of_the_last_fifth),
+        cmocka_unit_test(test_without_a_budget_it_is_the_mean),
+        cmocka_unit_test(test_the_average_resumes_from_a_checkpoint),
+        cmocka_unit_test(test_the_average_lands_nearer_the_optimum_under_noise),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
