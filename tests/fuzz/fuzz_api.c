@@ -140,6 +140,9 @@ static void check_handle(const slot *s)
     CHECK(npgpe_get_sigma(s->h, v) == NPGPE_OK);
     for (size_t i = 0; i < s->dim; ++i)
         CHECK(v[i] >= 1e-50 && v[i] <= 1e50);
+    CHECK(npgpe_get_average_mean(s->h, v) == NPGPE_OK); /* an average of finite means */
+    for (size_t i = 0; i < s->dim; ++i)
+        CHECK(isfinite(v[i]) && fabs(v[i]) <= 1e300);
 }
 
 /* Save, load into a new handle, save again: the same bytes. */
@@ -287,6 +290,7 @@ static npgpe_status call(slot *s, input *in, uint8_t op)
         GET(npgpe_get_hessian_modified(h, mode & 64 ? NULL : &flag));
         GET(npgpe_get_step_flags(h, mode & 128 ? NULL : &flags));
         GET(npgpe_get_step_length(h, &b1));
+        GET(npgpe_get_average_mean(h, mode & 1 ? NULL : v));
 #undef GET
         (void)npgpe_iteration(h);
         (void)npgpe_batch_size(h);
