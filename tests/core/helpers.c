@@ -7,6 +7,8 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include <gsl/gsl_randist.h>
+
 quadratic quadratic_make(size_t dim)
 {
     quadratic q = {0};
@@ -35,6 +37,22 @@ double quadratic_value(const quadratic *q, const double *theta)
         for (size_t j = 0; j < q->dim; ++j)
             s += (theta[i] - q->theta_star[i]) * q->M[i * q->dim + j] * (theta[j] - q->theta_star[j]);
     return q->c - 0.5 * s;
+}
+
+noisy_quadratic noisy_make(const quadratic *q, unsigned long seed, double sd)
+{
+    noisy_quadratic n = {q, gsl_rng_alloc(gsl_rng_mt19937), sd};
+    assert_non_null(n.rng);
+    gsl_rng_set(n.rng, seed);
+    return n;
+}
+
+void noisy_free(const noisy_quadratic *n) { gsl_rng_free(n->rng); }
+
+double noisy_objective(const void *ctx, const double *theta)
+{
+    const noisy_quadratic *n = ctx;
+    return quadratic_value(n->q, theta) + (n->sd > 0 ? gsl_ran_gaussian_ziggurat(n->rng, n->sd) : 0.0);
 }
 
 void quadratic_gradient(const quadratic *q, const double *mu, double *g)

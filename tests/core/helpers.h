@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include <gsl/gsl_rng.h>
 #include <npgpe.h>
 
 #define MAX_DIM 6
@@ -24,6 +25,18 @@ typedef struct {
 quadratic quadratic_make(size_t dim);
 double quadratic_value(const quadratic *q, const double *theta);
 void quadratic_gradient(const quadratic *q, const double *mu, double *g); /* -M (mu - theta*) */
+
+/* q plus Gaussian noise of standard deviation sd on every return, from GSL's
+ * mt19937 seeded with seed (ziggurat draws); noisy_free releases the
+ * generator. noisy_objective is an objective (below) on it. */
+typedef struct {
+    const quadratic *q;
+    gsl_rng *rng;
+    double sd;
+} noisy_quadratic;
+noisy_quadratic noisy_make(const quadratic *q, unsigned long seed, double sd);
+void noisy_free(const noisy_quadratic *n);
+double noisy_objective(const void *ctx, const double *theta);
 
 /* Scalar LQR of the paper: x' = x + u, u = theta x, r = -x^2 - u^2, x0 = 10, 30 steps. */
 double lqr_return(double theta, double gamma);

@@ -12,34 +12,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <gsl/gsl_randist.h>
-#include <gsl/gsl_rng.h>
-
 #include "helpers.h"
 
 #define DIM 2
 #define MAX_ITERATIONS 4000
-
-/* The quadratic of helpers.h with Gaussian noise of sd `sd` on every return. */
-typedef struct {
-    quadratic q;
-    gsl_rng *r;
-    double sd;
-} noisy;
-
-static double noisy_value(const void *ctx, const double *theta)
-{
-    const noisy *n = ctx;
-    return quadratic_value(&n->q, theta) + gsl_ran_gaussian(n->r, n->sd);
-}
-
-static noisy noisy_make(unsigned long seed, double sd)
-{
-    noisy n = {quadratic_make(DIM), gsl_rng_alloc(gsl_rng_mt19937), sd};
-    assert_non_null(n.r);
-    gsl_rng_set(n.r, seed);
-    return n;
-}
 
 static npgpe *recommended(uint64_t seed)
 {
@@ -59,12 +35,12 @@ typedef struct {
 /* Runs phases until the budget stops the run (a batch the budget cut short
  * cannot be stepped); records each iteration's mean, and checks that the
  * average is the mean until the window begins. */
-static void run_to_budget(npgpe *h, noisy *f, trace *t, uint64_t window_start)
+static void run_to_budget(npgpe *h, noisy_quadratic *f, trace *t, uint64_t window_start)
 {
     t->n = 0;
     while (npgpe_should_stop(h) != NPGPE_STOP_MAX_EVALUATIONS) {
         const size_t it = npgpe_iteration(h);
-        if (run_phase(h, noisy_value, f, NULL) != NPGPE_OK)
+        if (run_phase(h, noisy_objective, f, NULL) != NPGPE_OK)
             break;
         if (npgpe_iteration(h) == it)
             continue;
@@ -101,7 +77,8 @@ static void test_the_average_is_that_of_the_means_of_the_last_fifth(void **state
     (void)state;
     static trace t;
     const uint64_t budget = 2000, start = budget - budget / 5; /* 1600 */
-    noisy f = noisy_make(7, 0.05);
+    const quadratic q = quadratic_make(DIM);
+    noisy_quadratic f = noisy_make(&q, 7, 0.05);
     npgpe *h = recommended(11);
     assert_int_equal(npgpe_set_max_evaluations(h, budget), NPGPE_OK);
     run_to_budget(h, &f, &t, start);
@@ -122,23 +99,24 @@ static void test_the_average_is_that_of_the_means_of_the_last_fifth(void **state
     assert_int_equal(npgpe_get_average_mean(h, NULL), NPGPE_EINVAL);
     assert_int_equal(npgpe_get_average_mean(NULL, got), NPGPE_EINVAL);
     npgpe_destroy(h);
-    gsl_rng_free(f.r);
+    noisy_free(&f);
 }
 
 static void test_without_a_budget_it_is_the_mean(void **state)
 {
     (void)state;
-    noisy f = noisy_make(3, 0.05);
+    const quadratic q = quadratic_make(DIM);
+    noisy_quadratic f = noisy_make(&q, 3, 0.05);
     npgpe *h = recommended(5);
     for (int k = 0; k < 40; ++k) {
-        run_iteration(h, noisy_value, &f);
+        run_iteration(h, noisy_objective, &f);
         double mean[DIM], average[DIM];
         assert_int_equal(npgpe_get_mean(h, mean), NPGPE_OK);
         assert_int_equal(npgpe_get_average_mean(h, average), NPGPE_OK);
         assert_memory_equal(average, mean, sizeof mean);
     }
     npgpe_destroy(h);
-    gsl_rng_free(f.r);
+    noisy_free(&f);
 }
 
 /* Saved inside the window and loaded, the handle ends with the same average,
@@ -147,11 +125,12 @@ static void test_the_average_resumes_from_a_checkpoint(void **state)
 {
     (void)state;
     const uint64_t budget = 1500;
-    noisy f = noisy_make(17, 0.05);
+    const quadratic q = quadratic_make(DIM);
+    noisy_quadratic f = noisy_make(&q, 17, 0.05);
     npgpe *h = recommended(23);
     assert_int_equal(npgpe_set_max_evaluations(h, budget), NPGPE_OK);
-    while (npgpe_evaluations(h) < budget - budget / 10)
-        run_iteration(h, noisy_value, &f);
+    while (npgpe_evaluations(h) < budget - budget / 10) /* inside the window, maybe mid-iteration */
+        assert_int_equal(run_phase(h, noisy_objective, &f, NULL), NPGPE_OK);
     size_t len = 0;
     assert_int_equal(npgpe_save(h, NULL, 0, &len), NPGPE_OK);
     unsigned char *blob = malloc(len);
@@ -159,8 +138,8 @@ static void test_the_average_resumes_from_a_checkpoint(void **state)
     assert_int_equal(npgpe_save(h, blob, len, NULL), NPGPE_OK);
     npgpe *g = NULL;
     assert_int_equal(npgpe_load(&g, blob, len), NPGPE_OK);
-    noisy f2 = noisy_make(1, 0.05);
-    gsl_rng_memcpy(f2.r, f.r);
+    noisy_quadratic f2 = noisy_make(&q, 1, 0.05);
+    gsl_rng_memcpy(f2.rng, f.rng);
     static trace t1, t2;
     run_to_budget(h, &f, &t1, 0);
     run_to_budget(g, &f2, &t2, 0);
@@ -172,8 +151,8 @@ static void test_the_average_resumes_from_a_checkpoint(void **state)
     free(blob);
     npgpe_destroy(g);
     npgpe_destroy(h);
-    gsl_rng_free(f.r);
-    gsl_rng_free(f2.r);
+    noisy_free(&f);
+    noisy_free(&f2);
 }
 
 /* (x - theta*)^T M (x - theta*) / 2: the true error of a returned point. */
@@ -202,7 +181,7 @@ static void test_the_average_lands_nearer_the_optimum_under_noise(void **state)
     for (int s = 0; s < SEEDS; ++s) {
         const quadratic q = quadratic_make(DIM);
         const double x0[DIM] = {1.0, 1.0};
-        noisy f = noisy_make(100 + (unsigned long)s, 0.01 * error_of(&q, x0));
+        noisy_quadratic f = noisy_make(&q, 100 + (unsigned long)s, 0.01 * error_of(&q, x0));
         npgpe *h = recommended(1000 + (uint64_t)s);
         assert_int_equal(npgpe_set_max_evaluations(h, budget), NPGPE_OK);
         static trace t;
@@ -215,7 +194,7 @@ static void test_the_average_lands_nearer_the_optimum_under_noise(void **state)
         e_mean[s] = error_of(&q, mean);
         e_average[s] = error_of(&q, average);
         npgpe_destroy(h);
-        gsl_rng_free(f.r);
+        noisy_free(&f);
     }
     qsort(e_mean, SEEDS, sizeof(double), by_value);
     qsort(e_average, SEEDS, sizeof(double), by_value);

@@ -177,11 +177,11 @@ typedef struct {
     quadratic q;
     gsl_rng *rng;
     double noise;
-} noisy_quadratic;
+} polar_noisy_quadratic; /* gsl_ran_gaussian draws, where helpers.h has ziggurat ones */
 
 static double noisy_value(const void *ctx, const double *theta)
 {
-    const noisy_quadratic *n = ctx;
+    const polar_noisy_quadratic *n = ctx;
     return quadratic_value(&n->q, theta) + gsl_ran_gaussian(n->rng, n->noise);
 }
 
@@ -192,7 +192,7 @@ static double noisy_value(const void *ctx, const double *theta)
 static void test_trust_region_converges_with_noisy_returns(void **state)
 {
     (void)state;
-    noisy_quadratic n = {quadratic_make(3), gsl_rng_alloc(gsl_rng_mt19937), 0.1};
+    polar_noisy_quadratic n = {quadratic_make(3), gsl_rng_alloc(gsl_rng_mt19937), 0.1};
     for (uint64_t seed = 1; seed <= 5; ++seed) {
         gsl_rng_set(n.rng, seed);
         double mu0[3], sigma[3] = {0.5, 0.5, 0.5}, mu[3];

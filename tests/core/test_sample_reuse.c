@@ -14,30 +14,6 @@
 
 #include "helpers.h"
 
-typedef struct {
-    const quadratic *q;
-    gsl_rng *rng;
-    double sd; /* additive Gaussian noise */
-} noisy_quadratic;
-
-/* q plus Gaussian noise of standard deviation sd, from GSL's mt19937 seeded
- * with seed; noisy_free releases the generator. */
-static noisy_quadratic noisy_make(const quadratic *q, unsigned long seed, double sd)
-{
-    noisy_quadratic n = {q, gsl_rng_alloc(gsl_rng_mt19937), sd};
-    assert_non_null(n.rng);
-    gsl_rng_set(n.rng, seed);
-    return n;
-}
-
-static void noisy_free(const noisy_quadratic *n) { gsl_rng_free(n->rng); }
-
-static double noisy_objective(const void *ctx, const double *theta)
-{
-    const noisy_quadratic *n = ctx;
-    return quadratic_value(n->q, theta) + (n->sd > 0 ? gsl_ran_gaussian_ziggurat(n->rng, n->sd) : 0.0);
-}
-
 static double relative_error(const double *a, const double *b, size_t n)
 {
     double num = 0.0, den = 0.0;
