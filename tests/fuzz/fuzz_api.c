@@ -289,8 +289,8 @@ static npgpe_status call(slot *s, input *in, uint8_t op)
         GET(npgpe_get_baselines(h, mode & 16 ? NULL : &b1, mode & 32 ? NULL : &b2));
         GET(npgpe_get_hessian_modified(h, mode & 64 ? NULL : &flag));
         GET(npgpe_get_step_flags(h, mode & 128 ? NULL : &flags));
-        GET(npgpe_get_step_length(h, &b1));
         GET(npgpe_get_average_mean(h, mode & 1 ? NULL : v));
+        GET(npgpe_get_step_length(h, &b1)); /* last: it succeeds, and clears the message */
 #undef GET
         (void)npgpe_iteration(h);
         (void)npgpe_batch_size(h);
