@@ -338,7 +338,7 @@ npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, cons
     // estimates noisier. (A batch whose gradient is within its noise, near
     // the optimum, does narrow it.)
     if (opt_.sigma_adaptation && !(flags & NPGPE_FLAG_NOISE_LIMITED)) {
-        SigmaAdaptation::noise_floor(noise_.sd(), floor_factor_, sigma0_, floor_);
+        SigmaAdaptation::noise_floor(noise_.sd(), opt_.antithetic, floor_factor_, sigma0_, floor_);
         const bool has_hessian = hess.rows() == dist_.mu.size();
         if (has_hessian)
             SigmaAdaptation::shrink_limit(hess, hess_se, narrowest_);

@@ -85,11 +85,12 @@ void SigmaAdaptation::shrink_limit(const Eigen::MatrixXd &hess, const Eigen::Mat
     }
 }
 
-void SigmaAdaptation::noise_floor(double s, const Eigen::VectorXd &factor, const Eigen::VectorXd &sigma0,
+void SigmaAdaptation::noise_floor(double s, bool pairs, const Eigen::VectorXd &factor, const Eigen::VectorXd &sigma0,
                                   Eigen::VectorXd &floor) noexcept
 {
+    const double c = pairs ? std::sqrt(0.5) : 1.0;
     for (Eigen::Index i = 0; i < floor.size(); ++i)
-        floor[i] = s > 0.0 ? std::min(std::sqrt(s * factor[i]), sigma0[i]) : 0.0;
+        floor[i] = s > 0.0 ? std::min(std::sqrt(c * s * factor[i]), sigma0[i]) : 0.0;
 }
 
 void SigmaAdaptation::floor_factor(const Eigen::MatrixXd &hess, const Eigen::MatrixXd &hess_se, int e,

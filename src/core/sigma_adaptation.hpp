@@ -4,7 +4,9 @@
 // sigma <- sigma * clamp(L / target, 1/2, 2), within [sigma0 * lo, sigma0 * hi]
 // (and the engine's absolute bounds), and never below the noise floor: the
 // sigma_i at which the curvature signal 1/2 |H_ii| sigma_i^2 of a sample
-// equals the noise sd s, sqrt(2 s / |H_ii|) (the engine computes it from the
+// equals the noise sd s, sqrt(2 s / |H_ii|), or under antithetic pairs the
+// signal |H_ii| sigma_i^2 of a pair's sum its noise sqrt(2) s,
+// sqrt(sqrt(2) s / |H_ii|) (noise_floor(); the engine computes it from the
 // regression fit; zeros when unknown). Below it the fitted curvature is
 // noise and the Newton step with it.
 // Near the optimum the Newton steps shrink and so does sigma, so that the
@@ -79,9 +81,15 @@ struct SigmaAdaptation {
     static void shrink_limit(const Eigen::MatrixXd &hess, const Eigen::MatrixXd &hess_se,
                              Eigen::VectorXd &narrowest) noexcept;
 
-    // floor_i = min(sqrt(s * factor_i), sigma0_i) (0 where s = 0): the noise
+    // floor_i = min(sqrt(c s factor_i), sigma0_i) (0 where s = 0): the noise
     // floor for the noise sd s, factor_i = 2 / |H_ii| (+inf where H_ii = 0).
-    static void noise_floor(double s, const Eigen::VectorXd &factor, const Eigen::VectorXd &sigma0,
+    // c = 1 for single samples: at the floor a sample's curvature signal
+    // 1/2 |H_ii| sigma_i^2 equals s. c = 1/sqrt(2) for antithetic pairs
+    // (pairs), which see the curvature in the pair's sum
+    // R(mu + sigma z) + R(mu - sigma z) = 2 R(mu) + z^T diag(sigma) H diag(sigma) z:
+    // at the floor its signal |H_ii| sigma_i^2 (z_i^2 = 1) equals the sum's
+    // noise sd sqrt(2) s.
+    static void noise_floor(double s, bool pairs, const Eigen::VectorXd &factor, const Eigen::VectorXd &sigma0,
                             Eigen::VectorXd &floor) noexcept;
     // factor_i = 2 / max(|H_ii| - 2 SE(H_ii), 0) of the Hessian estimate H * 2^e
     // and its standard errors (same scale): the curvature is taken at the low

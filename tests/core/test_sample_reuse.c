@@ -109,8 +109,10 @@ static void test_noise_estimate_matches_the_known_noise_level(void **state)
 
 /* The recommended handle on a noisy quadratic (d = 2, noise sd 2): sigma
  * adaptation would shrink sigma as the steps shorten near theta*, but never
- * below min(sqrt(2 s / |H_ii|), sigma0_i), the sigma at which a sample's
- * curvature signal 1/2 |H_ii| sigma_i^2 equals the noise. Checked after every
+ * below min(sqrt(sqrt(2) s / |H_ii|), sigma0_i), the sigma at which the
+ * curvature signal of an antithetic pair's sum, R(mu + sigma z) +
+ * R(mu - sigma z) - 2 R(mu) = |H_ii| sigma_i^2 for z = e_i, equals that
+ * sum's noise sd sqrt(2) s. Checked after every
  * iteration that has a noise estimate against the handle's own s and H, and
  * at the end against the true noise and curvature (s within 25 %, the bound then within 12 %: 0.8 slack). */
 static void test_sigma_never_falls_below_its_noise_bound(void **state)
@@ -135,14 +137,14 @@ static void test_sigma_never_falls_below_its_noise_bound(void **state)
             continue;
         }
         for (size_t i = 0; i < d; ++i) {
-            const double bound = fmin(sqrt(2.0 * s / fabs(H[i * d + i])), sigma0[i]);
+            const double bound = fmin(sqrt(sqrt(2.0) * s / fabs(H[i * d + i])), sigma0[i]);
             assert_true(sigma[i] >= bound * (1.0 - 1e-12));
             shrunk |= sigma[i] < sigma0[i];
         }
     }
     assert_true(fabs(s / nq.sd - 1.0) < 0.25);
     for (size_t i = 0; i < d; ++i) {
-        const double truth = fmin(sqrt(2.0 * nq.sd / q.M[i * d + i]), sigma0[i]);
+        const double truth = fmin(sqrt(sqrt(2.0) * nq.sd / q.M[i * d + i]), sigma0[i]);
         assert_true(sigma[i] >= 0.8 * truth);
     }
     (void)shrunk;

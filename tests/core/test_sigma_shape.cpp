@@ -4,6 +4,9 @@
 // within [1/2, 2]; then the geometric mean of sigma / sigma0 is brought down
 // to at most 1; then each sigma_i is kept within [1e-3, 100] sigma0_i and its
 // noise floor. Repeated, it converges to sigma_i proportional to |H_ii|^(-1/2).
+// And the noise floor itself (SigmaAdaptation::noise_floor), the width at
+// which the curvature signal equals the noise: of a sample, 1/2 |H| sigma^2 =
+// s; of an antithetic pair's sum, |H| sigma^2 = sqrt(2) s.
 #include <cmath>
 
 #include <Eigen/Core>
@@ -156,6 +159,30 @@ void test_shaping_stays_within_its_bounds(void **)
     assert_close(sigma[2], floor[2]);                               // the steep one at its noise floor
 }
 
+// |H| = (4, 0.5, 0), s = 0.02, sigma0 = 1. A sample's floor sqrt(2 s / |H|) is
+// (0.1, sqrt(0.08), sigma0); a pair's, sqrt(sqrt(2) s / |H|), 2^(-1/4) of it;
+// with s = 0 there is none.
+void test_the_noise_floor_of_samples_and_of_pairs(void **)
+{
+    const Eigen::MatrixXd hess = Eigen::Vector3d(-4.0, 0.5, 0.0).asDiagonal();
+    const Eigen::MatrixXd se = Eigen::MatrixXd::Zero(3, 3);
+    Eigen::VectorXd factor(3), floor(3);
+    const Eigen::VectorXd sigma0 = Eigen::VectorXd::Ones(3);
+    SigmaAdaptation::floor_factor(hess, se, 0, factor);
+    SigmaAdaptation::noise_floor(0.02, false, factor, sigma0, floor);
+    assert_close(floor[0], 0.1);
+    assert_close(floor[1], std::sqrt(0.08));
+    assert_true(floor[2] == 1.0);
+    assert_close(0.5 * 4.0 * floor[0] * floor[0], 0.02); // at the floor 1/2 |H| sigma^2 = s
+    SigmaAdaptation::noise_floor(0.02, true, factor, sigma0, floor);
+    assert_close(floor[0], 0.1 * std::pow(2.0, -0.25));
+    assert_close(floor[1], std::sqrt(0.08) * std::pow(2.0, -0.25));
+    assert_true(floor[2] == 1.0);
+    assert_close(4.0 * floor[0] * floor[0], std::sqrt(2.0) * 0.02); // |H| sigma^2 = sqrt(2) s
+    SigmaAdaptation::noise_floor(0.0, true, factor, sigma0, floor);
+    assert_true(floor.isZero(0.0));
+}
+
 } // namespace
 
 NPGPE_TEST_MAIN(
@@ -165,4 +192,5 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_unknown_curvatures_leave_their_sigma_alone),
     cmocka_unit_test(test_the_geometric_mean_never_exceeds_sigma0s),
     cmocka_unit_test(test_shaping_stays_within_its_bounds),
+    cmocka_unit_test(test_the_noise_floor_of_samples_and_of_pairs),
 )
