@@ -344,12 +344,14 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * not ask to explore (shaping, npgpe_set_sigma_shape, may widen a single
  * sigma_i beyond it while narrowing others). Short steps (near the optimum)
  * narrow the search, long ones widen it again. Under the regression estimator sigma_i also stays above
- * its noise floor min(sqrt(2 s / max(|H_ii| - 2 SE(H_ii), 0)), sigma0_i), s the
+ * its noise floor min(sqrt(c s / max(|H_ii| - 2 SE(H_ii), 0)), sigma0_i), s the
  * noise estimate (npgpe_get_noise_estimate), H the last fit's Hessian and SE
  * its standard error from the residuals: below it the curvature signal
- * 1/2 |H_ii| sigma_i^2 of a sample drowns in the noise (taking |H_ii| at the
- * low end of its confidence interval keeps a noisy fit that overstates the
- * curvature from lowering the floor). Under every estimator sigma_i narrows
+ * 1/2 |H_ii| sigma_i^2 of a sample drowns in the noise s (c = 2), or under
+ * antithetic sampling the signal |H_ii| sigma_i^2 of a pair's sum
+ * R(mu + sigma z) + R(mu - sigma z) in that sum's noise sqrt(2) s
+ * (c = sqrt(2)). Taking |H_ii| at the low end of its confidence interval
+ * keeps a noisy fit that overstates the curvature from lowering the floor. Under every estimator sigma_i narrows
  * at most to the width at which its curvature estimate would still clear
  * twice its standard error (npgpe_get_hessian_stderr), taking that error to
  * grow as sigma_i^-2, and widens back towards sigma0 when it does not: far
@@ -766,10 +768,11 @@ NPGPE_API npgpe_status npgpe_get_best(const npgpe *h, double *theta, double *ret
  * about the optimum by steps the noise decides, and the average of its last
  * positions is nearer (iterate averaging). On the bundled benchmark
  * (tests/bench/bench_peers.py, 1 % noise, 15 seeds, a budget of 1e4) it
- * lowered the median true error of npgpe_create_recommended on 12 of 15
- * instances, to 1/6 of the last mean's on the 2-d sphere, and raised it on
- * Rosenbrock d = 5 and 10 and Box-Betts, where the descent goes on to the
- * end (docs/beyond-the-paper.md, "The average of the last means"). On exact
+ * lowered the median true error of npgpe_create_recommended on 13 of 15
+ * instances, to 0.15 of the last mean's on the 5-d sphere, and raised it on
+ * the 10-d sphere (by 1 %) and Rosenbrock d = 10 (by 12 %), where the
+ * descent goes on to the end (docs/beyond-the-paper.md, "The average of the
+ * last means" and "The noise floor of antithetic pairs"). On exact
  * returns the last mean converges and is the better answer. NPGPE_EINVAL for
  * a NULL handle or mean.
  */
