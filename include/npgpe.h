@@ -351,7 +351,8 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * antithetic sampling the signal |H_ii| sigma_i^2 of a pair's sum
  * R(mu + sigma z) + R(mu - sigma z) in that sum's noise sqrt(2) s
  * (c = sqrt(2)). Taking |H_ii| at the low end of its confidence interval
- * keeps a noisy fit that overstates the curvature from lowering the floor. Under every estimator sigma_i narrows
+ * keeps a noisy fit that overstates the curvature from lowering the floor.
+ * Under every estimator sigma_i narrows
  * at most to the width at which its curvature estimate would still clear
  * twice its standard error (npgpe_get_hessian_stderr), taking that error to
  * grow as sigma_i^-2, and widens back towards sigma0 when it does not: far
