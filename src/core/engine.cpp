@@ -97,9 +97,8 @@ void Engine::host_mean(double *out) const noexcept
 
 void Engine::average_mean(double *out) const noexcept
 {
-    if (!average_.holds(stop_.max_evaluations))
-        return host_mean(out);
-    std::copy(average_.average().data(), average_.average().data() + average_.average().size(), out);
+    host_mean(out);
+    average_.choose(stop_.max_evaluations, dist_.sigma, out);
 }
 
 bool Engine::first_untold(uint64_t *id, double *theta) const noexcept

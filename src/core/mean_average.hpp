@@ -9,8 +9,15 @@
 // The window is the iterations completed once the returns told reach
 // n - n / 5, n the budget; a new budget restarts it. The average is kept as
 // a running mean, which stays finite for any finite means.
+// It stands for a wandering about the optimum only while it lies within
+// reach of the current mean, one sigma (|a - m ./ sigma| / sqrt(d) <= 1, the
+// length sigma adaptation's steps keep to): the steps of a mean that wanders
+// are of that length, and an average farther away averaged a descent, whose
+// last point is the better answer (choose()).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -20,6 +27,7 @@ namespace libnpgpe {
 class MeanAverage {
 public:
     static constexpr std::uint64_t fraction = 5; // the window: the last 1/fraction of the budget
+    static constexpr double reach = 1.0;          // in units of sigma
 
     explicit MeanAverage(Eigen::Index dim) : average_(Eigen::VectorXd::Zero(dim)) {} // throws std::bad_alloc
 
@@ -43,6 +51,18 @@ public:
     // new window: none yet).
     bool holds(std::uint64_t budget) const noexcept { return count_ > 0 && budget_ == budget; }
     const Eigen::VectorXd &average() const noexcept { return average_; }
+    // mean: the current mean, dim doubles, replaced by the average where it
+    // holds one for this budget within reach of the mean.
+    void choose(std::uint64_t budget, const Eigen::VectorXd &sigma, double *mean) const noexcept
+    {
+        if (!holds(budget))
+            return;
+        double length = 0.0;
+        for (Eigen::Index i = 0; i < average_.size(); ++i)
+            length += ((average_[i] - mean[i]) / sigma[i]) * ((average_[i] - mean[i]) / sigma[i]);
+        if (std::sqrt(length / static_cast<double>(average_.size())) <= reach)
+            std::copy(average_.data(), average_.data() + average_.size(), mean);
+    }
 
     template <class Io>
     void fields(Io &io)

@@ -1,8 +1,9 @@
 /* npgpe_get_average_mean: the average of the means over the last fifth of the
- * budget. The truths are the means the test reads itself after each
- * iteration (npgpe_get_mean) and averages on its own; and, under noise, the
- * optimum theta* of the quadratic, which the average must come nearer than
- * the last mean (iterate averaging). */
+ * budget, where it lies within one sigma of the mean. The truths are the
+ * means the test reads itself after each iteration (npgpe_get_mean) and
+ * averages on its own; and, under noise, the optimum theta* of the
+ * quadratic, which the average must come nearer than the last mean
+ * (iterate averaging). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -35,12 +36,12 @@ typedef struct {
 /* Runs phases until the budget stops the run (a batch the budget cut short
  * cannot be stepped); records each iteration's mean, and checks that the
  * average is the mean until the window begins. */
-static void run_to_budget(npgpe *h, noisy_quadratic *f, trace *t, uint64_t window_start)
+static void run_to_budget(npgpe *h, objective f, const void *ctx, trace *t, uint64_t window_start)
 {
     t->n = 0;
     while (npgpe_should_stop(h) != NPGPE_STOP_MAX_EVALUATIONS) {
         const size_t it = npgpe_iteration(h);
-        if (run_phase(h, noisy_objective, f, NULL) != NPGPE_OK)
+        if (run_phase(h, f, ctx, NULL) != NPGPE_OK)
             break;
         if (npgpe_iteration(h) == it)
             continue;
@@ -54,6 +55,15 @@ static void run_to_budget(npgpe *h, noisy_quadratic *f, trace *t, uint64_t windo
         }
         ++t->n;
     }
+}
+
+/* |a - m ./ sigma| / sqrt(DIM): a's distance from m in units of sigma. */
+static double sigma_distance(const double *a, const double *m, const double *sigma)
+{
+    double s = 0.0;
+    for (size_t i = 0; i < DIM; ++i)
+        s += ((a[i] - m[i]) / sigma[i]) * ((a[i] - m[i]) / sigma[i]);
+    return sqrt(s / DIM);
 }
 
 /* The average of the recorded means told at or after `from`; their count. */
@@ -81,11 +91,13 @@ static void test_the_average_is_that_of_the_means_of_the_last_fifth(void **state
     noisy_quadratic f = noisy_make(&q, 7, 0.05);
     npgpe *h = recommended(11);
     assert_int_equal(npgpe_set_max_evaluations(h, budget), NPGPE_OK);
-    run_to_budget(h, &f, &t, start);
-    double want[DIM], got[DIM];
+    run_to_budget(h, noisy_objective, &f, &t, start);
+    double want[DIM], got[DIM], sigma[DIM];
     const size_t count = average_from(&t, start, want);
     assert_true(count >= 2);
     assert_true(count < t.n);
+    assert_int_equal(npgpe_get_sigma(h, sigma), NPGPE_OK);
+    assert_true(sigma_distance(want, t.mean[t.n - 1], sigma) <= 1.0); /* within reach: the average is written */
     assert_int_equal(npgpe_get_average_mean(h, got), NPGPE_OK);
     for (size_t i = 0; i < DIM; ++i) /* a running mean against a sum: rounding alone */
         assert_true(fabs(got[i] - want[i]) <= 1e-13 * (1.0 + fabs(want[i])));
@@ -100,6 +112,41 @@ static void test_the_average_is_that_of_the_means_of_the_last_fifth(void **state
     assert_int_equal(npgpe_get_average_mean(NULL, got), NPGPE_EINVAL);
     npgpe_destroy(h);
     noisy_free(&f);
+}
+
+/* -sum_i sqrt(1 + theta_i^2): far from 0 nearly linear, so that the Newton
+ * steps are cut to the radius the samples describe and the mean descends by
+ * a bounded length per iteration. */
+static double hyperbolic(const void *ctx, const double *theta)
+{
+    (void)ctx;
+    double s = 0.0;
+    for (size_t i = 0; i < DIM; ++i)
+        s += sqrt(1.0 + theta[i] * theta[i]);
+    return -s;
+}
+
+/* Exact returns from far away: the means of the window are a descent, many
+ * sigma long, and their average lags behind it by more than one sigma; the
+ * last mean is written. */
+static void test_an_average_beyond_one_sigma_gives_the_mean(void **state)
+{
+    (void)state;
+    static trace t;
+    const uint64_t budget = 100;
+    const double mu0[DIM] = {30.0, -30.0}, sigma0[DIM] = {0.01, 0.01};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create_recommended(&h, DIM, mu0, sigma0, 3), NPGPE_OK);
+    assert_int_equal(npgpe_set_max_evaluations(h, budget), NPGPE_OK);
+    run_to_budget(h, hyperbolic, NULL, &t, budget - budget / 5);
+    double average[DIM], sigma[DIM], got[DIM];
+    assert_true(average_from(&t, budget - budget / 5, average) >= 2);
+    assert_int_equal(npgpe_get_sigma(h, sigma), NPGPE_OK);
+    print_message("the average is %g sigma from the mean\n", sigma_distance(average, t.mean[t.n - 1], sigma));
+    assert_true(sigma_distance(average, t.mean[t.n - 1], sigma) > 1.0);
+    assert_int_equal(npgpe_get_average_mean(h, got), NPGPE_OK);
+    assert_memory_equal(got, t.mean[t.n - 1], sizeof got);
+    npgpe_destroy(h);
 }
 
 static void test_without_a_budget_it_is_the_mean(void **state)
@@ -141,8 +188,8 @@ static void test_the_average_resumes_from_a_checkpoint(void **state)
     noisy_quadratic f2 = noisy_make(&q, 1, 0.05);
     gsl_rng_memcpy(f2.rng, f.rng);
     static trace t1, t2;
-    run_to_budget(h, &f, &t1, 0);
-    run_to_budget(g, &f2, &t2, 0);
+    run_to_budget(h, noisy_objective, &f, &t1, 0);
+    run_to_budget(g, noisy_objective, &f2, &t2, 0);
     assert_int_equal(t1.n, t2.n);
     double a[DIM], b[DIM];
     assert_int_equal(npgpe_get_average_mean(h, a), NPGPE_OK);
@@ -185,7 +232,7 @@ static void test_the_average_lands_nearer_the_optimum_under_noise(void **state)
         npgpe *h = recommended(1000 + (uint64_t)s);
         assert_int_equal(npgpe_set_max_evaluations(h, budget), NPGPE_OK);
         static trace t;
-        run_to_budget(h, &f, &t, budget - budget / 5);
+        run_to_budget(h, noisy_objective, &f, &t, budget - budget / 5);
         it = t.n;
         assert_int_equal(npgpe_evaluations(h), budget);
         double mean[DIM], average[DIM];
@@ -206,6 +253,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_the_average_is_that_of_the_means_of_the_last_fifth),
+        cmocka_unit_test(test_an_average_beyond_one_sigma_gives_the_mean),
         cmocka_unit_test(test_without_a_budget_it_is_the_mean),
         cmocka_unit_test(test_the_average_resumes_from_a_checkpoint),
         cmocka_unit_test(test_the_average_lands_nearer_the_optimum_under_noise),
