@@ -761,19 +761,20 @@ NPGPE_API npgpe_status npgpe_get_best(const npgpe *h, double *theta, double *ret
  * The average of the search means over the last fifth of the budget: of what
  * npgpe_get_mean wrote at the end of each iteration completed once the returns
  * told (npgpe_evaluations) reached n - n/5, n the budget of
- * npgpe_set_max_evaluations; a different budget restarts the average. Without
- * a budget, and before the first iteration of that window, the current mean
- * (as npgpe_get_mean). mean: dim doubles, inside the bounds (an average of
- * points of the box).
+ * npgpe_set_max_evaluations; a different budget restarts the average. It is
+ * written where it lies within one sigma of the current mean m,
+ * |a - m ./ sigma| / sqrt(dim) <= 1; farther, the means it averaged were
+ * still descending, and m is written. Without a budget, and before the first
+ * iteration of that window, m (as npgpe_get_mean). mean: dim doubles, inside
+ * the bounds (an average of points of the box).
  * On noisy returns this is the point to deploy: the mean ends a run wandering
  * about the optimum by steps the noise decides, and the average of its last
  * positions is nearer (iterate averaging). On the bundled benchmark
- * (tests/bench/bench_peers.py, 1 % noise, 15 seeds, a budget of 1e4) it
- * lowered the median true error of npgpe_create_recommended on 13 of 15
- * instances, to 0.15 of the last mean's on the 5-d sphere, and raised it on
- * the 10-d sphere (by 1 %) and Rosenbrock d = 10 (by 12 %), where the
- * descent goes on to the end (docs/beyond-the-paper.md, "The average of the
- * last means" and "The noise floor of antithetic pairs"). On exact
+ * (tests/bench/bench_peers.py, 1 % noise, a budget of 1e4) it lowered the
+ * median true error of npgpe_create_recommended on 13 of 15 instances over
+ * 15 seeds (to 0.15 of the last mean's on the 5-d sphere) and on 12 over 45
+ * seeds, and raised it on 1 and 3 of them, by at most 8 %
+ * (docs/beyond-the-paper.md, "The average of the last means"). On exact
  * returns the last mean converges and is the better answer. NPGPE_EINVAL for
  * a NULL handle or mean.
  */
