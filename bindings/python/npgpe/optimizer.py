@@ -334,8 +334,9 @@ class Optimizer(Handle):
     mean = _array_property('npgpe_get_mean', 'The search mean (with bounds, its image in the box).')
     average_mean = _array_property(
         'npgpe_get_average_mean',
-        'The average of the means over the last fifth of max_evaluations (the mean '
-        'before that, or without a budget): the point to deploy under noise.')
+        'The average of the means over the last fifth of max_evaluations where it lies '
+        'within one sigma of the mean (the mean otherwise, before that, or without a '
+        'budget): the point to deploy under noise.')
     sigma = _array_property('npgpe_get_sigma', 'The search standard deviations.')
     gradient = _array_property('npgpe_get_gradient', "The last step's gradient estimate.")
     hessian = _array_property('npgpe_get_hessian',
