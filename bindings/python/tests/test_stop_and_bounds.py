@@ -48,7 +48,9 @@ class StopCriteria(unittest.TestCase):
                 means.append((opt.evaluations, opt.mean.copy()))
             window = [m for told, m in means if told >= 80]
             self.assertEqual(len(window), 3)
-            np.testing.assert_allclose(opt.average_mean, np.mean(window, axis=0), rtol=1e-13, atol=1e-15)
+            average = np.mean(window, axis=0)
+            self.assertLessEqual(np.sqrt(np.mean(((average - opt.mean) / opt.sigma) ** 2)), 1.0)  # within reach
+            np.testing.assert_allclose(opt.average_mean, average, rtol=1e-13, atol=1e-15)
 
     def test_target_under_minimize_is_a_cost_and_best_is_a_cost(self):
         with npgpe.Optimizer([0.0, 0.0], 0.5, batch_size=40, minimize=True, seed=1) as opt:

@@ -85,7 +85,9 @@ quadratic(theta) = 5.0 - 0.5 * (theta - T)' * M * (theta - T)
                 evaluations(opt) >= 80 && push!(means, mean(opt))
             end
             @test length(means) == 3
-            @test maximum(abs.(average_mean(opt) .- sum(means) ./ 3)) < 1e-13
+            avg, m, s = sum(means) ./ 3, mean(opt), sigma(opt)
+            want = sqrt(sum(((avg .- m) ./ s) .^ 2) / 3) <= 1 ? avg : m  # within one σ
+            @test maximum(abs.(average_mean(opt) .- want)) < 1e-13
         end
         cost(theta) = -quadratic(theta)
         Optimizer(zeros(3), fill(0.5, 3), 60; seed=4, minimize=true) do opt
