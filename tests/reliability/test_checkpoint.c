@@ -948,9 +948,10 @@ static void test_version_6_blobs_load_without_sigma_shaping(void **state)
 }
 
 /* A blob of version 7 holds no average of the means (version 8: its budget,
- * count and mean, 16 + 8 dim bytes): the handle loaded from it has averaged
- * none, so that npgpe_get_average_mean writes the mean, and it goes on as the
- * handle that saved the blob. */
+ * count and mean, 16 + 8 dim bytes, the last fields): it loads, the handle
+ * has averaged none, so that npgpe_get_average_mean writes the mean, and it
+ * asks what the handle that saved the blob asks. (An average under way
+ * resumes from a version-8 blob: tests/core/test_average_mean.c.) */
 static void test_version_7_blobs_load_without_an_average(void **state)
 {
     (void)state;
