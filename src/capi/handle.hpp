@@ -48,4 +48,17 @@ npgpe_status get_value(const npgpe *h, T *out, const char *name, Read &&read)
     });
 }
 
+// A getter of dim doubles of the optimizer: write(engine, out), NPGPE_EINVAL
+// for NULL.
+template <class Write>
+npgpe_status get_array(const npgpe *h, double *out, const char *name, Write &&write)
+{
+    return with_handle(h, &npgpe::engine, [&](const Engine &e, Error &err) {
+        if (!out)
+            return null_argument(err, name);
+        write(e, out);
+        return NPGPE_OK;
+    });
+}
+
 } // namespace libnpgpe

@@ -47,11 +47,8 @@ npgpe_status get_hessian_matrix(const npgpe *h, double *out, const char *name, G
 template <class Get>
 npgpe_status get_vector(const npgpe *h, double *out, const char *name, Get get)
 {
-    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!out)
-            return null_argument(err, name);
-        std::memcpy(out, get(e).data(), e.dim() * sizeof(double));
-        return NPGPE_OK;
+    return libnpgpe::get_array(h, out, name, [&](const libnpgpe::Engine &e, double *to) {
+        std::memcpy(to, get(e).data(), e.dim() * sizeof(double));
     });
 }
 
@@ -255,12 +252,7 @@ npgpe_status npgpe_discard_batch(npgpe *h)
 
 npgpe_status npgpe_get_mean(const npgpe *h, double *mean)
 {
-    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!mean)
-            return null_argument(err, "mean");
-        e.host_mean(mean);
-        return NPGPE_OK;
-    });
+    return libnpgpe::get_array(h, mean, "mean", [](const libnpgpe::Engine &e, double *to) { e.host_mean(to); });
 }
 
 npgpe_status npgpe_get_sigma(const npgpe *h, double *sigma)

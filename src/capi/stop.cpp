@@ -98,12 +98,7 @@ npgpe_status npgpe_get_best(const npgpe *h, double *theta, double *ret)
 
 npgpe_status npgpe_get_average_mean(const npgpe *h, double *mean)
 {
-    return with_handle(h, &npgpe::engine, [&](const libnpgpe::Engine &e, libnpgpe::Error &err) {
-        if (!mean)
-            return null_argument(err, "mean");
-        e.average_mean(mean);
-        return NPGPE_OK;
-    });
+    return libnpgpe::get_array(h, mean, "mean", [](const libnpgpe::Engine &e, double *to) { e.average_mean(to); });
 }
 
 npgpe_status npgpe_set_bounds(npgpe *h, const double *lower, const double *upper)
