@@ -10,24 +10,26 @@
 // n - n / 5, n the budget; a new budget restarts it. The average is kept as
 // a running mean, which stays finite for any finite means.
 // It stands for a wandering about the optimum only while it lies within
-// reach of the current mean, one sigma (|a - m ./ sigma| / sqrt(d) <= 1, the
-// length sigma adaptation's steps keep to): the steps of a mean that wanders
-// are of that length, and an average farther away averaged a descent, whose
-// last point is the better answer (choose()).
+// reach of the current mean: |a - m ./ sigma| / sqrt(d) at most the length
+// sigma adaptation steers its steps towards (SigmaAdaptation::length and
+// target, one sigma). The steps of a mean that wanders are of that length,
+// and an average farther away averaged a descent, whose last point is the
+// better answer (choose()).
 #pragma once
 
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 
 #include <Eigen/Core>
+
+#include "core/sigma_adaptation.hpp"
 
 namespace libnpgpe {
 
 class MeanAverage {
 public:
     static constexpr std::uint64_t fraction = 5; // the window: the last 1/fraction of the budget
-    static constexpr double reach = 1.0;          // in units of sigma
+    static constexpr double reach = SigmaAdaptation::target; // in units of sigma
 
     explicit MeanAverage(Eigen::Index dim) : average_(Eigen::VectorXd::Zero(dim)) {} // throws std::bad_alloc
 
@@ -50,17 +52,12 @@ public:
     // Whether it holds an average kept for this budget (one set since is a
     // new window: none yet).
     bool holds(std::uint64_t budget) const noexcept { return count_ > 0 && budget_ == budget; }
-    const Eigen::VectorXd &average() const noexcept { return average_; }
     // mean: the current mean, dim doubles, replaced by the average where it
     // holds one for this budget within reach of the mean.
     void choose(std::uint64_t budget, const Eigen::VectorXd &sigma, double *mean) const noexcept
     {
-        if (!holds(budget))
-            return;
-        double length = 0.0;
-        for (Eigen::Index i = 0; i < average_.size(); ++i)
-            length += ((average_[i] - mean[i]) / sigma[i]) * ((average_[i] - mean[i]) / sigma[i]);
-        if (std::sqrt(length / static_cast<double>(average_.size())) <= reach)
+        if (holds(budget) &&
+            SigmaAdaptation::length(average_ - Eigen::Map<const Eigen::VectorXd>(mean, average_.size()), sigma) <= reach)
             std::copy(average_.data(), average_.data() + average_.size(), mean);
     }
 

@@ -29,13 +29,9 @@ void SigmaAdaptation::update(const Eigen::VectorXd &step, const Eigen::VectorXd 
                              const Eigen::VectorXd &noise_floor, const Eigen::VectorXd &narrowest,
                              double abs_lo, double abs_hi, double top, Eigen::VectorXd &sigma) noexcept
 {
-    const Eigen::Index d = sigma.size();
-    double length = 0.0;
-    for (Eigen::Index i = 0; i < d; ++i)
-        length += (step[i] / sigma[i]) * (step[i] / sigma[i]);
-    length = std::sqrt(length / static_cast<double>(d));
-    for (Eigen::Index i = 0; i < d; ++i) {
-        const double factor = std::clamp(length / target, std::min(std::max(0.5, narrowest[i]), 2.0), 2.0);
+    const double l = length(step, sigma);
+    for (Eigen::Index i = 0; i < sigma.size(); ++i) {
+        const double factor = std::clamp(l / target, std::min(std::max(0.5, narrowest[i]), 2.0), 2.0);
         sigma[i] = bounded(sigma[i] * factor, sigma0[i], noise_floor[i], abs_lo, abs_hi, top);
     }
 }

@@ -35,6 +35,8 @@
 // bound, shape_hi sigma0_i], so that it never diverges.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 
 namespace libnpgpe {
@@ -45,6 +47,18 @@ struct SigmaAdaptation {
     static constexpr double wide = 10.0;
     // The widest a sigma_i shaped by the Hessian grows, in units of sigma0_i.
     static constexpr double shape_hi = 100.0;
+
+    // L = |step ./ sigma| / sqrt(d), the length of a step (a vector or a
+    // vector expression, read coefficient by coefficient) in units of sigma,
+    // which update() steers towards target.
+    template <class Step>
+    static double length(const Step &step, const Eigen::VectorXd &sigma) noexcept
+    {
+        double sum = 0.0;
+        for (Eigen::Index i = 0; i < sigma.size(); ++i)
+            sum += (step[i] / sigma[i]) * (step[i] / sigma[i]);
+        return std::sqrt(sum / static_cast<double>(sigma.size()));
+    }
 
     // Adapts sigma in place; sigma0 the initial sigma, noise_floor the
     // lower bound of each sigma_i the noise sets (capped at sigma0 * hi),
