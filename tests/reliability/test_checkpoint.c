@@ -115,6 +115,8 @@ static size_t config_named(const char *name)
     return 0;
 }
 #define CANDIDATE_MEANS config_named("Newton regression, sample reuse, line search, saved in a candidate phase")
+#define SIGMA_SHAPING \
+    config_named("Newton regression, sample reuse, line search, adaptive sampling, sigma shaping, saved in a batch")
 #define ONE_EXACT_SAMPLE \
     config_named("Newton regression, sample reuse, adaptive sampling, saved in a batch of one exact sample")
 
@@ -923,9 +925,7 @@ static void test_version_6_blobs_load_without_sigma_shaping(void **state)
     (void)state;
     npgpe *h = NULL;
     size_t len = 0;
-    unsigned char *blob = saved_config(
-        config_named("Newton regression, sample reuse, line search, adaptive sampling, sigma shaping, saved in a batch"),
-        &h, &len);
+    unsigned char *blob = saved_config(SIGMA_SHAPING, &h, &len);
     double on = -1.0;
     npgpe *k = NULL;
     assert_int_equal(npgpe_load(&k, blob, len), NPGPE_OK);
@@ -955,7 +955,7 @@ static void test_version_6_blobs_load_without_sigma_shaping(void **state)
 static void test_version_7_blobs_load_without_an_average(void **state)
 {
     (void)state;
-    const size_t i = config_named("Newton regression, sample reuse, line search, adaptive sampling, sigma shaping, saved in a batch");
+    const size_t i = SIGMA_SHAPING;
     npgpe *h = NULL;
     size_t len = 0;
     unsigned char *blob = saved_config(i, &h, &len);
