@@ -18,7 +18,8 @@ instances (additive Gaussian noise of sd 1 % of f(x0) - f*): median true error
 f(x) - f* of the point the method returns after 1e4 evaluations (the mean for
 libnpgpe and CMA-ES, the best point seen for BOBYQA; for libnpgpe, with the
 budget set, npgpe_get_average_mean: the average of its means over the last
-fifth of the budget), with the count of seeds
+fifth of the budget where it lies within one sigma of the mean), with the
+count of seeds
 whose error is below 0.01 (f(x0) - f*). The quadrotor has no known f*: its
 rows give the median true cost -R of that point instead, both ways.
 
