@@ -35,23 +35,10 @@ struct npgpe {
 
 namespace libnpgpe {
 
-// A getter of one value of the optimizer: *out = read(engine), NPGPE_EINVAL
-// for NULL.
-template <class T, class Read>
-npgpe_status get_value(const npgpe *h, T *out, const char *name, Read &&read)
-{
-    return with_handle(h, &npgpe::engine, [&](const Engine &e, Error &err) {
-        if (!out)
-            return null_argument(err, name);
-        *out = read(e);
-        return NPGPE_OK;
-    });
-}
-
-// A getter of dim doubles of the optimizer: write(engine, out), NPGPE_EINVAL
-// for NULL.
-template <class Write>
-npgpe_status get_array(const npgpe *h, double *out, const char *name, Write &&write)
+// A getter of the optimizer into out (one value, or dim doubles):
+// write(engine, out), NPGPE_EINVAL for NULL.
+template <class T, class Write>
+npgpe_status get_into(const npgpe *h, T *out, const char *name, Write &&write)
 {
     return with_handle(h, &npgpe::engine, [&](const Engine &e, Error &err) {
         if (!out)
@@ -59,6 +46,13 @@ npgpe_status get_array(const npgpe *h, double *out, const char *name, Write &&wr
         write(e, out);
         return NPGPE_OK;
     });
+}
+
+// A getter of one value of the optimizer: *out = read(engine).
+template <class T, class Read>
+npgpe_status get_value(const npgpe *h, T *out, const char *name, Read &&read)
+{
+    return get_into(h, out, name, [&](const Engine &e, T *to) { *to = read(e); });
 }
 
 } // namespace libnpgpe

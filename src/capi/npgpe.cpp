@@ -47,7 +47,7 @@ npgpe_status get_hessian_matrix(const npgpe *h, double *out, const char *name, G
 template <class Get>
 npgpe_status get_vector(const npgpe *h, double *out, const char *name, Get get)
 {
-    return libnpgpe::get_array(h, out, name, [&](const libnpgpe::Engine &e, double *to) {
+    return libnpgpe::get_into(h, out, name, [&](const libnpgpe::Engine &e, double *to) {
         std::memcpy(to, get(e).data(), e.dim() * sizeof(double));
     });
 }
@@ -252,7 +252,7 @@ npgpe_status npgpe_discard_batch(npgpe *h)
 
 npgpe_status npgpe_get_mean(const npgpe *h, double *mean)
 {
-    return libnpgpe::get_array(h, mean, "mean", [](const libnpgpe::Engine &e, double *to) { e.host_mean(to); });
+    return libnpgpe::get_into(h, mean, "mean", [](const libnpgpe::Engine &e, double *to) { e.host_mean(to); });
 }
 
 npgpe_status npgpe_get_sigma(const npgpe *h, double *sigma)

@@ -98,7 +98,7 @@ npgpe_status npgpe_get_best(const npgpe *h, double *theta, double *ret)
 
 npgpe_status npgpe_get_average_mean(const npgpe *h, double *mean)
 {
-    return libnpgpe::get_array(h, mean, "mean", [](const libnpgpe::Engine &e, double *to) { e.average_mean(to); });
+    return libnpgpe::get_into(h, mean, "mean", [](const libnpgpe::Engine &e, double *to) { e.average_mean(to); });
 }
 
 npgpe_status npgpe_set_bounds(npgpe *h, const double *lower, const double *upper)
