@@ -145,8 +145,8 @@ NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim
  * (npgpe_set_sample_reuse), antithetic sampling without double sampling (the
  * fit takes the batch whole), NPGPE_STEP_LINE_SEARCH with adaptive
  * candidate evaluations (npgpe_set_adaptive_sampling) and sigma adaptation
- * (npgpe_set_sigma_adaptation), bounded below by the noise, and
- * max_pending 128 (a whole phase may be asked at once). The
+ * (npgpe_set_sigma_adaptation), bounded below by the noise and restarted
+ * wide where a search of exact returns has stalled, and max_pending 128 (a whole phase may be asked at once). The
  * batch is the smallest even number >= max(dim + 1, 4): each step asks for
  * about dim new returns, or one sample once repeated evaluations have
  * shown the returns exact (see npgpe_set_adaptive_sampling); a step
@@ -367,7 +367,18 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * does not; the next step that adapts sigma brings it back within its
  * initial value. (A handle loaded from a checkpoint of format version 5 or
  * before narrows sigma after such a batch, as the library that saved it
- * did.)
+ * did.) Under sample reuse, once repeated evaluations have shown the
+ * returns exact, a local search that has stalled restarts wide: when a
+ * rejected step (NPGPE_FLAG_STEP_REJECTED) finds every sigma_i at its lower
+ * bound, 1e-3 sigma0_i, and the best return (npgpe_get_best) has not
+ * improved for 5 iterations, sigma is set back to sigma0, once per run;
+ * from then on rejected steps leave sigma as it is, where they halved it,
+ * long steps may widen it up to 100 sigma0_i, and accepted steps narrow it
+ * as before. A rough objective then goes on descending from the optimum
+ * the narrowing had settled in (docs/beyond-the-paper.md, "The quadrotor");
+ * the mean never moves to a worse return, so at a smooth optimum the
+ * restart spends evaluations, not the point found. (A handle loaded from a
+ * checkpoint of format version 8 or before does not restart.)
  */
 NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
 

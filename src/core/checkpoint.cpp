@@ -143,6 +143,13 @@ void Engine::fields(Io &io)
     // (a handle loaded from an older blob has averaged none).
     if (io.since(8))
         in(io, "average", [&] { average_.fields(io); });
+
+    // Version 9: a stalled local search restarted wide (core/stall_restart.hpp;
+    // the libraries of versions 1 to 8 did not restart).
+    if (io.since(9))
+        in(io, "restart", [&] { restart_.fields(io); });
+    else
+        restart_ = StallRestart{false, false};
 }
 
 // The ring of reused samples, the noise estimate, the noise floor of sigma

@@ -318,8 +318,9 @@ void Engine::accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd
 // mu += move, then sigma adaptation, bounded by the curvature estimate behind
 // the move and its standard errors (same units; empty for PGPE) and shaped
 // by it (options.sigma_shape), or widened after a batch without information
-// (widens_uninformed); nothing changes if the new mean would leave the
-// representable range.
+// (widens_uninformed), or restarted at sigma0 where a local search of exact
+// returns has stalled (core/stall_restart.hpp); nothing changes if the new
+// mean would leave the representable range.
 npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, const Eigen::MatrixXd &hess,
                                const Eigen::MatrixXd &hess_se, Error &err) noexcept
 {
@@ -336,14 +337,27 @@ npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, cons
     // near the optimum: narrowing sigma then would only make the next
     // estimates noisier. (A batch whose gradient is within its noise, near
     // the optimum, does narrow it.)
+    // A rejected search of exact returns under sample reuse with sigma at
+    // its lower bound and no new best for a while: the local search has
+    // stalled, and sigma restarts at sigma0 (core/stall_restart.hpp).
+    const bool rejected = move.isZero(0.0);
+    if (opt_.sigma_adaptation && rejected && reuse() && returns_exact() &&
+        restart_.due(dist_.sigma, sigma0_, min_sigma, stop_.stale())) {
+        restart_.restarted = true;
+        dist_.sigma = sigma0_;
+        return NPGPE_OK;
+    }
     if (opt_.sigma_adaptation && !(flags & NPGPE_FLAG_NOISE_LIMITED)) {
         SigmaAdaptation::noise_floor(noise_.sd(), opt_.antithetic, floor_factor_, sigma0_, floor_);
         const bool has_hessian = hess.rows() == dist_.mu.size();
         if (has_hessian)
             SigmaAdaptation::shrink_limit(hess, hess_se, narrowest_);
         const bool shaped = opt_.sigma_shape && has_hessian;
-        SigmaAdaptation::update(move, sigma0_, floor_, narrowest_, min_sigma, max_sigma,
-                                shaped ? SigmaAdaptation::shape_hi : SigmaAdaptation::hi, dist_.sigma);
+        // After a restart, rejected searches leave sigma as it is.
+        if (!(rejected && restart_.restarted))
+            SigmaAdaptation::update(move, sigma0_, floor_, narrowest_, min_sigma, max_sigma,
+                                    shaped || restart_.restarted ? SigmaAdaptation::shape_hi : SigmaAdaptation::hi,
+                                    dist_.sigma);
         if (shaped)
             SigmaAdaptation::shape(hess, hess_se, sigma0_, floor_, min_sigma, max_sigma, dist_.sigma);
     }

@@ -29,6 +29,7 @@
 #include "core/pending_samples.hpp"
 #include "core/regression_estimator.hpp"
 #include "core/sample_ring.hpp"
+#include "core/stall_restart.hpp"
 #include "core/score_estimator.hpp"
 #include "core/step_control.hpp"
 #include "core/stop_criteria.hpp"
@@ -211,6 +212,8 @@ private:
     // Whether batches without information widen sigma (widens_uninformed):
     // false in handles loaded from checkpoints of version 1 to 5.
     bool uninformed_widening_ = true;
+    // A stalled local search restarted wide (core/stall_restart.hpp).
+    StallRestart restart_;
     std::size_t asked_ = 0, told_ = 0; // samples of the current batch
     std::uint64_t seq_ = 1;            // sequence number of the next id
     std::int32_t open_pair_ = PendingSamples::none; // antithetic: slot of the last even sample

@@ -55,6 +55,8 @@ public:
     }
     double best_return() const noexcept { return best_; }
     std::uint64_t evaluations() const noexcept { return evaluations_; }
+    // Completed iterations since the best return last improved.
+    std::size_t stale() const noexcept { return stale_; }
 
     // Around a step: the mean and sigma before it, then whether it completed
     // an iteration, the mean after it and whether the step was rejected.

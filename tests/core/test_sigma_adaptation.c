@@ -1,7 +1,8 @@
 /* Sigma adaptation bounded by the statistics of the step: sigma narrows only
  * as far as its curvature estimate stays clear of its noise, adapting never
- * takes a bundled LQR run away from its optimum, and sigma shaped by the
- * Hessian takes the shape of its inverse square root. */
+ * takes a bundled LQR run away from its optimum, sigma shaped by the
+ * Hessian takes the shape of its inverse square root, and a stalled search
+ * of exact returns restarts it at sigma0. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -199,6 +200,48 @@ static void test_a_batch_without_information_widens_sigma_under_noise(void **sta
     gsl_rng_free(f.rng);
 }
 
+/* J(theta) = -|theta - (1, 1)|^2, exact. */
+static double bowl_return(const void *ctx, const double *theta)
+{
+    (void)ctx;
+    return -(theta[0] - 1.0) * (theta[0] - 1.0) - (theta[1] - 1.0) * (theta[1] - 1.0);
+}
+
+/* A local search of exact returns that has stalled restarts sigma at sigma0
+ * (core/stall_restart.hpp). At the bowl's optimum every later search is
+ * rejected, so sigma halves down to its lower bound, 1e-3 sigma0 (ten
+ * halvings, each an iteration without a new best); the next rejected
+ * search there, five such iterations having passed, restarts it at sigma0
+ * exactly, and from then on the rejected searches leave it there. The mean
+ * never leaves the optimum: a rejected search does not move it. */
+static void test_a_stalled_search_of_exact_returns_restarts_sigma_at_sigma0(void **state)
+{
+    (void)state;
+    const double mu0[2] = {1.2, 0.9}, sigma0[2] = {0.1, 0.3};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create_recommended(&h, 2, mu0, sigma0, 5), NPGPE_OK);
+    size_t at_floor = 0, restarted = 0; /* iterations, 0: not yet */
+    double sigma[2], mu[2];
+    while (npgpe_iteration(h) < 60) {
+        run_iteration(h, bowl_return, NULL);
+        assert_int_equal(npgpe_get_sigma(h, sigma), NPGPE_OK);
+        const int floor = fabs(sigma[0] / (1e-3 * sigma0[0]) - 1.0) < 1e-9 &&
+                          fabs(sigma[1] / (1e-3 * sigma0[1]) - 1.0) < 1e-9;
+        const int wide = sigma[0] == sigma0[0] && sigma[1] == sigma0[1];
+        if (floor && !at_floor)
+            at_floor = npgpe_iteration(h);
+        if (restarted)
+            assert_true(wide); /* rejected searches no longer halve it */
+        else if (at_floor && wide)
+            restarted = npgpe_iteration(h);
+    }
+    print_message("sigma at its lower bound at iteration %zu, restarted at %zu\n", at_floor, restarted);
+    assert_true(at_floor >= 10 && restarted == at_floor + 1);
+    assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
+    assert_true(fabs(mu[0] - 1.0) < 1e-6 && fabs(mu[1] - 1.0) < 1e-6);
+    npgpe_destroy(h);
+}
+
 /* J = -(theta_0 - 1)^2 - 100 (theta_1 - 1)^2, exact: H = diag(-2, -200). */
 static double scaled_bowl_return(const void *ctx, const double *theta)
 {
@@ -253,4 +296,5 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_a_batch_without_information_widens_sigma_under_noise),
     cmocka_unit_test(test_sigma_adaptation_never_worse_on_the_2x2_lqr),
     cmocka_unit_test(test_sigma_shaped_by_the_hessian_takes_its_inverse_square_root),
+    cmocka_unit_test(test_a_stalled_search_of_exact_returns_restarts_sigma_at_sigma0),
 )

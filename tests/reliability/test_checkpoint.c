@@ -639,7 +639,7 @@ static void test_wrong_version_is_corrupt(void **state)
     (void)state;
     size_t len = 0;
     unsigned char *blob = rich_blob(&len, 5);
-    const uint32_t versions[] = {0, 9, 10, 0x7fffffffu, 0xffffffffu}; /* 1 to 8 are read */
+    const uint32_t versions[] = {0, 10, 11, 0x7fffffffu, 0xffffffffu}; /* 1 to 9 are read */
     for (size_t k = 0; k < 5; ++k) {
         put_u32(blob + BLOB_VERSION, versions[k]);
         fix_crc(blob, len);
@@ -948,7 +948,8 @@ static void test_version_6_blobs_load_without_sigma_shaping(void **state)
 }
 
 /* A blob of version 7 holds no average of the means (version 8: its budget,
- * count and mean, 16 + 8 dim bytes, the last fields): it loads, the handle
+ * count and mean, 16 + 8 dim bytes, followed by version 9's two flag
+ * bytes, the last fields): it loads, the handle
  * has averaged none, so that npgpe_get_average_mean writes the mean, and it
  * asks what the handle that saved the blob asks. (An average under way
  * resumes from a version-8 blob: tests/core/test_average_mean.c.) */
@@ -960,7 +961,7 @@ static void test_version_7_blobs_load_without_an_average(void **state)
     size_t len = 0;
     unsigned char *blob = saved_config(i, &h, &len);
     const size_t len7 = as_older_version(blob, len, 7, "average.budget");
-    assert_int_equal(len7, len - 16 - 8 * configs[i].dim);
+    assert_int_equal(len7, len - 16 - 8 * configs[i].dim - 2);
     expect_document_describes(blob, len7, "version 7", h);
     npgpe *g = NULL;
     assert_int_equal(npgpe_load(&g, blob, len7), NPGPE_OK);
@@ -969,6 +970,38 @@ static void test_version_7_blobs_load_without_an_average(void **state)
     assert_int_equal(npgpe_get_average_mean(g, average), NPGPE_OK);
     assert_memory_equal(mean, average, configs[i].dim * sizeof(double));
     assert_int_equal(npgpe_asks_left(g), npgpe_asks_left(h));
+    free(blob);
+    npgpe_destroy(g);
+    npgpe_destroy(h);
+}
+
+/* A blob of version 8 or before was written by a library whose sigma
+ * adaptation never restarted a stalled search (core/stall_restart.hpp): its
+ * handle loads with the restart off and asks what the handle that saved the
+ * blob asks, where the current blob of the same state has it on. The
+ * version-8 blob is the current one without version 9's two flags. */
+static void test_version_8_blobs_load_without_the_stall_restart(void **state)
+{
+    (void)state;
+    npgpe *h = NULL;
+    size_t len = 0;
+    unsigned char *blob = saved_config(ONE_EXACT_SAMPLE, &h, &len);
+    blob_format F;
+    assert_int_equal(blob_format_parse(blob, len, &F), 0);
+    assert_int_equal(blob_value(&F, "restart.enabled"), 1);
+    assert_int_equal(blob_value(&F, "restart.restarted"), 0);
+    blob_format_free(&F);
+    const size_t len8 = as_older_version(blob, len, 8, "restart.enabled");
+    assert_int_equal(len8, len - 2);
+    expect_document_describes(blob, len8, "version 8", h);
+    npgpe *g = NULL;
+    assert_int_equal(npgpe_load(&g, blob, len8), NPGPE_OK);
+    assert_int_equal(npgpe_asks_left(g), npgpe_asks_left(h));
+    free(blob);
+    blob = save(g, &len);
+    assert_int_equal(blob_format_parse(blob, len, &F), 0);
+    assert_int_equal(blob_value(&F, "restart.enabled"), 0);
+    blob_format_free(&F);
     free(blob);
     npgpe_destroy(g);
     npgpe_destroy(h);
@@ -1078,6 +1111,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_version_5_blobs_keep_their_librarys_search_and_sigma_rules),
         cmocka_unit_test(test_version_6_blobs_load_without_sigma_shaping),
         cmocka_unit_test(test_version_7_blobs_load_without_an_average),
+        cmocka_unit_test(test_version_8_blobs_load_without_the_stall_restart),
         cmocka_unit_test(test_wrong_version_is_corrupt),
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
         cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),
