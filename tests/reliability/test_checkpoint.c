@@ -879,6 +879,49 @@ static void test_version_4_blobs_go_on_asking_pairs_of_exact_returns(void **stat
     npgpe_destroy(h);
 }
 
+typedef struct {
+    const char *name;
+    uint64_t value;
+} field_value;
+
+/* The blob of configs[ci] holds the `n_now` fields of `now`; as a blob of
+ * `version` (without its fields from `first` on, len - drop bytes) the
+ * document describes it, it loads, its handle asks what the saving handle
+ * asks, and its own blob holds the `n_then` fields of `then`: what the
+ * older library did. */
+static void expect_older_blob_keeps_its_rules(size_t ci, uint32_t version, const char *first, size_t drop,
+                                              const field_value *now, size_t n_now,
+                                              const field_value *then, size_t n_then)
+{
+    npgpe *h = NULL;
+    size_t len = 0;
+    unsigned char *blob = saved_config(ci, &h, &len);
+    blob_format F;
+    assert_int_equal(blob_format_parse(blob, len, &F), 0);
+    for (size_t k = 0; k < n_now; ++k)
+        assert_int_equal(blob_value(&F, now[k].name), now[k].value);
+    blob_format_free(&F);
+    const size_t older = as_older_version(blob, len, version, first);
+    if (drop)
+        assert_int_equal(older, len - drop);
+    char what[32];
+    snprintf(what, sizeof what, "version %u", (unsigned)version);
+    expect_document_describes(blob, older, what, h);
+
+    npgpe *g = NULL;
+    assert_int_equal(npgpe_load(&g, blob, older), NPGPE_OK);
+    assert_int_equal(npgpe_asks_left(g), npgpe_asks_left(h));
+    free(blob);
+    blob = save(g, &len);
+    assert_int_equal(blob_format_parse(blob, len, &F), 0);
+    for (size_t k = 0; k < n_then; ++k)
+        assert_int_equal(blob_value(&F, then[k].name), then[k].value);
+    blob_format_free(&F);
+    free(blob);
+    npgpe_destroy(g);
+    npgpe_destroy(h);
+}
+
 /* A blob of version 5 or before was written by a library whose line search
  * shortened a failed step for exact returns down to the smallest step, and
  * whose sigma adaptation narrowed sigma after a batch without information:
@@ -889,30 +932,9 @@ static void test_version_4_blobs_go_on_asking_pairs_of_exact_returns(void **stat
 static void test_version_5_blobs_keep_their_librarys_search_and_sigma_rules(void **state)
 {
     (void)state;
-    npgpe *h = NULL;
-    size_t len = 0;
-    unsigned char *blob = saved_config(ONE_EXACT_SAMPLE, &h, &len);
-    blob_format F;
-    assert_int_equal(blob_format_parse(blob, len, &F), 0);
-    assert_int_equal(blob_value(&F, "exact_shortenings"), 1);
-    assert_int_equal(blob_value(&F, "uninformed_widening"), 1);
-    blob_format_free(&F);
-    const size_t len5 = as_older_version(blob, len, 5, "exact_shortenings");
-    expect_document_describes(blob, len5, "version 5", h);
-
-    npgpe *g = NULL;
-    assert_int_equal(npgpe_load(&g, blob, len5), NPGPE_OK);
-    assert_int_equal(npgpe_asks_left(g), npgpe_asks_left(h));
-    free(blob);
-    blob = save(g, &len);
-    assert_int_equal(blob_format_parse(blob, len, &F), 0);
-    assert_int_equal(blob_value(&F, "exact_shortenings"), 0);
-    assert_int_equal(blob_value(&F, "line_search.shortened"), 0);
-    assert_int_equal(blob_value(&F, "uninformed_widening"), 0);
-    blob_format_free(&F);
-    free(blob);
-    npgpe_destroy(g);
-    npgpe_destroy(h);
+    const field_value now[] = {{"exact_shortenings", 1}, {"uninformed_widening", 1}};
+    const field_value then[] = {{"exact_shortenings", 0}, {"line_search.shortened", 0}, {"uninformed_widening", 0}};
+    expect_older_blob_keeps_its_rules(ONE_EXACT_SAMPLE, 5, "exact_shortenings", 0, now, 2, then, 3);
 }
 
 /* A blob of version 6 or before was written by a library without sigma
@@ -983,28 +1005,9 @@ static void test_version_7_blobs_load_without_an_average(void **state)
 static void test_version_8_blobs_load_without_the_stall_restart(void **state)
 {
     (void)state;
-    npgpe *h = NULL;
-    size_t len = 0;
-    unsigned char *blob = saved_config(ONE_EXACT_SAMPLE, &h, &len);
-    blob_format F;
-    assert_int_equal(blob_format_parse(blob, len, &F), 0);
-    assert_int_equal(blob_value(&F, "restart.enabled"), 1);
-    assert_int_equal(blob_value(&F, "restart.restarted"), 0);
-    blob_format_free(&F);
-    const size_t len8 = as_older_version(blob, len, 8, "restart.enabled");
-    assert_int_equal(len8, len - 2);
-    expect_document_describes(blob, len8, "version 8", h);
-    npgpe *g = NULL;
-    assert_int_equal(npgpe_load(&g, blob, len8), NPGPE_OK);
-    assert_int_equal(npgpe_asks_left(g), npgpe_asks_left(h));
-    free(blob);
-    blob = save(g, &len);
-    assert_int_equal(blob_format_parse(blob, len, &F), 0);
-    assert_int_equal(blob_value(&F, "restart.enabled"), 0);
-    blob_format_free(&F);
-    free(blob);
-    npgpe_destroy(g);
-    npgpe_destroy(h);
+    const field_value now[] = {{"restart.enabled", 1}, {"restart.restarted", 0}};
+    const field_value then[] = {{"restart.enabled", 0}, {"restart.restarted", 0}};
+    expect_older_blob_keeps_its_rules(ONE_EXACT_SAMPLE, 8, "restart.enabled", 2, now, 2, then, 2);
 }
 
 /* Every byte set to 0x00, 0xff and incremented, checksum recomputed: load
