@@ -146,9 +146,10 @@ NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim
  * fit takes the batch whole), NPGPE_STEP_LINE_SEARCH with adaptive
  * candidate evaluations (npgpe_set_adaptive_sampling) and sigma adaptation
  * (npgpe_set_sigma_adaptation), bounded below by the noise and restarted
- * wide where a search of exact returns has stalled, and max_pending 128 (a whole phase may be asked at once). The
- * batch is the smallest even number >= max(dim + 1, 4): each step asks for
- * about dim new returns, or one sample once repeated evaluations have
+ * wide where a search of exact returns has stalled, and max_pending 128
+ * (a whole phase may be asked at once). The batch is the smallest even
+ * number >= max(dim + 1, 4): each step asks for about dim new returns, or
+ * one sample once repeated evaluations have
  * shown the returns exact (see npgpe_set_adaptive_sampling); a step
  * that finds too few samples near the mean to determine the model asks for
  * another batch without completing an iteration (npgpe_iteration does not

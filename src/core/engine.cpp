@@ -333,10 +333,6 @@ npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, cons
         SigmaAdaptation::widen(sigma0_, max_sigma, dist_.sigma);
         return NPGPE_OK;
     }
-    // A step the noise limited is short for want of signal, not for being
-    // near the optimum: narrowing sigma then would only make the next
-    // estimates noisier. (A batch whose gradient is within its noise, near
-    // the optimum, does narrow it.)
     // A rejected search of exact returns under sample reuse with sigma at
     // its lower bound and no new best for a while: the local search has
     // stalled, and sigma restarts at sigma0 (core/stall_restart.hpp).
@@ -347,6 +343,10 @@ npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, cons
         dist_.sigma = sigma0_;
         return NPGPE_OK;
     }
+    // A step the noise limited is short for want of signal, not for being
+    // near the optimum: narrowing sigma then would only make the next
+    // estimates noisier. (A batch whose gradient is within its noise, near
+    // the optimum, does narrow it.)
     if (opt_.sigma_adaptation && !(flags & NPGPE_FLAG_NOISE_LIMITED)) {
         SigmaAdaptation::noise_floor(noise_.sd(), opt_.antithetic, floor_factor_, sigma0_, floor_);
         const bool has_hessian = hess.rows() == dist_.mu.size();
