@@ -13,7 +13,7 @@ namespace {
 double bounded(double sigma, double sigma0, double floor, double abs_lo, double abs_hi, double top) noexcept
 {
     const double high = std::min(sigma0 * top, abs_hi);
-    const double low = std::min(std::max({sigma0 * SigmaAdaptation::lo, abs_lo, floor}), high);
+    const double low = std::min(std::max(SigmaAdaptation::lowest(sigma0, abs_lo), floor), high);
     return std::clamp(sigma, low, high);
 }
 

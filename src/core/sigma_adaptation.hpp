@@ -35,6 +35,7 @@
 // bound, shape_hi sigma0_i], so that it never diverges.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -47,6 +48,10 @@ struct SigmaAdaptation {
     static constexpr double wide = 10.0;
     // The widest a sigma_i shaped by the Hessian grows, in units of sigma0_i.
     static constexpr double shape_hi = 100.0;
+
+    // The lower bound of sigma_i before its noise floor: sigma0_i lo, and
+    // no less than the engine's absolute bound abs_lo.
+    static double lowest(double sigma0, double abs_lo) noexcept { return std::max(sigma0 * lo, abs_lo); }
 
     // L = |step ./ sigma| / sqrt(d), the length of a step (a vector or a
     // vector expression, read coefficient by coefficient) in units of sigma,

@@ -17,7 +17,6 @@
 // spends evaluations, never the point found.
 #pragma once
 
-#include <algorithm>
 #include <cstddef>
 
 #include <Eigen/Core>
@@ -43,7 +42,7 @@ struct StallRestart {
         if (!enabled || restarted || stale < stale_iterations)
             return false;
         for (Eigen::Index i = 0; i < sigma.size(); ++i)
-            if (sigma[i] > std::max(sigma0[i] * SigmaAdaptation::lo, abs_lo) * (1.0 + 1e-9))
+            if (sigma[i] > SigmaAdaptation::lowest(sigma0[i], abs_lo) * (1.0 + 1e-9))
                 return false;
         return true;
     }
