@@ -773,12 +773,18 @@ NPGPE_API npgpe_status npgpe_get_best(const npgpe *h, double *theta, double *ret
  * The average of the search means over the last fifth of the budget: of what
  * npgpe_get_mean wrote at the end of each iteration completed once the returns
  * told (npgpe_evaluations) reached n - n/5, n the budget of
- * npgpe_set_max_evaluations; a different budget restarts the average. It is
- * written where it lies within one sigma of the current mean m,
- * |a - m ./ sigma| / sqrt(dim) <= 1; farther, the means it averaged were
- * still descending, and m is written. Without a budget, and before the first
- * iteration of that window, m (as npgpe_get_mean). mean: dim doubles, inside
- * the bounds (an average of points of the box).
+ * npgpe_set_max_evaluations; a different budget restarts the average. Without
+ * a budget, the run may end at any T returns told: the iterations completed
+ * once the returns told reached g, the largest point at or below T - T/5 of
+ * the grid 4, 5, 6, 7, 8, 10, 12, 15, ... (each point the one before plus a
+ * quarter of it, rounded down), so that the window spans the last 20 to 36 %
+ * of the returns, in fixed memory. It is written where it lies within one
+ * sigma of the current mean m, |a - m ./ sigma| / sqrt(dim) <= 1; farther,
+ * the means it averaged were still descending, and m is written. Before the
+ * first iteration of the window, m (as npgpe_get_mean). A handle loaded from
+ * a checkpoint of format version 9 or before begins the windows without a
+ * budget at the first grid point after its returns told. mean: dim doubles,
+ * inside the bounds (an average of points of the box).
  * On noisy returns this is the point to deploy: the mean ends a run wandering
  * about the optimum by steps the noise decides, and the average of its last
  * positions is nearer (iterate averaging). On the bundled benchmark

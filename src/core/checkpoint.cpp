@@ -150,6 +150,13 @@ void Engine::fields(Io &io)
         in(io, "restart", [&] { restart_.fields(io); });
     else
         restart_ = StallRestart{false, false};
+
+    // Version 10: the windows of the average mean without a budget (a handle
+    // loaded from an older blob starts its first at the next grid point).
+    if (io.since(10))
+        in(io, "average", [&] { average_.window_fields(io); });
+    else if constexpr (Io::reading)
+        average_.skip_to(stop_.evaluations());
 }
 
 // The ring of reused samples, the noise estimate, the noise floor of sigma

@@ -39,7 +39,7 @@ const char *Engine::inconsistency(Error &scratch) const
     if ((what = rng_.check()) || (what = noise_.check()) || (what = average_.check()) || (what = ring_.check()) ||
         (what = p.check(first_seq, seq_, pairs)))
         return what;
-    if (average_.count() > iteration_)
+    if (average_.count() > iteration_ || average_.window_count() > iteration_)
         return "more means averaged than iterations completed";
 
     // Pending table against the counters. Antithetic pairs (2k, 2k+1) both

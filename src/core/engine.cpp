@@ -98,7 +98,7 @@ void Engine::host_mean(double *out) const noexcept
 void Engine::average_mean(double *out) const noexcept
 {
     host_mean(out);
-    average_.choose(stop_.max_evaluations, dist_.sigma, out);
+    average_.choose(stop_.max_evaluations, stop_.evaluations(), dist_.sigma, out);
 }
 
 bool Engine::first_untold(uint64_t *id, double *theta) const noexcept

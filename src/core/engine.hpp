@@ -97,9 +97,10 @@ public:
     unsigned last_flags() const noexcept { return last_.flags; }
     double last_step_length() const noexcept { return last_.t; }
     const NoiseEstimate &noise() const noexcept { return noise_; }
-    // The average of the host's means over the last fifth of the budget
-    // (core/mean_average.hpp), dim doubles; the mean (host_mean) while it
-    // has averaged none, or where the average is beyond its reach.
+    // The average of the host's means over the last fifth of the budget, or
+    // without one of the returns told (core/mean_average.hpp), dim doubles;
+    // the mean (host_mean) while it has averaged none, or where the average
+    // is beyond its reach.
     void average_mean(double *out) const noexcept;
     // Asks the current phase still wants: what is left of the batch, or of a
     // line-search or trust-region evaluation.

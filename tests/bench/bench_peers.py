@@ -18,8 +18,9 @@ instances (additive Gaussian noise of sd 1 % of f(x0) - f*): median true error
 f(x) - f* of the point the method returns after 1e4 evaluations (the mean for
 libnpgpe and CMA-ES, the best point seen for BOBYQA; for libnpgpe, with the
 budget set, npgpe_get_average_mean: the average of its means over the last
-fifth of the budget where it lies within one sigma of the mean), with the
-count of seeds
+fifth of the budget where it lies within one sigma of the mean; with
+--average grid, no budget set, the average from the largest point of its
+grid at or below 4/5 of the returns told), with the count of seeds
 whose error is below 0.01 (f(x0) - f*). The quadrotor has no known f*: its
 rows give the median true cost -R of that point instead, both ways.
 
@@ -217,6 +218,7 @@ class Npgpe:
         lib.npgpe_discard_batch.argtypes = [vp]
         lib.npgpe_get_mean.argtypes = [vp, dp]
         self.average = hasattr(lib, "npgpe_get_average_mean")
+        self.budgeted = True  # --average budget: the noisy runs set the budget
         if self.average:
             lib.npgpe_get_average_mean.argtypes = [vp, dp]
             lib.npgpe_set_max_evaluations.argtypes = [vp, C.c_uint64]
@@ -243,9 +245,9 @@ class Npgpe:
         lib, d = self.lib, inst.dim
         h = self.create(config, inst, seed)
         # Under noise the answer is the average of the last fifth's means,
-        # which needs the budget.
+        # of the budget (or, --average grid, without one).
         average = self.average and o.sd > 0
-        if average:
+        if average and self.budgeted:
             assert lib.npgpe_set_max_evaluations(h, o.budget) == 0
         mean, mp = arr(np.zeros(d))
         iteration = 0
@@ -313,8 +315,12 @@ def main():
     ap.add_argument("--only", default="", help="comma-separated parts of instance names")
     ap.add_argument("--noisy", choices=("both", "no", "only"), default="both")
     ap.add_argument("--budget", type=int, default=30000, help="deterministic budget per run")
+    ap.add_argument("--average", choices=("budget", "grid"), default="budget",
+                    help="libnpgpe's noisy answer: the average of the budget's last fifth (the budget "
+                    "set), or that of the grid's window without a budget")
     a = ap.parse_args()
     np_ = Npgpe(a.lib)
+    np_.budgeted = a.average == "budget"
     methods = []
     if "npgpe" in a.methods:
         configs = {"both": ("baseline", "recommended"), "baseline": ("baseline",),

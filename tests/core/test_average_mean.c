@@ -1,5 +1,6 @@
 /* npgpe_get_average_mean: the average of the means over the last fifth of the
- * budget, where it lies within one sigma of the mean. The truths are the
+ * budget, or without one from a grid point of the returns told, where it
+ * lies within one sigma of the mean. The truths are the
  * means the test reads itself after each iteration (npgpe_get_mean) and
  * averages on its own; and, under noise, the optimum theta* of the
  * quadratic, which the average must come nearer than the last mean
@@ -149,34 +150,104 @@ static void test_an_average_beyond_one_sigma_gives_the_mean(void **state)
     npgpe_destroy(h);
 }
 
-static void test_without_a_budget_it_is_the_mean(void **state)
+/* Without a budget the window starts at the largest point of the grid
+ * 4, 5, 6, 7, 8, 10, ... (each the one before plus its quarter, rounded
+ * down) at or below T - T / 5, T the returns told: after every iteration
+ * of a run of `evaluations` returns of f the average is that of the means
+ * of the iterations completed once the returns told reached that point,
+ * computed here from the recorded means, or the mean where that average
+ * lies beyond one sigma or no grid point is low enough yet. Records the
+ * run in t; returns the iterations that wrote an average of two means or
+ * more. */
+static size_t expect_grid_windows(objective f, const void *ctx, uint64_t seed, uint64_t evaluations, trace *t)
 {
-    (void)state;
-    const quadratic q = quadratic_make(DIM);
-    noisy_quadratic f = noisy_make(&q, 3, 0.05);
-    npgpe *h = recommended(5);
-    for (int k = 0; k < 40; ++k) {
-        run_iteration(h, noisy_objective, &f);
-        double mean[DIM], average[DIM];
+    npgpe *h = recommended(seed);
+    size_t averaged = 0;
+    t->n = 0;
+    while (npgpe_evaluations(h) < evaluations) {
+        const size_t it = npgpe_iteration(h);
+        assert_int_equal(run_phase(h, f, ctx, NULL), NPGPE_OK);
+        if (npgpe_iteration(h) == it)
+            continue;
+        assert_true(t->n < MAX_ITERATIONS);
+        double *mean = t->mean[t->n];
         assert_int_equal(npgpe_get_mean(h, mean), NPGPE_OK);
-        assert_int_equal(npgpe_get_average_mean(h, average), NPGPE_OK);
-        assert_memory_equal(average, mean, sizeof mean);
+        const uint64_t told = t->told[t->n++] = npgpe_evaluations(h);
+        uint64_t start = 0;
+        for (uint64_t g = 4; g <= told - told / 5; g += g / 4)
+            start = g;
+        double want[DIM], got[DIM], sigma[DIM];
+        memcpy(want, mean, sizeof want);
+        assert_int_equal(npgpe_get_sigma(h, sigma), NPGPE_OK);
+        if (start > 0) {
+            double average[DIM];
+            const size_t count = average_from(t, start, average);
+            assert_true(count >= 1);
+            const double distance = sigma_distance(average, mean, sigma);
+            if (fabs(distance - 1.0) < 1e-9)
+                continue; /* at the reach, rounding decides */
+            if (distance < 1.0) {
+                memcpy(want, average, sizeof want);
+                averaged += count >= 2;
+            }
+        }
+        assert_int_equal(npgpe_get_average_mean(h, got), NPGPE_OK);
+        for (size_t i = 0; i < DIM; ++i) /* a running mean against a sum: rounding alone */
+            assert_true(fabs(got[i] - want[i]) <= 1e-13 * (1.0 + fabs(want[i])));
     }
     npgpe_destroy(h);
-    noisy_free(&f);
+    return averaged;
 }
 
-/* Saved inside the window and loaded, the handle ends with the same average,
- * to the bit, as the one that went on. */
-static void test_the_average_resumes_from_a_checkpoint(void **state)
+/* Under noise (iterations of about a hundred returns) and on exact returns
+ * (a few returns each, so that windows start and give way in their slots
+ * hundreds of times). */
+static void test_without_a_budget_it_averages_from_a_grid_point(void **state)
 {
     (void)state;
-    const uint64_t budget = 1500;
+    static trace t;
+    const quadratic q = quadratic_make(DIM);
+    noisy_quadratic f = noisy_make(&q, 3, 0.05);
+    size_t averaged = expect_grid_windows(noisy_objective, &f, 5, 3000, &t);
+    print_message("noisy: %zu of %zu iterations wrote an average\n", averaged, t.n);
+    assert_true(averaged >= t.n / 2);
+    noisy_free(&f);
+    averaged = expect_grid_windows(quadratic_objective, &q, 7, 3000, &t);
+    print_message("exact: %zu of %zu iterations wrote an average\n", averaged, t.n);
+    assert_true(t.n >= 300);
+}
+
+/* Runs h until it has told `until` returns or, with a budget, until the
+ * budget stops it; records its iterations as run_to_budget does. */
+static void run_until(npgpe *h, objective f, const void *ctx, trace *t, uint64_t until)
+{
+    uint64_t budget = 0;
+    assert_int_equal(npgpe_get_max_evaluations(h, &budget), NPGPE_OK);
+    if (budget > 0) {
+        run_to_budget(h, f, ctx, t, 0);
+        return;
+    }
+    t->n = 0;
+    while (npgpe_evaluations(h) < until) {
+        const size_t it = npgpe_iteration(h);
+        assert_int_equal(run_phase(h, f, ctx, NULL), NPGPE_OK);
+        if (npgpe_iteration(h) != it)
+            ++t->n;
+    }
+}
+
+/* Saved inside the window (with a budget of 3000, or without one) and
+ * loaded, the handle ends with the same average, to the bit, as the one
+ * that went on. */
+static void expect_resumed_average(uint64_t budget)
+{
+    const uint64_t end = 3000;
     const quadratic q = quadratic_make(DIM);
     noisy_quadratic f = noisy_make(&q, 17, 0.05);
     npgpe *h = recommended(23);
-    assert_int_equal(npgpe_set_max_evaluations(h, budget), NPGPE_OK);
-    while (npgpe_evaluations(h) < budget - budget / 10) /* inside the window, maybe mid-iteration */
+    if (budget > 0)
+        assert_int_equal(npgpe_set_max_evaluations(h, budget), NPGPE_OK);
+    while (npgpe_evaluations(h) < end - end / 10) /* inside the window, maybe mid-iteration */
         assert_int_equal(run_phase(h, noisy_objective, &f, NULL), NPGPE_OK);
     size_t len = 0;
     assert_int_equal(npgpe_save(h, NULL, 0, &len), NPGPE_OK);
@@ -188,18 +259,28 @@ static void test_the_average_resumes_from_a_checkpoint(void **state)
     noisy_quadratic f2 = noisy_make(&q, 1, 0.05);
     gsl_rng_memcpy(f2.rng, f.rng);
     static trace t1, t2;
-    run_to_budget(h, noisy_objective, &f, &t1, 0);
-    run_to_budget(g, noisy_objective, &f2, &t2, 0);
+    run_until(h, noisy_objective, &f, &t1, end);
+    run_until(g, noisy_objective, &f2, &t2, end);
     assert_int_equal(t1.n, t2.n);
-    double a[DIM], b[DIM];
+    double a[DIM], b[DIM], mean[DIM];
     assert_int_equal(npgpe_get_average_mean(h, a), NPGPE_OK);
     assert_int_equal(npgpe_get_average_mean(g, b), NPGPE_OK);
     assert_memory_equal(a, b, sizeof a);
+    assert_int_equal(npgpe_get_mean(h, mean), NPGPE_OK);
+    print_message("budget %lu: average %g %g, mean %g %g\n", (unsigned long)budget, a[0], a[1], mean[0], mean[1]);
+    assert_memory_not_equal(a, mean, sizeof a); /* the window held means other than the last */
     free(blob);
     npgpe_destroy(g);
     npgpe_destroy(h);
     noisy_free(&f);
     noisy_free(&f2);
+}
+
+static void test_the_average_resumes_from_a_checkpoint(void **state)
+{
+    (void)state;
+    expect_resumed_average(3000);
+    expect_resumed_average(0);
 }
 
 /* (x - theta*)^T M (x - theta*) / 2: the true error of a returned point. */
@@ -254,7 +335,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_the_average_is_that_of_the_means_of_the_last_fifth),
         cmocka_unit_test(test_an_average_beyond_one_sigma_gives_the_mean),
-        cmocka_unit_test(test_without_a_budget_it_is_the_mean),
+        cmocka_unit_test(test_without_a_budget_it_averages_from_a_grid_point),
         cmocka_unit_test(test_the_average_resumes_from_a_checkpoint),
         cmocka_unit_test(test_the_average_lands_nearer_the_optimum_under_noise),
     };

@@ -306,9 +306,10 @@ static void check_reuse_loop(npgpe *h, size_t dim, double amplitude, const char 
     assert_true(longest > 2); /* adaptive phases, or batches */
 }
 
-/* The average of the means over the last fifth of the budget: kept at the
- * end of each iteration of the window and read after every phase. Phases
- * before the window run uncounted. */
+/* The average of the means over the last fifth of the budget, and the
+ * windows kept besides for a run without one: kept at the end of each
+ * iteration and read after every phase. Phases before the budget's window
+ * run uncounted. */
 static void test_the_average_of_the_means_allocates_nothing(void **state)
 {
     (void)state;

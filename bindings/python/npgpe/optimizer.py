@@ -334,9 +334,10 @@ class Optimizer(Handle):
     mean = _array_property('npgpe_get_mean', 'The search mean (with bounds, its image in the box).')
     average_mean = _array_property(
         'npgpe_get_average_mean',
-        'The average of the means over the last fifth of max_evaluations where it lies '
-        'within one sigma of the mean (the mean otherwise, before that, or without a '
-        'budget): the point to deploy under noise.')
+        'The average of the means over the last fifth of max_evaluations (without a '
+        'budget, over the last 20 to 36 % of the returns told) where it lies within one '
+        'sigma of the mean (the mean otherwise, or before that): the point to deploy '
+        'under noise.')
     sigma = _array_property('npgpe_get_sigma', 'The search standard deviations.')
     gradient = _array_property('npgpe_get_gradient', "The last step's gradient estimate.")
     hessian = _array_property('npgpe_get_hessian',

@@ -633,9 +633,9 @@ end
 
 """The mean μ of the search distribution (with bounds, its image in the box)."""
 mean(opt::Optimizer) = get_vector(opt, opt.dim, :npgpe_get_mean)
-"""The average of the means over the last fifth of the budget (`set_max_evaluations!`)
-where it lies within one σ of the mean; the mean otherwise, before that, or without a
-budget. The point to deploy under noise."""
+"""The average of the means over the last fifth of the budget (`set_max_evaluations!`;
+without a budget, over the last 20 to 36 % of the returns told) where it lies within one
+σ of the mean; the mean otherwise, or before that. The point to deploy under noise."""
 average_mean(opt::Optimizer) = get_vector(opt, opt.dim, :npgpe_get_average_mean)
 """The standard deviations σ."""
 sigma(opt::Optimizer) = get_vector(opt, opt.dim, :npgpe_get_sigma)
