@@ -200,8 +200,8 @@ static size_t expect_grid_windows(objective f, const void *ctx, uint64_t seed, u
 }
 
 /* Under noise (iterations of about a hundred returns) and on exact returns
- * (a few returns each, so that windows start and give way in their slots
- * hundreds of times). */
+ * (a few returns each: over 3000 returns 32 windows start in the three
+ * slots, each giving way to the next). */
 static void test_without_a_budget_it_averages_from_a_grid_point(void **state)
 {
     (void)state;
