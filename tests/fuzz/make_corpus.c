@@ -1,6 +1,8 @@
 /* Writes the seed corpus of the fuzzers: checkpoint blobs of each method and
  * option at several points of a run (corpus/load/, each behind the mode byte
- * of fuzz_load.c), and API programs in the encoding of fuzz_api.c that
+ * of fuzz_load.c, named after their format version: the corpus keeps the
+ * blobs of older versions that earlier libraries wrote), and API programs in
+ * the encoding of fuzz_api.c that
  * create handles and drive them through every phase (corpus/api/).
  *   cc -Iinclude tests/fuzz/make_corpus.c -Lbuild/src -lnpgpe -o mk && ./mk tests/fuzz/corpus */
 #include <stdio.h>
@@ -32,40 +34,61 @@ static double value(const double *t, size_t d)
     return 3 - q / (1 + q / 100);
 }
 
+/* Noise of sd about 0.03 from a fixed sequence, so that the corpus is the
+ * same at every run. */
+static double noise(void)
+{
+    static unsigned x = 12345u;
+    x = x * 1103515245u + 12345u;
+    return 0.1 * ((double)(x >> 16) / 65536.0 - 0.5);
+}
+
 static void blobs(const char *dir)
 {
     static unsigned char buf[1 << 16];
+    /* recommended: npgpe_create_recommended (the other fields unused), its
+     * returns noisy or exact, a budget; phases: run before each save point
+     * after the first. */
     struct {
         const char *name;
         npgpe_method m;
         size_t d, batch;
         int anti, est, ctl;
+        int recommended, noisy, phases;
     } cfg[] = {
-        {"pgpe", NPGPE_PGPE, 2, 8, 0, 0, 0},
-        {"natural-anti", NPGPE_NATURAL, 3, 8, 1, 0, 0},
-        {"newton", NPGPE_NEWTON, 3, 12, 0, 0, 0},
-        {"newton-anti", NPGPE_NEWTON, 2, 12, 1, 0, 0},
-        {"newton-regression", NPGPE_NEWTON, 2, 12, 0, 1, 0},
-        {"newton-linesearch", NPGPE_NEWTON, 2, 12, 0, 0, 1},
-        {"newton-trust", NPGPE_NEWTON, 1, 8, 1, 0, 2},
+        {"pgpe", NPGPE_PGPE, 2, 8, 0, 0, 0, 0, 0, 1},
+        {"natural-anti", NPGPE_NATURAL, 3, 8, 1, 0, 0, 0, 0, 1},
+        {"newton", NPGPE_NEWTON, 3, 12, 0, 0, 0, 0, 0, 1},
+        {"newton-anti", NPGPE_NEWTON, 2, 12, 1, 0, 0, 0, 0, 1},
+        {"newton-regression", NPGPE_NEWTON, 2, 12, 0, 1, 0, 0, 0, 1},
+        {"newton-linesearch", NPGPE_NEWTON, 2, 12, 0, 0, 1, 0, 0, 1},
+        {"newton-trust", NPGPE_NEWTON, 1, 8, 1, 0, 2, 0, 0, 1},
+        /* the ring, the noise estimate, the stall restart, the average's windows */
+        {"recommended-exact", NPGPE_NEWTON, 3, 0, 0, 0, 0, 1, 0, 40},
+        {"recommended-noisy", NPGPE_NEWTON, 2, 0, 0, 0, 0, 1, 1, 8},
     };
     for (size_t c = 0; c < sizeof cfg / sizeof *cfg; ++c) {
         const double mu[3] = {0.1, 0.2, 0.3}, s[3] = {0.2, 0.3, 0.1};
         npgpe *h = NULL;
-        npgpe_create(&h, cfg[c].m, cfg[c].d, mu, s, cfg[c].batch, 5);
-        if (cfg[c].m == NPGPE_NEWTON) {
-            npgpe_set_estimator(h, (npgpe_estimator)cfg[c].est);
-            npgpe_set_step_control(h, (npgpe_step_control)cfg[c].ctl);
+        if (cfg[c].recommended) {
+            npgpe_create_recommended(&h, cfg[c].d, mu, s, 5);
+            npgpe_set_max_evaluations(h, 4000);
+        } else {
+            npgpe_create(&h, cfg[c].m, cfg[c].d, mu, s, cfg[c].batch, 5);
+            if (cfg[c].m == NPGPE_NEWTON) {
+                npgpe_set_estimator(h, (npgpe_estimator)cfg[c].est);
+                npgpe_set_step_control(h, (npgpe_step_control)cfg[c].ctl);
+            }
+            npgpe_set_antithetic(h, cfg[c].anti);
         }
-        npgpe_set_antithetic(h, cfg[c].anti);
         for (int point = 0; point < 4; ++point) {
-            /* point 0: fresh; then mid-phase after 1, 2, 3 phases */
+            /* point 0: fresh; then mid-phase after 1, 2, 3 times `phases` phases */
             double theta[3];
             uint64_t id;
-            for (int p = 0; p < point; ++p) {
+            for (int p = 0; p < point * cfg[c].phases; ++p) {
                 while (npgpe_asks_left(h) > 0) {
                     npgpe_sample(h, theta, &id);
-                    npgpe_report_return(h, id, value(theta, cfg[c].d));
+                    npgpe_report_return(h, id, value(theta, cfg[c].d) + (cfg[c].noisy ? noise() : 0.0));
                 }
                 if (npgpe_step(h) != NPGPE_OK)
                     npgpe_discard_batch(h);
@@ -78,8 +101,9 @@ static void blobs(const char *dir)
             }
             size_t n = 0;
             npgpe_save(h, buf, sizeof buf, &n);
-            char name[64];
-            snprintf(name, sizeof name, "%s-%d", cfg[c].name, point);
+            char name[64]; /* the format version (offset 8, u32 little-endian), the configuration, the point */
+            const unsigned version = buf[8] | buf[9] << 8 | buf[10] << 16 | (unsigned)buf[11] << 24;
+            snprintf(name, sizeof name, "v%u-%s-%d", version, cfg[c].name, point);
             put(dir, name, buf, n, point % 2); /* raw and with checksum fix-up */
         }
         npgpe_destroy(h);
