@@ -52,6 +52,25 @@ class StopCriteria(unittest.TestCase):
             self.assertLessEqual(np.sqrt(np.mean(((average - opt.mean) / opt.sigma) ** 2)), 1.0)  # within reach
             np.testing.assert_allclose(opt.average_mean, average, rtol=1e-13, atol=1e-15)
 
+    def test_average_mean_without_a_budget_starts_at_a_grid_point(self):
+        # The window starts at the largest point <= T - T // 5 of 4, 5, 6, 7, 8, 10, ...
+        # (each the one before plus its quarter, rounded down), T the returns told.
+        with npgpe.Optimizer([0.0, 0.0], [0.5, 0.5], batch_size=10, seed=2,
+                             no_progress_iterations=0) as opt:
+            means = []
+            while opt.evaluations < 100:
+                opt.optimize(reward, iterations=1)
+                means.append((opt.evaluations, opt.mean.copy()))
+            told, start, g = opt.evaluations, 0, 4
+            while g <= told - told // 5:
+                start, g = g, g + g // 4
+            self.assertEqual(start, 78)
+            window = [m for t, m in means if t >= start]
+            self.assertEqual(len(window), 3)
+            average = np.mean(window, axis=0)
+            self.assertLessEqual(np.sqrt(np.mean(((average - opt.mean) / opt.sigma) ** 2)), 1.0)  # within reach
+            np.testing.assert_allclose(opt.average_mean, average, rtol=1e-13, atol=1e-15)
+
     def test_target_under_minimize_is_a_cost_and_best_is_a_cost(self):
         with npgpe.Optimizer([0.0, 0.0], 0.5, batch_size=40, minimize=True, seed=1) as opt:
             opt.set_target_return(0.05)
