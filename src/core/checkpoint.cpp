@@ -211,13 +211,17 @@ void Engine::reshape(std::size_t max_pending, std::size_t batch_size)
 }
 
 // A candidate's returns told so far: its samples asked, less those pending.
-void Engine::recount_candidates() noexcept
+std::size_t Engine::told_to_candidate(std::size_t k) const noexcept
 {
     const std::size_t m = evaluations();
-    for (std::size_t k = 0; k < 2; ++k) {
-        const std::size_t first = k * m, asked = asked_ > first ? std::min(asked_ - first, m) : 0;
-        search_.candidate_told[k] = phase_ == candidates ? asked - pending_.untold_between(first, first + m) : 0;
-    }
+    const std::size_t first = k * m, asked = asked_ > first ? std::min(asked_ - first, m) : 0;
+    return phase_ == candidates ? asked - pending_.untold_between(first, first + m) : 0;
+}
+
+void Engine::recount_candidates() noexcept
+{
+    for (std::size_t k = 0; k < 2; ++k)
+        search_.candidate_told[k] = told_to_candidate(k);
 }
 
 // ---- save -------------------------------------------------------------------

@@ -114,6 +114,14 @@ const char *Engine::inconsistency(Error &scratch) const
     if ((what = search_.check(searching, o.step_control, dist_.sigma)) || (what = last_.check(newton)) ||
         (what = stop_.check()))
         return what;
+    // A candidate's running mean and sum of squared deviations start at 0,
+    // and its first return leaves the sum at 0 (from a mean far from the
+    // returns that follow, rounding could drive the sum negative).
+    for (std::size_t k = 0; k < 2; ++k) {
+        const std::size_t n = told_to_candidate(k);
+        if ((n == 0 && search_.candidate_mean[k] != 0.0) || (n <= 1 && search_.candidate_m2[k] != 0.0))
+            return "a candidate's returns do not match the returns told to it";
+    }
     const StopCriteria &st = stop_;
     if (st.has_best() && !box_.contains(st.best_theta().data()))
         return "best so far inconsistent";

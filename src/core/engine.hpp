@@ -113,11 +113,12 @@ public:
     // (checkpoint_check.cpp): nullptr, or the reason, whose text may live in
     // `scratch`. reshape() sizes the pending table before a read;
     // recount_candidates() derives, after it, the returns told to each
-    // candidate, which the format does not store.
+    // candidate (told_to_candidate), which the format does not store.
     template <class Io> void fields(Io &io);
     const char *inconsistency(Error &scratch) const;
     void reshape(std::size_t max_pending, std::size_t batch_size);
     void recount_candidates() noexcept;
+    std::size_t told_to_candidate(std::size_t k) const noexcept;
     std::size_t max_pending() const noexcept { return pending_.capacity(); }
 
     static constexpr std::size_t max_newton_dim = 4096;

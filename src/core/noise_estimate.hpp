@@ -25,9 +25,18 @@ namespace libnpgpe {
 struct RepeatWeight {
     double noise = 0.0, misfit = 0.0; // variances
 
+    // Between 1 and m, also for variances at or beyond the double range
+    // (returns near its end): there the same ratio is taken as
+    // (1 + r) / (1/m + r), r = misfit / noise, and 1 where both are infinite.
     double of(std::size_t m) const noexcept
     {
-        return m > 1 && noise > 0.0 ? (noise + misfit) / (noise / static_cast<double>(m) + misfit) : 1.0;
+        if (m <= 1 || !(noise > 0.0))
+            return 1.0;
+        const double n = static_cast<double>(m), w = (noise + misfit) / (noise / n + misfit);
+        if (std::isfinite(w))
+            return w;
+        const double r = misfit / noise;
+        return std::isfinite(r) ? (1.0 + r) / (1.0 / n + r) : 1.0;
     }
 };
 

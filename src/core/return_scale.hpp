@@ -6,6 +6,7 @@
 // returns sum to exactly zero.
 #pragma once
 
+#include <cfloat>
 #include <cmath>
 #include <cstddef>
 
@@ -35,7 +36,10 @@ public:
         // ilogb(weight) + ilogb(n + 1) + 4 <= 199 + 199 + 63 + 4 < limit.
         if (exponent_ >= 0 && size < 0x1p200 && weight < 0x1p200)
             return 0;
-        const int bound = std::ilogb(size) + std::ilogb(weight) + std::ilogb(static_cast<double>(n + 1)) + 4;
+        // ilogb of 0, NaN or infinity is INT_MIN or INT_MAX: a weight that is
+        // not a finite one or more enters as 1 or as the largest double.
+        const int w = weight >= 1.0 ? (weight <= DBL_MAX ? std::ilogb(weight) : DBL_MAX_EXP) : 0;
+        const int bound = std::ilogb(size) + w + std::ilogb(static_cast<double>(n + 1)) + 4;
         const int excess = bound - exponent_ - limit;
         if (excess <= 0)
             return 0;

@@ -152,7 +152,25 @@ static void test_a_mean_of_repeats_weighs_as_its_evaluations(void **state)
     assert_true(noise.repeat_weight().of(1) == 1.0);
 }
 
+// Variances at or beyond the double range (returns near its end): the weight
+// stays the ratio's limit, m for noise alone and 1 for misfit alone, finite
+// and within [1, m] (it scales the fit's sums, where a NaN or infinite
+// weight broke the scaling of the returns).
+static void test_the_weight_of_a_repeat_stays_finite_for_infinite_variances(void **state)
+{
+    (void)state;
+    const double inf = INFINITY, big = 1e308;
+    const std::size_t m = 8;
+    assert_true((libnpgpe::RepeatWeight{inf, 0.0}.of(m) == 8.0));
+    assert_true((libnpgpe::RepeatWeight{inf, 1.0}.of(m) == 8.0));
+    assert_true((libnpgpe::RepeatWeight{1.0, inf}.of(m) == 1.0));
+    assert_true((libnpgpe::RepeatWeight{inf, inf}.of(m) == 1.0));
+    // noise + misfit overflows: (1 + r) / (1/m + r), r = 1
+    assert_true((std::fabs(libnpgpe::RepeatWeight{big, big}.of(m) - 2.0 / (1.0 / 8.0 + 1.0)) <= 1e-15));
+}
+
 NPGPE_TEST_MAIN(
     cmocka_unit_test(test_standard_errors_match_the_spread_over_repeated_batches),
     cmocka_unit_test(test_a_mean_of_repeats_weighs_as_its_evaluations),
+    cmocka_unit_test(test_the_weight_of_a_repeat_stays_finite_for_infinite_variances),
 )
