@@ -21,7 +21,8 @@ public:
     void reset() noexcept { ref_ = 0.0, exponent_ = 0; }
 
     // Admits `ret` as sample number n + 1 (n = samples admitted so far) with
-    // `weight` >= 1 the largest factor it is multiplied by in a sum. Returns
+    // `weight` the largest factor it is multiplied by in a sum (a weight below
+    // 1, or NaN, counts as 1; an infinite one as the largest double). Returns
     // the power of two k >= 0 by which every R-weighted sum must be multiplied
     // by 2^-k before the scaled return is added.
     int admit(double ret, double weight, std::size_t n) noexcept
@@ -36,8 +37,7 @@ public:
         // ilogb(weight) + ilogb(n + 1) + 4 <= 199 + 199 + 63 + 4 < limit.
         if (exponent_ >= 0 && size < 0x1p200 && weight < 0x1p200)
             return 0;
-        // ilogb of 0, NaN or infinity is INT_MIN or INT_MAX: a weight that is
-        // not a finite one or more enters as 1 or as the largest double.
+        // (ilogb of 0, NaN or infinity is INT_MIN or INT_MAX.)
         const int w = weight >= 1.0 ? (weight <= DBL_MAX ? std::ilogb(weight) : DBL_MAX_EXP) : 0;
         const int bound = std::ilogb(size) + w + std::ilogb(static_cast<double>(n + 1)) + 4;
         const int excess = bound - exponent_ - limit;

@@ -200,7 +200,7 @@ private:
     // sum and returns it scaled; rescales the sums first if it must.
     double admit(double ret, double ww) noexcept
     {
-        if (const int k = scale_.admit(ret, ww > 1.0 ? ww : 1.0, n_ + n_other_)) {
+        if (const int k = scale_.admit(ret, ww, n_ + n_other_)) {
             const double f = std::ldexp(1.0, -k);
             sum_wR_ *= f;
             sum_w2R_ *= f;
