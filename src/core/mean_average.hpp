@@ -106,9 +106,10 @@ public:
             if (count_ > 0 && budget_ == budget)
                 average = average_.data();
         } else {
+            const std::uint64_t from = told - told / fraction;
             std::uint64_t latest = 0;
             for (std::size_t k = 0; k < windows; ++k)
-                if (slot_count_[k] > 0 && slot_start_[k] <= told - told / fraction && slot_start_[k] > latest) {
+                if (slot_count_[k] > 0 && slot_start_[k] <= from && slot_start_[k] > latest) {
                     latest = slot_start_[k];
                     average = slot_mean_.col(static_cast<Eigen::Index>(k)).data();
                 }
