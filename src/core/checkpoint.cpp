@@ -148,8 +148,10 @@ void Engine::fields(Io &io)
     // the libraries of versions 1 to 8 did not restart).
     if (io.since(9))
         in(io, "restart", [&] { restart_.fields(io); });
-    else
-        restart_ = StallRestart{false, false};
+    else if constexpr (Io::reading) {
+        restart_ = StallRestart{};
+        restart_.enabled = false;
+    }
 
     // Version 10: the windows of the average mean without a budget (a handle
     // loaded from an older blob starts its first at the next grid point).
@@ -157,6 +159,13 @@ void Engine::fields(Io &io)
         in(io, "average", [&] { average_.window_fields(io); });
     else if constexpr (Io::reading)
         average_.skip_to(stop_.evaluations());
+
+    // Version 11: the stages of the restarted search (the libraries of
+    // versions 9 and 10 left sigma where the restart put it).
+    if (io.since(11))
+        in(io, "restart", [&] { restart_.stage_fields(io); });
+    else if constexpr (Io::reading)
+        restart_.stages = false;
 }
 
 // The ring of reused samples, the noise estimate, the noise floor of sigma

@@ -112,7 +112,7 @@ const char *Engine::inconsistency(Error &scratch) const
     // npgpe_discard_batch leaves it behind, and the step control may change
     // after that.)
     if ((what = search_.check(searching, o.step_control, dist_.sigma)) || (what = last_.check(newton)) ||
-        (what = stop_.check()))
+        (what = stop_.check()) || (what = restart_.check()))
         return what;
     // A candidate's running mean and sum of squared deviations start at 0,
     // and its first return leaves the sum at 0 (from a mean far from the

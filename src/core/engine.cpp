@@ -319,7 +319,8 @@ void Engine::accumulate(std::size_t unit, const Eigen::Ref<const Eigen::VectorXd
 // the move and its standard errors (same units; empty for PGPE) and shaped
 // by it (options.sigma_shape), or widened after a batch without information
 // (widens_uninformed), or restarted at sigma0 where a local search of exact
-// returns has stalled (core/stall_restart.hpp); nothing changes if the new
+// returns has stalled and widened or halved where a stage of the restarted
+// search ends (core/stall_restart.hpp); nothing changes if the new
 // mean would leave the representable range.
 npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, const Eigen::MatrixXd &hess,
                                const Eigen::MatrixXd &hess_se, Error &err) noexcept
@@ -335,13 +336,18 @@ npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, cons
     }
     // A rejected search of exact returns under sample reuse with sigma at
     // its lower bound and no new best for a while: the local search has
-    // stalled, and sigma restarts at sigma0 (core/stall_restart.hpp).
+    // stalled, and sigma restarts at sigma0; after the restart, a stage of
+    // the search without a new best for a while ends, and sigma widens or
+    // halves (core/stall_restart.hpp).
     const bool rejected = move.isZero(0.0);
-    if (opt_.sigma_adaptation && rejected && reuse() && returns_exact() &&
-        restart_.due(dist_.sigma, sigma0_, min_sigma, stop_.stale())) {
-        restart_.restarted = true;
-        dist_.sigma = sigma0_;
-        return NPGPE_OK;
+    restart_.completed();
+    if (opt_.sigma_adaptation && rejected && reuse() && returns_exact()) {
+        if (restart_.due(dist_.sigma, sigma0_, min_sigma, stop_.stale())) {
+            restart_.restart(stop_.best_return(), sigma0_, dist_.sigma);
+            return NPGPE_OK;
+        }
+        if (restart_.stage_ends(stop_.stale(), stop_.best_return(), sigma0_, min_sigma, max_sigma, dist_.sigma))
+            return NPGPE_OK;
     }
     // A step the noise limited is short for want of signal, not for being
     // near the optimum: narrowing sigma then would only make the next

@@ -12,12 +12,27 @@
 // back into the optimum the run has stalled in), and long steps may widen
 // it up to SigmaAdaptation::shape_hi sigma0; accepted steps narrow it by
 // the length rule as before, so that a smooth optimum found after the
-// restart is still reached at its precision. The mean never moves to a
-// worse return (a line search accepts improving steps only): the restart
-// spends evaluations, never the point found.
+// restart is still reached at its precision.
+//
+// The restarted search goes in stages (since format version 11): a stage
+// ends at a rejected search once stage_iterations completed iterations
+// have passed since it began and as many without a new best return. A
+// stage that found a new best has left the optimum it began in: the wider
+// search pays on this objective, and from then on each stage that ends
+// begins the next at a sigma widening times the last one's, up to
+// SigmaAdaptation::shape_hi sigma0 (as each restart of IPOP-CMA-ES doubles
+// its population: the scale the objective's roughness asks for is not
+// known in advance). Until one has, a stage that found none began at a
+// scale where the fits keep proposing the same failed step (Rosenbrock's
+// valley seen through a too-wide model), and sigma halves, as a rejected
+// search would without the restart.
+// The mean never moves to a worse return (a line search accepts improving
+// steps only): a restart or a stage spends evaluations, never the point found.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -29,9 +44,17 @@ struct StallRestart {
     // Completed iterations without a new best return that make a run at
     // sigma's lower bound stalled.
     static constexpr std::size_t stale_iterations = 5;
+    // Completed iterations, and as many without a new best, that end a stage.
+    static constexpr std::size_t stage_iterations = 20;
+    // The next stage's sigma over the last one's, after a stage that found a new best.
+    static constexpr double widening = 4.0;
 
     bool enabled = true;    // false in handles loaded from checkpoints of version 1 to 8
     bool restarted = false; // sigma has restarted at sigma0 in this run
+    bool stages = true;     // false in handles loaded from checkpoints of version 1 to 10
+    std::size_t since = 0;  // completed iterations since the restart or the last stage began
+    double best = -std::numeric_limits<double>::infinity(); // the best return when it began
+    double level = 1.0;     // the sigma the last stage began at, in units of sigma0
 
     // Whether a rejected search, with sigma, sigma0, the absolute lower
     // bound abs_lo and `stale` iterations since the best return improved,
@@ -47,11 +70,68 @@ struct StallRestart {
         return true;
     }
 
+    // The restart, with the best return told so far: sigma = sigma0.
+    void restart(double best_return, const Eigen::VectorXd &sigma0, Eigen::VectorXd &sigma) noexcept
+    {
+        restarted = true;
+        begin_stage(best_return, 1.0);
+        sigma = sigma0;
+    }
+
+    // A completed iteration: counts towards the stage under way.
+    void completed() noexcept { ++since; }
+
+    // At a rejected search after the restart, with `stale` iterations since
+    // the best return improved to best_return: whether the stage ends, and
+    // if it does, the next stage's sigma written (widened once a stage has
+    // found a new best, else halved, within the lower bound of sigma0 and
+    // abs_lo and the upper bound of shape_hi sigma0 and abs_hi).
+    bool stage_ends(std::size_t stale, double best_return, const Eigen::VectorXd &sigma0, double abs_lo,
+                    double abs_hi, Eigen::VectorXd &sigma) noexcept
+    {
+        if (!stages || !restarted || since < stage_iterations || stale < stage_iterations)
+            return false;
+        if (best_return > best || level > 1.0) { // level > 1: an earlier stage found one
+            begin_stage(best_return, std::min(widening * level, SigmaAdaptation::shape_hi));
+            for (Eigen::Index i = 0; i < sigma.size(); ++i)
+                sigma[i] = std::max(sigma0[i], std::min(level * sigma0[i], abs_hi));
+        } else {
+            begin_stage(best_return, level);
+            for (Eigen::Index i = 0; i < sigma.size(); ++i)
+                sigma[i] = std::max(0.5 * sigma[i], SigmaAdaptation::lowest(sigma0[i], abs_lo));
+        }
+        return true;
+    }
+
     template <class Io>
     void fields(Io &io)
     {
         io.flag("enabled", enabled);
         io.flag("restarted", restarted);
+    }
+    // Version 11: the stages of the restarted search.
+    template <class Io>
+    void stage_fields(Io &io)
+    {
+        io.flag("stages", stages);
+        io.count("since", since);
+        io.f64("best", best);
+        io.f64("level", level);
+    }
+    // After a load: nullptr if the stage is one the engine can be in.
+    const char *check() const noexcept
+    {
+        return level >= 1.0 && level <= SigmaAdaptation::shape_hi && !(best != best)
+                   ? nullptr
+                   : "stall restart's stage out of range";
+    }
+
+private:
+    void begin_stage(double best_return, double at) noexcept
+    {
+        since = 0;
+        best = best_return;
+        level = at;
     }
 };
 

@@ -23,7 +23,7 @@ endforeach
 
 # Internals, through the static archive.
 foreach t : ['test_newton_direction', 'test_symmetric_eigen', 'test_regression_stderr',
-           'test_min_norm_fit', 'test_line_search', 'test_sigma_shape']
+           'test_min_norm_fit', 'test_line_search', 'test_sigma_shape', 'test_stall_restart']
   test(t, executable(t, t + '.cpp', dependencies : [npgpe_internal_dep, cmocka]), suite : 'core')
 endforeach
 

@@ -212,8 +212,11 @@ static double bowl_return(const void *ctx, const double *theta)
  * rejected, so sigma halves down to its lower bound, 1e-3 sigma0 (ten
  * halvings, each an iteration without a new best); the next rejected
  * search there, five such iterations having passed, restarts it at sigma0
- * exactly, and from then on the rejected searches leave it there. The mean
- * never leaves the optimum: a rejected search does not move it. */
+ * exactly, and from then on the rejected searches leave it there, but for
+ * the end of each stage: 20 iterations after the restart, and 20 after
+ * that, none of which found a new best, each halve it, so that k stages on
+ * it is sigma0 / 2^k exactly. The mean never leaves the optimum: a
+ * rejected search does not move it. */
 static void test_a_stalled_search_of_exact_returns_restarts_sigma_at_sigma0(void **state)
 {
     (void)state;
@@ -230,9 +233,10 @@ static void test_a_stalled_search_of_exact_returns_restarts_sigma_at_sigma0(void
         const int wide = sigma[0] == sigma0[0] && sigma[1] == sigma0[1];
         if (floor && !at_floor)
             at_floor = npgpe_iteration(h);
-        if (restarted)
-            assert_true(wide); /* rejected searches no longer halve it */
-        else if (at_floor && wide)
+        if (restarted) { /* rejected searches no longer halve it; the stages do */
+            const double k = (double)((npgpe_iteration(h) - restarted) / 20);
+            assert_true(sigma[0] == ldexp(sigma0[0], -(int)k) && sigma[1] == ldexp(sigma0[1], -(int)k));
+        } else if (at_floor && wide)
             restarted = npgpe_iteration(h);
     }
     print_message("sigma at its lower bound at iteration %zu, restarted at %zu\n", at_floor, restarted);

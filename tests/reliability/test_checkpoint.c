@@ -639,7 +639,7 @@ static void test_wrong_version_is_corrupt(void **state)
     (void)state;
     size_t len = 0;
     unsigned char *blob = rich_blob(&len, 5);
-    const uint32_t versions[] = {0, 11, 12, 0x7fffffffu, 0xffffffffu}; /* 1 to 10 are read */
+    const uint32_t versions[] = {0, 12, 13, 0x7fffffffu, 0xffffffffu}; /* 1 to 11 are read */
     for (size_t k = 0; k < 5; ++k) {
         put_u32(blob + BLOB_VERSION, versions[k]);
         fix_crc(blob, len);
@@ -977,11 +977,15 @@ static size_t window_bytes(size_t dim)
     return 8 + 8 + 3 * (8 + 8 + 8 * dim);
 }
 
+/* The bytes of version 11's stages of the restarted search: a flag, the
+ * iterations since the stage began, the best return then and its level. */
+enum { STAGE_BYTES = 1 + 8 + 8 + 8 };
+
 /* A blob of version 7 holds no average of the means (version 8: its budget,
  * count and mean, 16 + 8 dim bytes, followed by version 9's two flag
- * bytes and version 10's windows, the last fields): it loads, the handle
- * has averaged none, so that npgpe_get_average_mean writes the mean, and it
- * asks what the handle that saved the blob asks. (An average under way
+ * bytes, version 10's windows and version 11's stages, the last fields): it
+ * loads, the handle has averaged none, so that npgpe_get_average_mean writes
+ * the mean, and it asks what the handle that saved the blob asks. (An average under way
  * resumes from a version-8 blob: tests/core/test_average_mean.c.) */
 static void test_version_7_blobs_load_without_an_average(void **state)
 {
@@ -991,7 +995,7 @@ static void test_version_7_blobs_load_without_an_average(void **state)
     size_t len = 0;
     unsigned char *blob = saved_config(i, &h, &len);
     const size_t len7 = as_older_version(blob, len, 7, "average.budget");
-    assert_int_equal(len7, len - 16 - 8 * configs[i].dim - 2 - window_bytes(configs[i].dim));
+    assert_int_equal(len7, len - 16 - 8 * configs[i].dim - 2 - window_bytes(configs[i].dim) - STAGE_BYTES);
     expect_document_describes(blob, len7, "version 7", h);
     npgpe *g = NULL;
     assert_int_equal(npgpe_load(&g, blob, len7), NPGPE_OK);
@@ -1009,15 +1013,16 @@ static void test_version_7_blobs_load_without_an_average(void **state)
  * adaptation never restarted a stalled search (core/stall_restart.hpp): its
  * handle loads with the restart off and asks what the handle that saved the
  * blob asks, where the current blob of the same state has it on. The
- * version-8 blob is the current one without version 9's two flags and
- * version 10's windows. */
+ * version-8 blob is the current one without version 9's two flags,
+ * version 10's windows and version 11's stages. */
 static void test_version_8_blobs_load_without_the_stall_restart(void **state)
 {
     (void)state;
     const size_t ci = ONE_EXACT_SAMPLE;
     const field_value now[] = {{"restart.enabled", 1}, {"restart.restarted", 0}};
     const field_value then[] = {{"restart.enabled", 0}, {"restart.restarted", 0}};
-    expect_older_blob_keeps_its_rules(ci, 8, "restart.enabled", 2 + window_bytes(configs[ci].dim), now, 2, then, 2);
+    expect_older_blob_keeps_its_rules(ci, 8, "restart.enabled", 2 + window_bytes(configs[ci].dim) + STAGE_BYTES, now, 2,
+                                      then, 2);
 }
 
 /* A blob of version 9 or before was written by a library whose average
@@ -1025,7 +1030,8 @@ static void test_version_8_blobs_load_without_the_stall_restart(void **state)
  * unused and the next one starting at the first grid point (4, 5, 6, 7, 8,
  * 10, ...: g + g / 4, computed here) after the returns it has told, where
  * the current blob of the same state holds the windows it has averaged. The
- * version-9 blob is the current one without version 10's windows. */
+ * version-9 blob is the current one without version 10's windows and
+ * version 11's stages. */
 static void test_version_9_blobs_load_without_the_windows_of_no_budget(void **state)
 {
     (void)state;
@@ -1043,7 +1049,23 @@ static void test_version_9_blobs_load_without_the_windows_of_no_budget(void **st
     const field_value now[] = {{"average.next_start", next}, {"average.windows", 3}};
     const field_value then[] = {{"average.next_start", next}, {"average.window_start", 0},
                                 {"average.window_count", 0}};
-    expect_older_blob_keeps_its_rules(ci, 9, "average.next_start", window_bytes(configs[ci].dim), now, 2, then, 3);
+    expect_older_blob_keeps_its_rules(ci, 9, "average.next_start", window_bytes(configs[ci].dim) + STAGE_BYTES, now, 2,
+                                      then, 3);
+}
+
+/* A blob of version 10 or before was written by a library whose restarted
+ * search had no stages (core/stall_restart.hpp): after a restart it left
+ * sigma where the restart put it. Its handle loads with the stages off and
+ * asks what the handle that saved the blob asks, where the current blob of
+ * the same state has them on, at level 1 (sigma0) before any restart. The
+ * version-10 blob is the current one without version 11's fields. */
+static void test_version_10_blobs_load_without_the_stages_of_a_restart(void **state)
+{
+    (void)state;
+    const size_t ci = ONE_EXACT_SAMPLE;
+    const field_value now[] = {{"restart.stages", 1}, {"restart.restarted", 0}};
+    const field_value then[] = {{"restart.stages", 0}, {"restart.restarted", 0}};
+    expect_older_blob_keeps_its_rules(ci, 10, "restart.stages", STAGE_BYTES, now, 2, then, 2);
 }
 
 /* Every byte set to 0x00, 0xff and incremented, checksum recomputed: load
@@ -1152,6 +1174,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_version_7_blobs_load_without_an_average),
         cmocka_unit_test(test_version_8_blobs_load_without_the_stall_restart),
         cmocka_unit_test(test_version_9_blobs_load_without_the_windows_of_no_budget),
+        cmocka_unit_test(test_version_10_blobs_load_without_the_stages_of_a_restart),
         cmocka_unit_test(test_wrong_version_is_corrupt),
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
         cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),
