@@ -375,11 +375,19 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * improved for 5 iterations, sigma is set back to sigma0, once per run;
  * from then on rejected steps leave sigma as it is, where they halved it,
  * long steps may widen it up to 100 sigma0_i, and accepted steps narrow it
- * as before. A rough objective then goes on descending from the optimum
- * the narrowing had settled in (docs/beyond-the-paper.md, "The quadrotor");
- * the mean never moves to a worse return, so at a smooth optimum the
- * restart spends evaluations, not the point found. (A handle loaded from a
- * checkpoint of format version 8 or before does not restart.)
+ * as before. The restarted search goes in stages: a stage ends at a
+ * rejected step once 20 iterations have passed since it began and 20
+ * without a new best. Once a stage has found a new best, each stage that
+ * ends begins the next at 4 times its sigma (4, 16, 64, then 100 sigma0_i);
+ * until then a stage that found none halves sigma. A rough objective then
+ * goes on descending from the optimum the narrowing had settled in
+ * (docs/beyond-the-paper.md, "The quadrotor" and "The stages of a
+ * restarted search"); the mean never moves to a worse return, so at a
+ * smooth optimum the restart spends evaluations, not the point found. The
+ * stages need more than the 20 iterations without a new best at which
+ * NPGPE_STOP_NO_PROGRESS stops by default (npgpe_set_no_progress_iterations).
+ * (A handle loaded from a checkpoint of format version 8 or before does not
+ * restart; of version 9 or 10, its restarted search has no stages.)
  */
 NPGPE_API npgpe_status npgpe_set_sigma_adaptation(npgpe *h, int on);
 

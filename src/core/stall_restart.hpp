@@ -31,6 +31,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 
@@ -121,7 +122,7 @@ struct StallRestart {
     // After a load: nullptr if the stage is one the engine can be in.
     const char *check() const noexcept
     {
-        return level >= 1.0 && level <= SigmaAdaptation::shape_hi && !(best != best)
+        return level >= 1.0 && level <= SigmaAdaptation::shape_hi && !std::isnan(best)
                    ? nullptr
                    : "stall restart's stage out of range";
     }

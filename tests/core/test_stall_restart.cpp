@@ -56,7 +56,7 @@ void test_a_stage_that_finds_nothing_halves_sigma(void **)
     assert_true(sigma == Eigen::VectorXd(0.25 * sigma0));
     // Down to the lower bound, 1e-3 sigma0, no further.
     for (int k = 0; k < 12; ++k)
-        run(r, 20, 100, -5.0, sigma);
+        assert_true(run(r, 20, 100, -5.0, sigma));
     assert_true(sigma == Eigen::VectorXd(1e-3 * sigma0));
 }
 
