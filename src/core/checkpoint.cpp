@@ -145,13 +145,12 @@ void Engine::fields(Io &io)
         in(io, "average", [&] { average_.fields(io); });
 
     // Version 9: a stalled local search restarted wide (core/stall_restart.hpp;
-    // the libraries of versions 1 to 8 did not restart).
+    // the libraries of versions 1 to 8 did not restart; the engine a blob
+    // is read into is new, so that it has not restarted either).
     if (io.since(9))
         in(io, "restart", [&] { restart_.fields(io); });
-    else if constexpr (Io::reading) {
-        restart_ = StallRestart{};
+    else if constexpr (Io::reading)
         restart_.enabled = false;
-    }
 
     // Version 10: the windows of the average mean without a budget (a handle
     // loaded from an older blob starts its first at the next grid point).
