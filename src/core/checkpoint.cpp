@@ -165,6 +165,13 @@ void Engine::fields(Io &io)
         in(io, "restart", [&] { restart_.stage_fields(io); });
     else if constexpr (Io::reading)
         restart_.stages = false;
+
+    // Version 12: the restarted search moves the mean to the best sample
+    // (the libraries of versions 9 to 11 moved it by its steps only).
+    if (io.since(12))
+        in(io, "restart", [&] { restart_.best_fields(io); });
+    else if constexpr (Io::reading)
+        restart_.to_best = false;
 }
 
 // The ring of reused samples, the noise estimate, the noise floor of sigma

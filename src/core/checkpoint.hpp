@@ -29,7 +29,7 @@ namespace libnpgpe {
 
 class Checkpoint {
 public:
-    static constexpr std::uint32_t format_version = 11;
+    static constexpr std::uint32_t format_version = 12;
     static constexpr std::size_t header_size = 20, trailer_size = 4;
 
     // What an engine is constructed with before restore() overwrites its state.

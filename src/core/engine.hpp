@@ -138,6 +138,7 @@ private:
     npgpe_status move_mean(const Eigen::VectorXd &move, unsigned flags, const Eigen::MatrixXd &hess,
                            const Eigen::MatrixXd &hess_se, Error &err) noexcept;
     void finish_search(double t) noexcept;
+    void move_to_best() noexcept;
     npgpe_status check_can_sample(std::size_t k, Error &err) const noexcept;
     npgpe_status check_tell(uint64_t id, double ret, std::int32_t slot, Error &err) const noexcept;
     void tell_slot(std::int32_t slot, double ret) noexcept;

@@ -41,8 +41,9 @@ npgpe_status Engine::step(Error &err) noexcept
     const npgpe_status s = phase_ == sampling ? step_sampling(err) : step_candidates(err);
     if (s == NPGPE_OK && iteration_ != before) {
         // A batch without information stayed on purpose: like a rejected step it
-        // says nothing about convergence.
-        stop_.end_iteration(dist_.mu, (last_.flags & (NPGPE_FLAG_STEP_REJECTED | NPGPE_FLAG_NO_INFORMATION)) != 0);
+        // says nothing about convergence; a move to the best sample is a step.
+        const unsigned stayed = NPGPE_FLAG_STEP_REJECTED | NPGPE_FLAG_NO_INFORMATION;
+        stop_.end_iteration(dist_.mu, (last_.flags & stayed) != 0 && !(last_.flags & NPGPE_FLAG_MOVED_TO_BEST));
         host_mean(theta_ws_.data());
         average_.observe(theta_ws_, stop_.evaluations(), stop_.max_evaluations);
     }
@@ -233,7 +234,23 @@ npgpe_status Engine::step_candidates(Error &err) noexcept
         return s;
     control().commit(search_, next);
     finish_search(next.t);
+    move_to_best();
     return NPGPE_OK;
+}
+
+// After the stall restart, on exact returns, a sample told a better return
+// than the mean's: the mean moves there (core/stall_restart.hpp). The best
+// theta is the host's, inside the bounds; its unmapped point maps back to it.
+void Engine::move_to_best() noexcept
+{
+    if (!reuse() || !returns_exact() ||
+        !restart_.moves_to_best(stop_.best_return(), search_.f0_known, search_.f0))
+        return;
+    dist_.mu = stop_.best_theta();
+    if (box_.active())
+        box_.unmap(dist_.mu.data());
+    search_.f0 = stop_.best_return();
+    last_.flags |= NPGPE_FLAG_MOVED_TO_BEST;
 }
 
 void Engine::finish_search(double t) noexcept

@@ -28,6 +28,16 @@
 // search would without the restart.
 // The mean never moves to a worse return (a line search accepts improving
 // steps only): a restart or a stage spends evaluations, never the point found.
+//
+// After the restart the mean also moves to the best sample (since format
+// version 12): a search that ends with a return told above the mean's, at a
+// sample of a batch or a candidate the search passed over, moves the mean
+// to that sample's theta. The returns are exact, so the mean's return
+// rises; and a wide stage's samples, where the objective is rough at the
+// scale of sigma, find better returns than the fitted model's step (the
+// deterministic quadrotor, docs/beyond-the-paper.md, "The mean moved to the
+// best sample"). Before the restart the local Newton search keeps its
+// steps: there the best sample is mostly one the next step passes anyway.
 #pragma once
 
 #include <algorithm>
@@ -53,6 +63,7 @@ struct StallRestart {
     bool enabled = true;    // false in handles loaded from checkpoints of version 1 to 8
     bool restarted = false; // sigma has restarted at sigma0 in this run
     bool stages = true;     // false in handles loaded from checkpoints of version 1 to 10
+    bool to_best = true;    // false in handles loaded from checkpoints of version 1 to 11
     std::size_t since = 0;  // completed iterations since the restart or the last stage began
     double best = -std::numeric_limits<double>::infinity(); // the best return when it began
     double level = 1.0;     // the sigma the last stage began at, in units of sigma0
@@ -104,6 +115,14 @@ struct StallRestart {
         return true;
     }
 
+    // At the end of a search after the restart, with the best return told and
+    // the mean's return f0 (if the search knows it): whether the mean moves
+    // to the best sample.
+    bool moves_to_best(double best_return, bool f0_known, double f0) const noexcept
+    {
+        return to_best && restarted && f0_known && best_return > f0;
+    }
+
     template <class Io>
     void fields(Io &io)
     {
@@ -118,6 +137,12 @@ struct StallRestart {
         io.count("since", since);
         io.f64("best", best);
         io.f64("level", level);
+    }
+    // Version 12: the mean moved to the best sample.
+    template <class Io>
+    void best_fields(Io &io)
+    {
+        io.flag("to_best", to_best);
     }
     // After a load: nullptr if the stage is one the engine can be in.
     const char *check() const noexcept

@@ -246,6 +246,71 @@ static void test_a_stalled_search_of_exact_returns_restarts_sigma_at_sigma0(void
     npgpe_destroy(h);
 }
 
+/* Rastrigin's function, negated: J = -sum_i (theta_i^2 + 10 (1 - cos(2 pi
+ * theta_i))), exact; a local maximum near each integer point, the global
+ * one at 0 (J = 0). */
+static double rastrigin_return(const void *ctx, const double *theta)
+{
+    (void)ctx;
+    double j = 0.0;
+    for (int i = 0; i < 2; ++i)
+        j -= theta[i] * theta[i] + 10.0 * (1.0 - cos(6.283185307179586 * theta[i]));
+    return j;
+}
+
+/* After the stall restart a search that ends with a better return told at a
+ * sample than at the mean moves the mean to that sample
+ * (NPGPE_FLAG_MOVED_TO_BEST, core/stall_restart.hpp). Rastrigin's function
+ * from mu0 = (2.2, 1.8): the local search stalls in a local maximum (without
+ * bounds the one near (2, 4), J = -19.90), restarts, and the samples find
+ * better maxima nearer 0. Every iteration that moves so leaves the mean at
+ * npgpe_get_best's theta (the same bits without bounds; within rounding
+ * with bounds, whose map takes the unmapped point back), and the return at
+ * the mean (computed here) never falls from one iteration to the next, so
+ * that the run ends above the return it had before its first move. */
+static void expect_moves_to_the_best_sample(const double *lower, const double *upper)
+{
+    const double mu0[2] = {2.2, 1.8}, sigma0[2] = {0.3, 0.3};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create_recommended(&h, 2, mu0, sigma0, 3), NPGPE_OK);
+    if (lower)
+        assert_int_equal(npgpe_set_bounds(h, lower, upper), NPGPE_OK);
+    const double tol = lower ? 1e-12 : 0.0;
+    double mu[2], best[2], best_return = 0.0, at_mean = -INFINITY, before = -INFINITY;
+    size_t moves = 0, first = 0;
+    unsigned flags = 0;
+    while (npgpe_iteration(h) < 400) {
+        run_iteration(h, rastrigin_return, NULL);
+        assert_int_equal(npgpe_get_mean(h, mu), NPGPE_OK);
+        const double j = rastrigin_return(NULL, mu);
+        assert_true(j >= at_mean - tol);
+        assert_int_equal(npgpe_get_step_flags(h, &flags), NPGPE_OK);
+        if (!moves)
+            before = at_mean;
+        at_mean = j;
+        if (flags & NPGPE_FLAG_MOVED_TO_BEST) {
+            assert_int_equal(npgpe_get_best(h, best, &best_return), NPGPE_OK);
+            for (int i = 0; i < 2; ++i)
+                assert_true(fabs(mu[i] - best[i]) <= tol);
+            assert_true(fabs(j - best_return) <= tol * 100.0);
+            if (!moves++)
+                first = npgpe_iteration(h);
+        }
+    }
+    print_message("%s: %zu moves to the best sample, the first at iteration %zu from J = %g; J at the mean %g\n",
+                  lower ? "bounds" : "no bounds", moves, first, before, at_mean);
+    assert_true(moves >= 1 && at_mean > before);
+    npgpe_destroy(h);
+}
+
+static void test_a_restarted_search_moves_the_mean_to_the_best_sample(void **state)
+{
+    (void)state;
+    const double lower[2] = {-1.0, -1.0}, upper[2] = {2.5, 2.5};
+    expect_moves_to_the_best_sample(NULL, NULL);
+    expect_moves_to_the_best_sample(lower, upper);
+}
+
 /* J = -(theta_0 - 1)^2 - 100 (theta_1 - 1)^2, exact: H = diag(-2, -200). */
 static double scaled_bowl_return(const void *ctx, const double *theta)
 {
@@ -301,4 +366,5 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_sigma_adaptation_never_worse_on_the_2x2_lqr),
     cmocka_unit_test(test_sigma_shaped_by_the_hessian_takes_its_inverse_square_root),
     cmocka_unit_test(test_a_stalled_search_of_exact_returns_restarts_sigma_at_sigma0),
+    cmocka_unit_test(test_a_restarted_search_moves_the_mean_to_the_best_sample),
 )

@@ -5,7 +5,8 @@
 // ends begins the next at 4 times its sigma (1, 4, 16, 64, then 100 sigma0,
 // the bound); until then one that found none halves sigma (down to 1e-3
 // sigma0). Neither happens before the restart, nor in a handle loaded from
-// a blob without the stages.
+// a blob without the stages. After the restart the mean moves to a better
+// best sample.
 #include <cmath>
 #include <limits>
 
@@ -125,6 +126,24 @@ void test_no_stage_before_the_restart_or_without_stages(void **)
     assert_true(sigma == Eigen::VectorXd(sigma0));
 }
 
+// The mean moves to the best sample only after the restart, with the
+// mean's return known and strictly below the best told, and not in a handle
+// loaded from a blob of version 11 or before.
+void test_the_mean_moves_to_a_better_best_sample_only_after_the_restart(void **)
+{
+    StallRestart r;
+    Eigen::VectorXd sigma = sigma0;
+    assert_true(!r.moves_to_best(-1.0, true, -2.0)); // before the restart
+    r.restart(-2.0, sigma0, sigma);
+    assert_true(r.moves_to_best(-1.0, true, -2.0));
+    assert_true(!r.moves_to_best(-2.0, true, -2.0)); // the mean's return is the best
+    assert_true(!r.moves_to_best(-1.0, false, -2.0)); // the mean's return unknown
+    StallRestart older; // loaded from a blob of version 11 or before
+    older.to_best = false;
+    older.restart(-2.0, sigma0, sigma);
+    assert_true(!older.moves_to_best(-1.0, true, -2.0));
+}
+
 void test_the_check_refuses_a_stage_the_engine_cannot_be_in(void **)
 {
     StallRestart r;
@@ -147,5 +166,6 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_a_stage_that_finds_a_new_best_widens_the_next),
     cmocka_unit_test(test_a_stage_needs_its_iterations_and_as_many_without_a_new_best),
     cmocka_unit_test(test_no_stage_before_the_restart_or_without_stages),
+    cmocka_unit_test(test_the_mean_moves_to_a_better_best_sample_only_after_the_restart),
     cmocka_unit_test(test_the_check_refuses_a_stage_the_engine_cannot_be_in),
 )

@@ -639,7 +639,7 @@ static void test_wrong_version_is_corrupt(void **state)
     (void)state;
     size_t len = 0;
     unsigned char *blob = rich_blob(&len, 5);
-    const uint32_t versions[] = {0, 12, 13, 0x7fffffffu, 0xffffffffu}; /* 1 to 11 are read */
+    const uint32_t versions[] = {0, 13, 14, 0x7fffffffu, 0xffffffffu}; /* 1 to 12 are read */
     for (size_t k = 0; k < 5; ++k) {
         put_u32(blob + BLOB_VERSION, versions[k]);
         fix_crc(blob, len);
@@ -981,11 +981,16 @@ static size_t window_bytes(size_t dim)
  * iterations since the stage began, the best return then and its level. */
 enum { STAGE_BYTES = 1 + 8 + 8 + 8 };
 
+/* The bytes of version 12's flag of the move to the best sample, and of
+ * every field after version 10's windows. */
+enum { BEST_BYTES = 1, AFTER_WINDOW_BYTES = STAGE_BYTES + BEST_BYTES };
+
 /* A blob of version 7 holds no average of the means (version 8: its budget,
  * count and mean, 16 + 8 dim bytes, followed by version 9's two flag
- * bytes, version 10's windows and version 11's stages, the last fields): it
- * loads, the handle has averaged none, so that npgpe_get_average_mean writes
- * the mean, and it asks what the handle that saved the blob asks. (An average under way
+ * bytes, version 10's windows, version 11's stages and version 12's flag,
+ * the last fields): it loads, the handle has averaged none, so that
+ * npgpe_get_average_mean writes the mean, and it asks what the handle that
+ * saved the blob asks. (An average under way
  * resumes from a version-8 blob: tests/core/test_average_mean.c.) */
 static void test_version_7_blobs_load_without_an_average(void **state)
 {
@@ -995,7 +1000,7 @@ static void test_version_7_blobs_load_without_an_average(void **state)
     size_t len = 0;
     unsigned char *blob = saved_config(i, &h, &len);
     const size_t len7 = as_older_version(blob, len, 7, "average.budget");
-    assert_int_equal(len7, len - 16 - 8 * configs[i].dim - 2 - window_bytes(configs[i].dim) - STAGE_BYTES);
+    assert_int_equal(len7, len - 16 - 8 * configs[i].dim - 2 - window_bytes(configs[i].dim) - AFTER_WINDOW_BYTES);
     expect_document_describes(blob, len7, "version 7", h);
     npgpe *g = NULL;
     assert_int_equal(npgpe_load(&g, blob, len7), NPGPE_OK);
@@ -1014,14 +1019,14 @@ static void test_version_7_blobs_load_without_an_average(void **state)
  * handle loads with the restart off and asks what the handle that saved the
  * blob asks, where the current blob of the same state has it on. The
  * version-8 blob is the current one without version 9's two flags,
- * version 10's windows and version 11's stages. */
+ * version 10's windows, version 11's stages and version 12's flag. */
 static void test_version_8_blobs_load_without_the_stall_restart(void **state)
 {
     (void)state;
     const size_t ci = ONE_EXACT_SAMPLE;
     const field_value now[] = {{"restart.enabled", 1}, {"restart.restarted", 0}};
     const field_value then[] = {{"restart.enabled", 0}, {"restart.restarted", 0}};
-    expect_older_blob_keeps_its_rules(ci, 8, "restart.enabled", 2 + window_bytes(configs[ci].dim) + STAGE_BYTES, now, 2,
+    expect_older_blob_keeps_its_rules(ci, 8, "restart.enabled", 2 + window_bytes(configs[ci].dim) + AFTER_WINDOW_BYTES, now, 2,
                                       then, 2);
 }
 
@@ -1030,8 +1035,8 @@ static void test_version_8_blobs_load_without_the_stall_restart(void **state)
  * unused and the next one starting at the first grid point (4, 5, 6, 7, 8,
  * 10, ...: g + g / 4, computed here) after the returns it has told, where
  * the current blob of the same state holds the windows it has averaged. The
- * version-9 blob is the current one without version 10's windows and
- * version 11's stages. */
+ * version-9 blob is the current one without version 10's windows,
+ * version 11's stages and version 12's flag. */
 static void test_version_9_blobs_load_without_the_windows_of_no_budget(void **state)
 {
     (void)state;
@@ -1049,7 +1054,7 @@ static void test_version_9_blobs_load_without_the_windows_of_no_budget(void **st
     const field_value now[] = {{"average.next_start", next}, {"average.windows", 3}};
     const field_value then[] = {{"average.next_start", next}, {"average.window_start", 0},
                                 {"average.window_count", 0}};
-    expect_older_blob_keeps_its_rules(ci, 9, "average.next_start", window_bytes(configs[ci].dim) + STAGE_BYTES, now, 2,
+    expect_older_blob_keeps_its_rules(ci, 9, "average.next_start", window_bytes(configs[ci].dim) + AFTER_WINDOW_BYTES, now, 2,
                                       then, 3);
 }
 
@@ -1058,14 +1063,29 @@ static void test_version_9_blobs_load_without_the_windows_of_no_budget(void **st
  * sigma where the restart put it. Its handle loads with the stages off and
  * asks what the handle that saved the blob asks, where the current blob of
  * the same state has them on, at level 1 (sigma0) before any restart. The
- * version-10 blob is the current one without version 11's fields. */
+ * version-10 blob is the current one without the fields of versions 11
+ * and 12. */
 static void test_version_10_blobs_load_without_the_stages_of_a_restart(void **state)
 {
     (void)state;
     const size_t ci = ONE_EXACT_SAMPLE;
     const field_value now[] = {{"restart.stages", 1}, {"restart.restarted", 0}};
     const field_value then[] = {{"restart.stages", 0}, {"restart.restarted", 0}};
-    expect_older_blob_keeps_its_rules(ci, 10, "restart.stages", STAGE_BYTES, now, 2, then, 2);
+    expect_older_blob_keeps_its_rules(ci, 10, "restart.stages", AFTER_WINDOW_BYTES, now, 2, then, 2);
+}
+
+/* A blob of version 11 or before was written by a library whose restarted
+ * search moved the mean by its steps only: its handle loads with the move
+ * to the best sample off and asks what the handle that saved the blob asks,
+ * where the current blob of the same state has it on. The version-11 blob
+ * is the current one without version 12's flag. */
+static void test_version_11_blobs_load_without_the_move_to_the_best_sample(void **state)
+{
+    (void)state;
+    const size_t ci = ONE_EXACT_SAMPLE;
+    const field_value now[] = {{"restart.to_best", 1}, {"restart.stages", 1}};
+    const field_value then[] = {{"restart.to_best", 0}, {"restart.stages", 1}};
+    expect_older_blob_keeps_its_rules(ci, 11, "restart.to_best", BEST_BYTES, now, 2, then, 2);
 }
 
 /* Every byte set to 0x00, 0xff and incremented, checksum recomputed: load
@@ -1175,6 +1195,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_version_8_blobs_load_without_the_stall_restart),
         cmocka_unit_test(test_version_9_blobs_load_without_the_windows_of_no_budget),
         cmocka_unit_test(test_version_10_blobs_load_without_the_stages_of_a_restart),
+        cmocka_unit_test(test_version_11_blobs_load_without_the_move_to_the_best_sample),
         cmocka_unit_test(test_wrong_version_is_corrupt),
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
         cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),

@@ -27,7 +27,8 @@ StopReason = c_enum('StopReason',
                     __name__, NONE=0, MAX_EVALUATIONS=1, TARGET=2, XTOL=3, NO_PROGRESS=4)
 StepFlags = c_enum('StepFlags', 'NPGPE_FLAG_* bits of Optimizer.step_flags.', __name__,
                    flag=True, HESSIAN_MODIFIED=1, SCORE_FALLBACK=2, STEP_SHORTENED=4,
-                   STEP_EXTENDED=8, STEP_REJECTED=16, NOISE_LIMITED=32, NO_INFORMATION=64)
+                   STEP_EXTENDED=8, STEP_REJECTED=16, NOISE_LIMITED=32, NO_INFORMATION=64,
+                   MOVED_TO_BEST=128)
 
 
 def _vector(x, n, name, scalar_ok=False):

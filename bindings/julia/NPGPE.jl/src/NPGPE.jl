@@ -100,6 +100,7 @@ const FLAG_STEP_EXTENDED = Cuint(8)
 const FLAG_STEP_REJECTED = Cuint(16)
 const FLAG_NOISE_LIMITED = Cuint(32)
 const FLAG_NO_INFORMATION = Cuint(64)
+const FLAG_MOVED_TO_BEST = Cuint(128)
 
 function __init__()
     path = get(ENV, "NPGPE_LIBRARY", "")
