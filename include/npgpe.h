@@ -109,7 +109,7 @@ typedef enum {
 #define NPGPE_FLAG_SCORE_FALLBACK 2u   /**< the regression design was degenerate: Eq. (2) used instead */
 #define NPGPE_FLAG_STEP_SHORTENED 4u   /**< less than the Newton step was taken */
 #define NPGPE_FLAG_STEP_EXTENDED 8u    /**< more than the Newton step was taken */
-#define NPGPE_FLAG_STEP_REJECTED 16u   /**< no step improved on the mean: it stayed */
+#define NPGPE_FLAG_STEP_REJECTED 16u   /**< no step improved on the mean: it stayed (unless NPGPE_FLAG_MOVED_TO_BEST) */
 #define NPGPE_FLAG_NOISE_LIMITED 32u   /**< the noise of the estimates limited the step */
 #define NPGPE_FLAG_NO_INFORMATION 64u  /**< the batch carried no information: the mean stayed on purpose */
 #define NPGPE_FLAG_MOVED_TO_BEST 128u  /**< after a stall restart, the mean moved to the best sample told (npgpe_set_sigma_adaptation) */
