@@ -37,7 +37,7 @@
 // scale of sigma, find better returns than the fitted model's step (the
 // deterministic quadrotor, docs/beyond-the-paper.md, "The mean moved to the
 // best sample"). Before the restart the local Newton search keeps its
-// steps: there the best sample is mostly one the next step passes anyway.
+// steps: moving there too changed the smooth rows both ways (the same doc).
 #pragma once
 
 #include <algorithm>
