@@ -571,7 +571,8 @@ NPGPE_API size_t npgpe_asks_left(const npgpe *h);
 /**
  * Ask: draws theta ~ N(mu, Sigma), writes its dim doubles to theta and a
  * fresh id (never 0, never reused) to *id. NPGPE_ESTATE when the batch has
- * already been fully asked or max_pending samples are pending. The first
+ * already been fully asked, max_pending samples are pending, or the handle has
+ * issued all its 2^40 - 1 ids (a new handle has them all again). The first
  * sample of a batch checks the rules that tie two options together (see
  * npgpe_set_option): NPGPE_EINVAL, naming both, if they do not hold; nothing
  * changes then.
@@ -591,9 +592,9 @@ NPGPE_API npgpe_status npgpe_report_return(npgpe *h, uint64_t id, double ret);
  * Batch ask: k samples at once, as k calls of npgpe_sample would draw them
  * (the same numbers, in order). Writes k * dim doubles to thetas (sample n at
  * thetas + n * dim) and k ids. All or nothing: NPGPE_ESTATE if fewer than k
- * samples remain in the batch or fewer than k pending slots are free, and
- * NPGPE_EINVAL from the options' check of a batch's first sample (as for
- * npgpe_sample); then nothing is drawn. k = 0 succeeds and does nothing.
+ * samples remain in the batch, fewer than k pending slots are free or fewer
+ * than k ids are left, and NPGPE_EINVAL from the options' check of a batch's
+ * first sample (as for npgpe_sample); then nothing is drawn. k = 0 succeeds and does nothing.
  */
 NPGPE_API npgpe_status npgpe_sample_batch(npgpe *h, size_t k, double *thetas, uint64_t *ids);
 

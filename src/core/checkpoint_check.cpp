@@ -28,7 +28,7 @@ const char *Engine::inconsistency(Error &scratch) const
     // first_seq, first_seq + 1, ... in the order they were asked.
     if (asked_ > phase_size() || told_ > asked_)
         return "more samples asked than the phase holds, or told than asked";
-    if (seq_ < 1 || seq_ - 1 < asked_ || seq_ > (std::uint64_t(1) << (64 - PendingSamples::slot_bits)))
+    if (seq_ < 1 || seq_ - 1 < asked_ || seq_ > PendingSamples::max_seq)
         return "sequence number out of range";
     if (open_pair_ != PendingSamples::none && static_cast<std::size_t>(open_pair_) >= cap)
         return "open pair slot beyond the table";

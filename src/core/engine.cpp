@@ -153,6 +153,9 @@ npgpe_status Engine::check_can_sample(std::size_t k, Error &err) const noexcept
         return err.fail(NPGPE_ESTATE, "%zu samples are pending and the maximum is %zu "
                         "(npgpe_set_max_pending); tell some returns first", pending_.in_use(),
                         pending_.capacity());
+    if (k > PendingSamples::max_seq - seq_)
+        return err.fail(NPGPE_ESTATE, "the handle has issued %" PRIu64 " of its %" PRIu64 " ids, so %zu "
+                        "more cannot be; start a new handle", seq_ - 1, PendingSamples::max_seq - 1, k);
     if (k > stop_.asks_allowed(asked_ - told_))
         return err.fail(NPGPE_ESTATE, "the budget of %" PRIu64 " evaluations (npgpe_set_max_evaluations) "
                         "allows %" PRIu64 " more asks, not %zu", stop_.max_evaluations,

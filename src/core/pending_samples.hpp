@@ -17,6 +17,9 @@ public:
     static constexpr int slot_bits = 24;
     static constexpr std::size_t max_capacity = std::size_t(1) << slot_bits;
     static constexpr std::int32_t none = -1;
+    // Sequence numbers run from 1 to max_seq - 1: above them an id would
+    // lose its high bits, so a handle that has used them all asks no more.
+    static constexpr std::uint64_t max_seq = std::uint64_t(1) << (64 - slot_bits);
 
     PendingSamples(Eigen::Index dim, std::size_t capacity); // throws std::bad_alloc
 

@@ -1143,6 +1143,60 @@ static void test_mutated_blobs_with_valid_checksums_never_break_a_handle(void **
     }
 }
 
+/* A handle whose sequence numbers are nearly used up (seq is in every id's
+ * bits above its 24-bit slot, 2^40 - 1 at most): it asks its last id, then
+ * refuses to ask more instead of handing out an id that wrapped, and saves
+ * and loads as ever. Such a blob no host could write in practice (a trillion
+ * asks), but it is a state the engine can reach, and the fuzzer made one. */
+static void test_a_handle_asks_no_more_once_its_ids_are_used_up(void **state)
+{
+    (void)state;
+    const uint64_t last_seq = ((uint64_t)1 << 40) - 1;
+    npgpe *h = make(&configs[0]);
+    size_t len = 0;
+    unsigned char *b = save(h, &len);
+    npgpe_destroy(h);
+    blob_format F;
+    assert_int_equal(blob_format_parse(b, len, &F), 0);
+    assert_int_equal(get_u64(b + AT("seq")), 1);
+    put_u64(b + AT("seq"), last_seq);
+    blob_format_free(&F);
+    fix_crc(b, len);
+
+    h = NULL;
+    assert_int_equal(npgpe_load(&h, b, len), NPGPE_OK);
+    double theta[2 * MAXD];
+    uint64_t id = 0, ids[2];
+    assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_OK);
+    assert_true(id != 0 && id >> 24 == last_seq);
+    assert_int_equal(npgpe_report_return(h, id, 1.0), NPGPE_OK);
+    const size_t left = npgpe_asks_left(h);
+    assert_true(left > 0); /* the batch wants more */
+    assert_int_equal(npgpe_sample(h, theta, &id), NPGPE_ESTATE);
+    assert_non_null(strstr(npgpe_last_error(h), "ids"));
+    assert_int_equal(npgpe_sample_batch(h, 2, theta, ids), NPGPE_ESTATE);
+    assert_int_equal(npgpe_asks_left(h), left); /* nothing changed */
+    assert_int_equal(npgpe_pending(h), 0);
+
+    /* Its blob loads, and the loaded handle refuses in the same way. */
+    size_t n = 0;
+    unsigned char *again = save(h, &n);
+    npgpe *g = NULL;
+    assert_int_equal(npgpe_load(&g, again, n), NPGPE_OK);
+    assert_int_equal(npgpe_sample(g, theta, &id), NPGPE_ESTATE);
+    npgpe_destroy(g);
+    free(again);
+    npgpe_destroy(h);
+
+    /* A sequence number past the last id's is no state at all. */
+    assert_int_equal(blob_format_parse(b, len, &F), 0);
+    put_u64(b + AT("seq"), last_seq + 2);
+    blob_format_free(&F);
+    fix_crc(b, len);
+    expect_corrupt(b, len, "seq 2^40 + 1", "sequence");
+    free(b);
+}
+
 static void test_save_size_query_and_small_buffers(void **state)
 {
     (void)state;
@@ -1200,6 +1254,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_foreign_blobs_are_corrupt),
         cmocka_unit_test(test_consistent_checksum_but_inconsistent_fields_are_corrupt),
         cmocka_unit_test(test_mutated_blobs_with_valid_checksums_never_break_a_handle),
+        cmocka_unit_test(test_a_handle_asks_no_more_once_its_ids_are_used_up),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
