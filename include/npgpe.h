@@ -380,15 +380,15 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * rejected step once 20 iterations have passed since it began and 20
  * without a new best. Once a stage has found a new best, each stage that
  * ends begins the next at 4 times its sigma (4, 16, 64, then 100 sigma0_i);
- * until then a stage that found none halves sigma. After the restart a
- * search that ends with a return told above the mean's, at a sample or a
- * candidate, moves the mean to that sample's theta (npgpe_get_best;
- * NPGPE_FLAG_MOVED_TO_BEST). A rough objective then goes on descending from
- * the optimum the narrowing had settled in (docs/beyond-the-paper.md, "The
- * quadrotor", "The stages of a restarted search" and "The mean moved to the
- * best sample"); the mean never moves to a worse return, so at a smooth
- * optimum the restart spends evaluations, not the point found. The
- * stages need more than the 20 iterations without a new best at which
+ * until then a stage that found none halves sigma. After the restart, while
+ * sigma adaptation stays on, a search that ends with a return told above the
+ * mean's, at a sample or a candidate, moves the mean to that sample's theta
+ * (npgpe_get_best; NPGPE_FLAG_MOVED_TO_BEST). A rough objective then goes
+ * on descending from the optimum the narrowing had settled in
+ * (docs/beyond-the-paper.md, "The quadrotor", "The stages of a restarted
+ * search" and "The mean moved to the best sample"); the mean never moves to
+ * a worse return, so at a smooth optimum the restart spends evaluations, not
+ * the point found. The stages need more than the 20 iterations without a new best at which
  * NPGPE_STOP_NO_PROGRESS stops by default (npgpe_set_no_progress_iterations).
  * (A handle loaded from a checkpoint of format version 8 or before does not
  * restart; of version 9 or 10, its restarted search has no stages; of

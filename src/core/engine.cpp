@@ -344,7 +344,7 @@ npgpe_status Engine::move_mean(const Eigen::VectorXd &move, unsigned flags, cons
     // halves (core/stall_restart.hpp).
     const bool rejected = move.isZero(0.0);
     restart_.completed();
-    if (opt_.sigma_adaptation && rejected && reuse() && returns_exact()) {
+    if (rejected && restarts()) {
         if (restart_.due(dist_.sigma, sigma0_, min_sigma, stop_.stale())) {
             restart_.restart(stop_.best_return(), sigma0_, dist_.sigma);
             return NPGPE_OK;

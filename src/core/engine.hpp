@@ -163,6 +163,10 @@ private:
     bool reuse() const noexcept { return ring_.capacity() > 0; }
     // Repeated evaluations of candidates have shown the returns exact.
     bool returns_exact() const noexcept { return noise_.exact(); }
+    // Where the stall restart, its stages and its moves to the best sample
+    // act (core/stall_restart.hpp): sigma adapted, the fit built from the
+    // ring, the returns exact.
+    bool restarts() const noexcept { return opt_.sigma_adaptation && reuse() && returns_exact(); }
     // The shortened steps a line search may try for exact returns: the
     // candidates it evaluated enter the ring, so that a new fit uses them
     // in every direction, where shortening on would use them along one line.

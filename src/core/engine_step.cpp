@@ -238,13 +238,13 @@ npgpe_status Engine::step_candidates(Error &err) noexcept
     return NPGPE_OK;
 }
 
-// After the stall restart, on exact returns, a sample told a better return
-// than the mean's: the mean moves there (core/stall_restart.hpp). The best
-// theta is the host's, inside the bounds; its unmapped point maps back to it.
+// After the stall restart, where it acts (restarts()), a sample told a
+// better return than the mean's: the mean moves there
+// (core/stall_restart.hpp). The best theta is the host's, inside the
+// bounds; its unmapped point maps back to it.
 void Engine::move_to_best() noexcept
 {
-    if (!reuse() || !returns_exact() ||
-        !restart_.moves_to_best(stop_.best_return(), search_.f0_known, search_.f0))
+    if (!restarts() || !restart_.moves_to_best(stop_.best_return(), search_.f0_known, search_.f0))
         return;
     dist_.mu = stop_.best_theta();
     if (box_.active())

@@ -311,6 +311,41 @@ static void test_a_restarted_search_moves_the_mean_to_the_best_sample(void **sta
     expect_moves_to_the_best_sample(lower, upper);
 }
 
+/* The restart's rules act only while sigma is adapted. Rastrigin's function
+ * as above, seed 5: sigma adaptation is switched off at the restart (the
+ * first iteration that leaves sigma at sigma0 after it was below 1e-2
+ * sigma0), and from then on sigma stays at sigma0 and the mean moves to no
+ * sample. (In this run, samples at sigma0 told better returns than the
+ * mean's after the restart: a move that ignored the switch moved there
+ * twice.) */
+static void test_the_mean_moves_to_no_sample_once_sigma_adaptation_is_off(void **state)
+{
+    (void)state;
+    const double mu0[2] = {2.2, 1.8}, sigma0[2] = {0.3, 0.3};
+    npgpe *h = NULL;
+    assert_int_equal(npgpe_create_recommended(&h, 2, mu0, sigma0, 5), NPGPE_OK);
+    double sigma[2];
+    int narrowed = 0, off = 0;
+    unsigned flags = 0;
+    while (npgpe_iteration(h) < 400) {
+        run_iteration(h, rastrigin_return, NULL);
+        assert_int_equal(npgpe_get_sigma(h, sigma), NPGPE_OK);
+        assert_int_equal(npgpe_get_step_flags(h, &flags), NPGPE_OK);
+        if (off) {
+            assert_false(flags & NPGPE_FLAG_MOVED_TO_BEST);
+            assert_true(sigma[0] == sigma0[0] && sigma[1] == sigma0[1]);
+        } else if (sigma[0] < 1e-2 * sigma0[0]) {
+            narrowed = 1;
+        } else if (narrowed && sigma[0] == sigma0[0] && sigma[1] == sigma0[1]) {
+            assert_int_equal(npgpe_set_sigma_adaptation(h, 0), NPGPE_OK);
+            off = (int)npgpe_iteration(h);
+        }
+    }
+    print_message("sigma adaptation off at the restart, iteration %d\n", off);
+    assert_true(off > 0);
+    npgpe_destroy(h);
+}
+
 /* J = -(theta_0 - 1)^2 - 100 (theta_1 - 1)^2, exact: H = diag(-2, -200). */
 static double scaled_bowl_return(const void *ctx, const double *theta)
 {
@@ -367,4 +402,5 @@ NPGPE_TEST_MAIN(
     cmocka_unit_test(test_sigma_shaped_by_the_hessian_takes_its_inverse_square_root),
     cmocka_unit_test(test_a_stalled_search_of_exact_returns_restarts_sigma_at_sigma0),
     cmocka_unit_test(test_a_restarted_search_moves_the_mean_to_the_best_sample),
+    cmocka_unit_test(test_the_mean_moves_to_no_sample_once_sigma_adaptation_is_off),
 )
