@@ -147,14 +147,15 @@ NPGPE_API npgpe_status npgpe_create(npgpe **out, npgpe_method method, size_t dim
  * fit takes the batch whole), NPGPE_STEP_LINE_SEARCH with adaptive
  * candidate evaluations (npgpe_set_adaptive_sampling) and sigma adaptation
  * (npgpe_set_sigma_adaptation), bounded below by the noise and restarted
- * wide where a search of exact returns has stalled, and max_pending 128
- * (a whole phase may be asked at once). The batch is the smallest even
- * number >= max(dim + 1, 4): each step asks for about dim new returns, or
- * one sample once repeated evaluations have
- * shown the returns exact (see npgpe_set_adaptive_sampling); a step
- * that finds too few samples near the mean to determine the model asks for
- * another batch without completing an iteration (npgpe_iteration does not
- * advance).
+ * wide where a search of exact returns has stalled, max_pending 128
+ * (a whole phase may be asked at once), and NPGPE_STOP_NO_PROGRESS after 100
+ * iterations without a new best (npgpe_set_no_progress_iterations; 20 in
+ * other handles), which leaves the restarted search its stages. The batch
+ * is the smallest even number >= max(dim + 1, 4): each step asks for about
+ * dim new returns, or one sample once repeated evaluations have shown the
+ * returns exact (see npgpe_set_adaptive_sampling); a step that finds too
+ * few samples near the mean to determine the model asks for another batch
+ * without completing an iteration (npgpe_iteration does not advance).
  * Prefer it for black-box objectives, deterministic or noisy, up to dim ~ 20.
  * Prefer the paper's method (npgpe_create with NPGPE_NEWTON and its
  * defaults) to reproduce the paper, for dim > 30 (where the fit's
@@ -388,8 +389,10 @@ NPGPE_API npgpe_status npgpe_set_candidate_evaluations(npgpe *h, size_t m);
  * (docs/beyond-the-paper.md, "The quadrotor", "The stages of a restarted
  * search" and "The mean moved to the best sample"); the mean never moves to
  * a worse return, so at a smooth optimum the restart spends evaluations, not
- * the point found. The stages need more than the 20 iterations without a new best at which
- * NPGPE_STOP_NO_PROGRESS stops by default (npgpe_set_no_progress_iterations).
+ * the point found. The stages need more than the 20 iterations without a
+ * new best at which NPGPE_STOP_NO_PROGRESS stops by default
+ * (npgpe_set_no_progress_iterations); npgpe_create_recommended's patience of
+ * 100 leaves them a pass from sigma0 to the widest stage.
  * (A handle loaded from a checkpoint of format version 8 or before does not
  * restart; of version 9 or 10, its restarted search has no stages; of
  * version 11, it does not move the mean to the best sample.)
@@ -750,7 +753,9 @@ NPGPE_API npgpe_status npgpe_get_xtol(const npgpe *h, double *tol);
 
 /** The NO_PROGRESS rule: stop once n completed iterations in a row (npgpe_step
  * calls that advanced npgpe_iteration) have told no return strictly greater
- * than the best told before them. Default 20; 0 = off. On a noisy objective
+ * than the best told before them. Default 20, and 100 in
+ * npgpe_create_recommended (its restarted search's stages, see
+ * npgpe_set_sigma_adaptation); 0 = off. On a noisy objective
  * the best return is a maximum over noisy samples, so this ends a run whose
  * distribution has stopped moving to better returns. */
 NPGPE_API npgpe_status npgpe_set_no_progress_iterations(npgpe *h, size_t n);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "core/stall_restart.hpp"
+
 namespace libnpgpe {
 
 std::size_t Recommended::batch_size(std::size_t dim) noexcept
@@ -35,7 +37,13 @@ npgpe_status Recommended::apply(Engine &e, Error &err)
         return s;
     if (npgpe_status s = e.set_option(NPGPE_OPTION_ADAPTIVE_SAMPLING, 1, err))
         return s;
-    return e.set_option(NPGPE_OPTION_SIGMA_ADAPTATION, 1, err);
+    if (npgpe_status s = e.set_option(NPGPE_OPTION_SIGMA_ADAPTATION, 1, err))
+        return s;
+    // Patience for the restarted search's stages: the default 20 ends a
+    // run where its first stage would end (docs/beyond-the-paper.md, "The
+    // patience of the recommended handle").
+    e.stop_criteria().patience = StallRestart::patience();
+    return NPGPE_OK;
 }
 
 } // namespace libnpgpe

@@ -59,6 +59,18 @@ struct StallRestart {
     static constexpr std::size_t stage_iterations = 20;
     // The next stage's sigma over the last one's, after a stage that found a new best.
     static constexpr double widening = 4.0;
+    // The stages from sigma0 to the widest, each widening times the last
+    // (1, 4, 16, 64, then 100 sigma0: 5), and the iterations without a new
+    // best that a pass through them takes at least (100): the patience of
+    // NPGPE_STOP_NO_PROGRESS that leaves the restarted search its stages.
+    static constexpr std::size_t stages_to_widest()
+    {
+        std::size_t n = 1;
+        for (double level = 1.0; level < SigmaAdaptation::shape_hi; level *= widening)
+            ++n;
+        return n;
+    }
+    static constexpr std::size_t patience() { return stage_iterations * stages_to_widest(); }
 
     bool enabled = true;    // false in handles loaded from checkpoints of version 1 to 8
     bool restarted = false; // sigma has restarted at sigma0 in this run

@@ -171,6 +171,9 @@ static void test_recommended_handle_converges_on_a_quadratic(void **state)
     double ring = 0.0; /* the header's ring of 6 (d+1)(d+2)/2 samples */
     assert_int_equal(npgpe_get_option(h, NPGPE_OPTION_SAMPLE_REUSE, &ring), NPGPE_OK);
     assert_true(ring == 6.0 * (double)p);
+    size_t patience = 0; /* the header's: five stages of 20 (sigma0, 4, 16, 64, 100 sigma0) */
+    assert_int_equal(npgpe_get_no_progress_iterations(h, &patience), NPGPE_OK);
+    assert_int_equal(patience, 100);
     double mu[4];
     /* One batch of 6 >= d + 2 gives the least-norm model; the line search
      * along its Newton direction accepts only a mean that improves J. */

@@ -217,7 +217,7 @@ class Optimizer(Handle):
         self._call('npgpe_set_xtol', _number(tol, 'xtol'))
 
     def set_no_progress_iterations(self, n):
-        """Stop after n iterations without a new best (default 20, 0: off)."""
+        """Stop after n iterations without a new best (default 20, 100 for a recommended handle, 0: off)."""
         self._call('npgpe_set_no_progress_iterations', _integer(n, 'no_progress_iterations'))
 
     def set_bounds(self, bounds):

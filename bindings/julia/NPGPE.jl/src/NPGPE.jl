@@ -409,7 +409,7 @@ set_target_return!(opt::Optimizer, target::Real) = check(opt,
 """Stop once the last accepted step is below `tol` σ in every coordinate (0: off)."""
 set_xtol!(opt::Optimizer, tol::Real) = check(opt,
     ccall((:npgpe_set_xtol, libnpgpe), Cint, (Ptr{Cvoid}, Cdouble), opt, tol), :npgpe_set_xtol)
-"""Stop after `n` iterations without a new best (default 20, 0: off)."""
+"""Stop after `n` iterations without a new best (default 20, 100 for a recommended handle, 0: off)."""
 set_no_progress_iterations!(opt::Optimizer, n::Integer) = check(opt,
     ccall((:npgpe_set_no_progress_iterations, libnpgpe), Cint, (Ptr{Cvoid}, Csize_t), opt, n),
     :npgpe_set_no_progress_iterations)
